@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(levysim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
+
+add_library(levysim
+  src/agent_kinematic.cpp
+  src/bench.cpp
+  src/levy.cpp
+  src/output.cpp
+  src/rewards.cpp
+  src/search.cpp
+  src/trial.cpp
+  src/world.cpp
+  src/world_io.cpp
+)
+target_include_directories(levysim PUBLIC include)
+target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
+
+add_executable(levysim_cli tools/levysim.cpp)
+set_target_properties(levysim_cli PROPERTIES OUTPUT_NAME levysim)
+target_link_libraries(levysim_cli PRIVATE levysim CLI11::CLI11)
+target_compile_options(levysim_cli PRIVATE ${LEVYSIM_WARNINGS})
+target_compile_definitions(levysim_cli PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+option(LEVYSIM_TESTS "Build the tests" ON)
+if(LEVYSIM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,95 @@
+#pragma once
+/// @file agent_kinematic.hpp
+/// The idealized searcher: a point that moves on exact straight segments at constant
+/// speed (time = distance / speed), with no time step. Walls follow the arena's boundary
+/// rule; sensing is continuous along every segment.
+
+#include <algorithm>
+#include <vector>
+
+#include "levysim/rewards.hpp"
+#include "levysim/world.hpp"
+
+namespace levysim {
+
+enum class Mode { Forage, Collect };
+const char* to_string(Mode m);
+
+/// How a straight move ended.
+enum class LegEnd {
+  Completed,  ///< the commanded length was flown
+  Detection,  ///< a reward came within the sensing radius
+  Boundary,   ///< a truncate wall cut it
+  Stopped,    ///< the trial's time limit cut it
+};
+const char* to_string(LegEnd e);
+
+/// One row of trajectory.csv: a vertex of the flown polyline. Two consecutive vertices
+/// with the same t and different positions mark a periodic wrap (no line between them).
+struct TrajectoryPoint {
+  double t;   ///< s
+  Vec3 p;     ///< m
+  Mode mode;  ///< the mode in which the searcher travelled to this vertex
+};
+
+/// The agent's changing state.
+struct AgentState {
+  Vec3 p = Vec3::Zero();  ///< position, m
+  double t = 0;           ///< s
+  double distance = 0;    ///< m travelled
+};
+
+/// What a move senses for. radius <= 0: nothing (Mode B approaches).
+struct Sensing {
+  double radius = 0;  ///< m (r_d)
+  /// NDF: visited rewards not yet left behind. Each is undetectable until the searcher
+  /// has been farther than restart_distance from it; then it leaves this list.
+  std::vector<RewardId> hidden;
+  double restart_distance = 0;  ///< m (r_o)
+};
+
+struct MoveResult {
+  LegEnd end = LegEnd::Completed;
+  double executed = 0;  ///< m flown
+  Hit hit;              ///< the detection, with end == Detection
+};
+
+/// Distance from p along the unit vector d to the arena boundary (+inf if d never
+/// leaves it). `axes` receives a bit per axis whose wall is reached there.
+inline double distance_to_boundary(const World& w, const Vec3& p, const Vec3& d,
+                                   unsigned* axes = nullptr) {
+  double best = kInf;
+  unsigned mask = 0;
+  for (int i = 0; i < w.dimensions; ++i) {
+    double t = kInf;
+    if (d[i] > 0)
+      t = (w.arena.max[i] - p[i]) / d[i];
+    else if (d[i] < 0)
+      t = (w.arena.min[i] - p[i]) / d[i];
+    t = std::max(t, 0.0);
+    if (t < best)
+      best = t, mask = 1u << i;
+    else if (t == best && t < kInf)
+      mask |= 1u << i;
+  }
+  if (axes) *axes = mask;
+  return best;
+}
+
+class KinematicAgent {
+ public:
+  explicit KinematicAgent(const World& world) : world_(world) {}
+
+  /// Moves from s.p along unit d for `length` m (may be +inf) or until the time
+  /// `t_limit` (s), sensing as asked; reflect mirrors d, periodic wraps s.p. Appends
+  /// vertices to `trajectory` when it is not null. A reward leaves `sense.hidden` once
+  /// the searcher is farther than r_o from it.
+  MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
+                  double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) const;
+
+ private:
+  const World& world_;
+  mutable std::vector<Hidden> hidden_;  // scratch, reused across moves
+};
+
+}  // namespace levysim

@@ -1,0 +1,37 @@
+#pragma once
+/// @file world_io.hpp
+/// World files: YAML in, validated World out, and the World back as JSON for outputs.
+/// The only module that sees YAML.
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "levysim/world.hpp"
+
+namespace levysim {
+
+/// A world that cannot be loaded. what() is the user-facing message: one line per
+/// problem, each `FILE:LINE:COLUMN: KEY: message` (or `--set KEY=VALUE: KEY: message`).
+class WorldError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Loads, applies `overrides` (each `key.path=value`, value in YAML flow syntax, list
+/// items as `clusters[1]`), resolves defaults and validates. Throws WorldError.
+World load_world(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The same from text; `source` names it in messages.
+World load_world_text(const std::string& text, const std::string& source,
+                      const std::vector<std::string>& overrides = {});
+
+/// The resolved world with the same keys as the YAML contract (for summary.json).
+nlohmann::ordered_json world_to_json(const World& world);
+
+/// The world file keys valid at a map path ("" for the top, "search", ...), for
+/// suggestions and documentation.
+const std::vector<std::string>& world_keys(const std::string& section);
+
+}  // namespace levysim

@@ -1,0 +1,103 @@
+#include "levysim/agent_kinematic.hpp"
+
+#include <cmath>
+
+namespace levysim {
+
+const char* to_string(Mode m) {
+  return m == Mode::Forage ? "forage" : "collect";
+}
+
+const char* to_string(LegEnd e) {
+  switch (e) {
+    case LegEnd::Completed:
+      return "completed";
+    case LegEnd::Detection:
+      return "detection";
+    case LegEnd::Boundary:
+      return "boundary";
+    case LegEnd::Stopped:
+      return "stopped";
+  }
+  return "?";
+}
+
+MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
+                                Sensing& sense, double t_limit, Mode mode,
+                                std::vector<TrajectoryPoint>* traj) const {
+  const double speed = world_.search.speed;
+  const auto& arena = world_.arena;
+  MoveResult res;
+  double remaining = length;
+  for (;;) {
+    unsigned axes = 0;
+    const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
+    const double to_limit = std::max(0.0, (t_limit - s.t) * speed);
+    double leg = std::min({remaining, to_wall, to_limit});
+
+    if (sense.radius > 0) {
+      // Each visited reward's restart ball: hidden until the searcher leaves it
+      // (r_o >= r_d, so no detection of it can come earlier on this leg).
+      hidden_.clear();
+      const double r_o2 = sense.restart_distance * sense.restart_distance;
+      std::erase_if(sense.hidden, [&](RewardId id) {
+        const Vec3 w = field.offset_to(s.p, id);
+        if (w.squaredNorm() > r_o2) return true;
+        const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
+        hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
+        return false;
+      });
+      const Hit hit = field.first_entry(s.p, d, leg, sense.radius, hidden_);
+      if (hit) {
+        s.p += hit.t * d;
+        s.t += hit.t / speed;
+        s.distance += hit.t;
+        res.executed += hit.t;
+        res.end = LegEnd::Detection;
+        res.hit = hit;
+        if (traj) traj->push_back({s.t, s.p, mode});
+        return res;
+      }
+      for (const auto& h : hidden_)
+        if (leg > h.until) std::erase(sense.hidden, h.id);
+    }
+
+    s.p += leg * d;
+    s.t += leg / speed;
+    s.distance += leg;
+    res.executed += leg;
+    remaining -= leg;
+    const bool at_wall = leg == to_wall;
+    if (at_wall) {
+      // Land exactly on the wall, so the next leg starts there and not a hair outside.
+      for (int i = 0; i < world_.dimensions; ++i)
+        if (axes & (1u << i)) s.p[i] = d[i] > 0 ? arena.max[i] : arena.min[i];
+    }
+    if (traj && leg > 0) traj->push_back({s.t, s.p, mode});
+    if (remaining <= 0) {
+      res.end = LegEnd::Completed;
+      return res;
+    }
+    if (leg == to_limit) {
+      res.end = LegEnd::Stopped;
+      s.t = t_limit;  // not a rounding hair short of it
+      return res;
+    }
+    switch (arena.boundary) {
+      case Boundary::Truncate:
+        res.end = LegEnd::Boundary;
+        return res;
+      case Boundary::Reflect:
+        for (int i = 0; i < world_.dimensions; ++i)
+          if (axes & (1u << i)) d[i] = -d[i];
+        break;
+      case Boundary::Periodic:
+        for (int i = 0; i < world_.dimensions; ++i)
+          if (axes & (1u << i)) s.p[i] = d[i] > 0 ? arena.min[i] : arena.max[i];
+        if (traj) traj->push_back({s.t, s.p, mode});
+        break;
+    }
+  }
+}
+
+}  // namespace levysim

@@ -1,0 +1,201 @@
+#include "levysim/output.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "levysim/levy.hpp"
+#include "levysim/world_io.hpp"
+
+namespace levysim {
+namespace fs = std::filesystem;
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error(fmt::format("{}: write failed (disk full?)", tmp));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
+  }
+}
+
+namespace {
+
+using Buf = fmt::memory_buffer;
+
+// Shortest text that reads back to the same double; empty for NaN.
+void num(Buf& b, double v) {
+  if (std::isnan(v)) return;
+  fmt::format_to(std::back_inserter(b), "{}", v);
+}
+
+void xyz(Buf& b, const Vec3& p) {
+  num(b, p.x());
+  b.push_back(',');
+  num(b, p.y());
+  b.push_back(',');
+  num(b, p.z());
+}
+
+std::string to_string(const Buf& b) {
+  return std::string(b.data(), b.size());
+}
+
+std::string trajectory_csv(const TrialResult& r) {
+  Buf b;
+  fmt::format_to(std::back_inserter(b), "t,x,y,z,mode\n");
+  for (const auto& v : r.trajectory) {
+    num(b, v.t);
+    b.push_back(',');
+    xyz(b, v.p);
+    fmt::format_to(std::back_inserter(b), ",{}\n", to_string(v.mode));
+  }
+  return to_string(b);
+}
+
+std::string flights_csv(const TrialResult& r) {
+  Buf b;
+  fmt::format_to(std::back_inserter(b),
+                 "index,t_start,x0,y0,z0,commanded_length,executed_length,end\n");
+  for (const auto& f : r.flights_log) {
+    fmt::format_to(std::back_inserter(b), "{},", f.index);
+    num(b, f.t_start);
+    b.push_back(',');
+    xyz(b, f.p0);
+    b.push_back(',');
+    num(b, f.commanded_length);
+    b.push_back(',');
+    num(b, f.executed_length);
+    fmt::format_to(std::back_inserter(b), ",{}\n", to_string(f.end));
+  }
+  return to_string(b);
+}
+
+std::string events_csv(const TrialResult& r) {
+  Buf b;
+  fmt::format_to(std::back_inserter(b), "t,kind,reward,cluster,x,y,z\n");
+  for (const auto& e : r.events) {
+    num(b, e.t);
+    fmt::format_to(std::back_inserter(b), ",{},", to_string(e.kind));
+    if (e.reward != kNone) fmt::format_to(std::back_inserter(b), "{}", e.reward);
+    b.push_back(',');
+    if (e.cluster >= 0) fmt::format_to(std::back_inserter(b), "{}", e.cluster);
+    b.push_back(',');
+    xyz(b, e.p);
+    b.push_back('\n');
+  }
+  return to_string(b);
+}
+
+std::string rewards_csv(const TrialResult& r) {
+  Buf b;
+  fmt::format_to(std::back_inserter(b), "index,cluster,x,y,z,collected_time\n");
+  for (std::size_t i = 0; i < r.rewards.size(); ++i) {
+    fmt::format_to(std::back_inserter(b), "{},", i);
+    if (r.rewards[i].cluster >= 0)
+      fmt::format_to(std::back_inserter(b), "{}", r.rewards[i].cluster);
+    b.push_back(',');
+    xyz(b, r.rewards[i].position);
+    b.push_back(',');
+    num(b, r.first_collected[i]);
+    b.push_back('\n');
+  }
+  return to_string(b);
+}
+
+}  // namespace
+
+nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
+  using J = nlohmann::ordered_json;
+  J clusters = J::array();
+  for (std::size_t k = 0; k < r.clusters.size(); ++k) {
+    const auto& c = r.clusters[k];
+    clusters.push_back({{"index", k},
+                        {"count", c.count},
+                        {"collected", c.collected},
+                        {"first_detection_time", c.first_detection_time},
+                        {"first_detection_distance", c.first_detection_distance},
+                        {"depleted_time", c.depleted_time}});
+  }
+  J flights = {{"count", r.flights},
+               {"mode_a_distance", r.executed_total},
+               {"mean_executed_length", r.flights > 0 ? r.executed_total / r.flights : kNaN}};
+  if (w.search.policy == Policy::Levy && r.finite_flights > 0) {
+    // From the commanded lengths (the law's samples), never the executed ones.
+    const auto est = estimate_mu_from_log_mean(
+        r.commanded_log.value() / static_cast<double>(r.finite_flights),
+        static_cast<double>(r.finite_flights), w.search.max_flight / w.search.min_flight);
+    flights["mu_estimate"] = est.mu;
+    flights["mu_standard_error"] = est.standard_error;
+  }
+  const double density = static_cast<double>(r.rewards_total) / w.arena_measure();
+  return J{{"status", to_string(r.status)},
+           {"time", r.time},
+           {"distance", r.distance},
+           {"rewards_collected", r.rewards_collected},
+           {"rewards_total", r.rewards_total},
+           {"visits", r.visits},
+           {"efficiency", r.efficiency},
+           {"flights", r.flights},
+           {"seed", r.seed},
+           {"mean_free_path", mean_free_path(density, w.search.detection_radius, w.dimensions)},
+           {"flight_lengths", flights},
+           {"clusters", clusters},
+           {"arrival_order", r.arrival_order},
+           {"wall_time", r.wall_time},
+           {"world", world_to_json(w)}};
+}
+
+void write_run(const std::string& dir, const World& w, const TrialResult& r, bool full_logs) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: cannot create output folder: {}", dir, ec.message()));
+  const fs::path d(dir);
+  if (full_logs) {
+    write_file_atomic((d / "trajectory.csv").string(), trajectory_csv(r));
+    write_file_atomic((d / "flights.csv").string(), flights_csv(r));
+    write_file_atomic((d / "events.csv").string(), events_csv(r));
+    write_file_atomic((d / "rewards.csv").string(), rewards_csv(r));
+  }
+  // Last, so a folder with a summary.json holds a finished run.
+  write_file_atomic((d / "summary.json").string(), summary_json(w, r).dump(2) + "\n");
+}
+
+std::string format_summary(const World& w, const TrialResult& r) {
+  std::string s = fmt::format("{} (seed {}, {}D, {} {}): {}\n", w.name, r.seed, w.dimensions,
+                              to_string(w.search.policy), w.search.mu, to_string(r.status));
+  for (std::size_t k = 0; k < r.clusters.size(); ++k) {
+    const auto& c = r.clusters[k];
+    if (std::isnan(c.first_detection_time))
+      s += fmt::format("  cluster {}: not reached, {}/{} collected\n", k, c.collected, c.count);
+    else
+      s += fmt::format("  cluster {}: arrival at {:.1f} s after {:.1f} m, {}/{} collected{}\n", k,
+                       c.first_detection_time, c.first_detection_distance, c.collected, c.count,
+                       std::isnan(c.depleted_time)
+                           ? std::string()
+                           : fmt::format(", depleted at {:.1f} s", c.depleted_time));
+  }
+  s += fmt::format(
+      "  total: {}/{} rewards, {} visits, {:.1f} s, {:.1f} m, {} flights, {:.4g} rewards/m\n",
+      r.rewards_collected, r.rewards_total, r.visits, r.time, r.distance, r.flights, r.efficiency);
+  return s;
+}
+
+}  // namespace levysim

@@ -1,0 +1,260 @@
+#include "levysim/trial.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "levysim/agent_kinematic.hpp"
+#include "levysim/search.hpp"
+
+namespace levysim {
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::Completed:
+      return "completed";
+    case Status::MaxTime:
+      return "max_time";
+    case Status::MaxFlights:
+      return "max_flights";
+  }
+  return "?";
+}
+
+const char* to_string(EventKind k) {
+  switch (k) {
+    case EventKind::Detect:
+      return "detect";
+    case EventKind::ModeCollect:
+      return "mode_collect";
+    case EventKind::Approach:
+      return "approach";
+    case EventKind::Collect:
+      return "collect";
+    case EventKind::Visit:
+      return "visit";
+    case EventKind::ClusterFound:
+      return "cluster_found";
+    case EventKind::ClusterDepleted:
+      return "cluster_depleted";
+    case EventKind::ModeForage:
+      return "mode_forage";
+    case EventKind::End:
+      return "end";
+  }
+  return "?";
+}
+
+namespace {
+
+class Trial {
+ public:
+  Trial(const World& w, std::uint64_t seed, const TrialOptions& opt)
+      : w_(w),
+        opt_(opt),
+        field_(w, place_rewards(w, seed)),
+        policy_(w),
+        agent_(w),
+        rng_(seed, Stream::Search),
+        destructive_(w.search.foraging == Foraging::Destructive) {
+    r_.seed = seed;
+    r_.rewards_total = static_cast<std::int64_t>(field_.size());
+    r_.clusters.resize(w.rewards.clusters.size());
+    for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k)
+      r_.clusters[k].count = w.rewards.clusters[k].count;
+    if (!destructive_) visited_.assign(field_.size(), 0);
+    if (opt.full_logs) r_.first_collected.assign(field_.size(), kNaN);
+    s_.p = w.start;
+    sense_.radius = w.search.detection_radius;
+    sense_.restart_distance = w.search.restart_distance;
+  }
+
+  TrialResult run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    traj_ = opt_.full_logs ? &r_.trajectory : nullptr;
+    if (traj_) traj_->push_back({0.0, s_.p, Mode::Forage});
+    // Rewards already within r_d at the entry: Mode B from the start.
+    field_.within(s_.p, w_.search.detection_radius, seen_);
+    if (!seen_.empty()) {
+      for (const auto& v : seen_) sight(v.id);
+      collect_from(seen_[rng_.below(seen_.size())].id);
+    }
+    while (!finished()) forage();
+    event(EventKind::End, kNone);
+
+    r_.time = s_.t;
+    r_.distance = s_.distance;
+    r_.efficiency = s_.distance > 0 ? static_cast<double>(r_.visits) / s_.distance : 0.0;
+    if (opt_.full_logs) {
+      r_.rewards.reserve(field_.size());
+      for (std::size_t i = 0; i < field_.size(); ++i)
+        r_.rewards.push_back(field_.reward(static_cast<RewardId>(i)));
+    }
+    r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(r_);
+  }
+
+ private:
+  // True when the trial must end; sets the status.
+  bool finished() {
+    if (stopped_) return true;
+    const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
+    bool done = false;
+    switch (w_.stop.when) {
+      case StopWhen::AllCollected:
+        done = all;
+        break;
+      case StopWhen::AllClustersFound:
+        done = r_.arrival_order.size() == r_.clusters.size();
+        break;
+      case StopWhen::MaxTime:
+        done = all && destructive_;
+        break;  // nothing left to find
+    }
+    if (done) return stop(Status::Completed);
+    if (s_.t >= w_.stop.max_time) return stop(Status::MaxTime);
+    return false;
+  }
+
+  bool stop(Status s) {
+    r_.status = s;
+    stopped_ = true;
+    return true;
+  }
+
+  // Mode A: one flight of the policy, cut by a detection.
+  void forage() {
+    if (r_.flights >= w_.stop.max_flights) {
+      stop(Status::MaxFlights);
+      return;
+    }
+    const FlightPlan plan = policy_.next_flight(s_.p, rng_);
+    FlightRecord rec{r_.flights, s_.t, s_.p, plan.length, 0.0, LegEnd::Completed};
+    ++r_.flights;
+    const MoveResult m = agent_.move(s_, plan.direction, plan.length, field_, sense_,
+                                     w_.stop.max_time, Mode::Forage, traj_);
+    rec.executed_length = m.executed;
+    r_.executed_total += m.executed;
+    if (std::isfinite(plan.length) && plan.length > 0) {
+      r_.commanded_log.add(plan.length * inv_min_flight_);
+      ++r_.finite_flights;
+    }
+    rec.end = m.end;
+    if (opt_.full_logs) r_.flights_log.push_back(rec);
+    if (m.end == LegEnd::Detection) {
+      policy_.interrupted(s_.p);
+      event(EventKind::Detect, m.hit.id);
+      sight(m.hit.id);
+      collect_from(m.hit.id);
+    }
+  }
+
+  // Goes to reward id, stopping collect_radius short of it. False if time ran out.
+  bool approach(RewardId id) {
+    event(EventKind::Approach, id);
+    const Vec3 off = field_.offset_to(s_.p, id);
+    const double dist = off.norm();
+    const double go = dist - w_.search.collect_radius;
+    if (go <= 0) return true;
+    Sensing none;
+    const MoveResult m =
+        agent_.move(s_, off / dist, go, field_, none, w_.stop.max_time, Mode::Collect, traj_);
+    return m.end != LegEnd::Stopped;
+  }
+
+  // Mode B, entered with `target` within r_d.
+  void collect_from(RewardId target) {
+    event(EventKind::ModeCollect, target);
+    if (!destructive_) {
+      // Non-destructive (Viswanathan et al.): visit the detected reward; the next flight
+      // starts there, blind to it until the searcher is r_o away. Every visited reward
+      // keeps that rule, not only the last: two rewards within r_d of each other would
+      // otherwise hold the searcher in an endless back-and-forth of visits.
+      if (approach(target)) {
+        take(target);
+        if (std::find(sense_.hidden.begin(), sense_.hidden.end(), target) == sense_.hidden.end())
+          sense_.hidden.push_back(target);
+      }
+      event(EventKind::ModeForage, kNone);
+      return;
+    }
+    for (;;) {
+      if (!approach(target)) return;  // out of time; finished() reports it
+      take(target);
+      field_.within(s_.p, w_.search.collect_radius, seen_);
+      for (const auto& v : seen_) take(v.id);
+      if (finished()) return;
+      field_.within(s_.p, w_.search.detection_radius, seen_);
+      if (seen_.empty()) break;
+      for (const auto& v : seen_) sight(v.id);
+      target = seen_[rng_.below(seen_.size())].id;
+    }
+    event(EventKind::ModeForage, kNone);
+  }
+
+  // Collects (DF) or visits (NDF) a reward.
+  void take(RewardId id) {
+    const auto i = static_cast<std::size_t>(id);
+    bool first = true;
+    if (destructive_) {
+      field_.remove(id);
+    } else {
+      first = !visited_[i];
+      visited_[i] = 1;
+    }
+    ++r_.visits;
+    event(destructive_ ? EventKind::Collect : EventKind::Visit, id);
+    if (!first) return;
+    ++r_.rewards_collected;
+    if (opt_.full_logs) r_.first_collected[i] = s_.t;
+    const int c = field_.reward(id).cluster;
+    if (c < 0) return;
+    auto& cs = r_.clusters[static_cast<std::size_t>(c)];
+    if (++cs.collected == cs.count) {
+      cs.depleted_time = s_.t;
+      event(EventKind::ClusterDepleted, id);
+    }
+  }
+
+  // A reward is within r_d: the first of its cluster marks the cluster's arrival.
+  void sight(RewardId id) {
+    const int c = field_.reward(id).cluster;
+    if (c < 0) return;
+    auto& cs = r_.clusters[static_cast<std::size_t>(c)];
+    if (!std::isnan(cs.first_detection_time)) return;
+    cs.first_detection_time = s_.t;
+    cs.first_detection_distance = s_.distance;
+    r_.arrival_order.push_back(c);
+    event(EventKind::ClusterFound, id);
+  }
+
+  void event(EventKind k, RewardId id) {
+    if (!opt_.full_logs) return;
+    const int c = id == kNone ? -1 : field_.reward(id).cluster;
+    r_.events.push_back({s_.t, k, id, c, s_.p});
+  }
+
+  const World& w_;
+  TrialOptions opt_;
+  RewardField field_;
+  SearchPolicy policy_;
+  KinematicAgent agent_;
+  Rng rng_;
+  bool destructive_;
+  AgentState s_;
+  Sensing sense_;
+  TrialResult r_;
+  std::vector<TrajectoryPoint>* traj_ = nullptr;
+  std::vector<Sighting> seen_;
+  std::vector<std::uint8_t> visited_;
+  bool stopped_ = false;
+  double inv_min_flight_ = 1.0 / w_.search.min_flight;
+};
+
+}  // namespace
+
+TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions& options) {
+  return Trial(world, seed, options).run();
+}
+
+}  // namespace levysim

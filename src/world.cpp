@@ -1,0 +1,208 @@
+#include "levysim/world.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace levysim {
+
+double World::arena_measure() const {
+  double m = 1.0;
+  for (int i = 0; i < dimensions; ++i) m *= arena.max[i] - arena.min[i];
+  return m;
+}
+
+std::int64_t World::poisson_count() const {
+  const double n = std::round(rewards.poisson_density * arena_measure());
+  return std::isfinite(n) && n < 9e18 ? static_cast<std::int64_t>(n) : INT64_MAX;
+}
+
+std::int64_t World::total_rewards() const {
+  std::int64_t n = static_cast<std::int64_t>(rewards.points.size());
+  for (const auto& c : rewards.clusters) n += std::max<std::int64_t>(0, c.count);
+  const std::int64_t p = poisson_count();
+  return p > kMaxRewards ? p : n + p;
+}
+
+double mean_free_path(double density, double r, int dimensions) {
+  if (!(density > 0)) return kInf;
+  return dimensions == 2 ? 1.0 / (2.0 * density * r) : 1.0 / (std::numbers::pi * density * r * r);
+}
+
+namespace {
+
+class Checker {
+ public:
+  explicit Checker(std::vector<Problem>& out) : out_(out) {}
+  void fail(std::string key, std::string message) {
+    out_.push_back({std::move(key), std::move(message)});
+  }
+  bool finite(const std::string& key, double v) {
+    if (std::isfinite(v)) return true;
+    fail(key, fmt::format("must be a finite number, got {}", v));
+    return false;
+  }
+  void positive(const std::string& key, double v) {
+    if (finite(key, v) && !(v > 0)) fail(key, fmt::format("must be > 0, got {}", v));
+  }
+  void inside(const std::string& key, const Vec3& p, const World& w) {
+    for (int i = 0; i < w.dimensions; ++i) {
+      if (!finite(key, p[i])) return;
+      if (p[i] < w.arena.min[i] || p[i] > w.arena.max[i]) {
+        fail(key, fmt::format("lies outside the arena (axis {}: {} not in [{}, {}])", "xyz"[i],
+                              p[i], w.arena.min[i], w.arena.max[i]));
+        return;
+      }
+    }
+  }
+
+ private:
+  std::vector<Problem>& out_;
+};
+
+}  // namespace
+
+std::vector<Problem> validate(World& w) {
+  std::vector<Problem> problems;
+  Checker c(problems);
+
+  if (w.name.empty() || w.name.size() > 100 || w.name[0] == '.' ||
+      w.name.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos)
+    c.fail("name",
+           "must be 1 to 100 characters of letters, digits, '_', '-' or '.', not starting "
+           "with '.' (it names the output folder)");
+  if (w.dimensions != 2 && w.dimensions != 3) {
+    c.fail("dimensions", fmt::format("must be 2 or 3, got {}", w.dimensions));
+    return problems;  // every vector check below depends on it
+  }
+  for (int i = w.dimensions; i < 3; ++i) w.arena.min[i] = w.arena.max[i] = w.start[i] = 0.0;
+
+  bool arena_ok = true;
+  for (int i = 0; i < w.dimensions; ++i) {
+    if (!c.finite("arena.min", w.arena.min[i]) || !c.finite("arena.max", w.arena.max[i])) {
+      arena_ok = false;
+    } else if (!(w.arena.max[i] > w.arena.min[i])) {
+      c.fail("arena.max", fmt::format("must exceed arena.min on every axis (axis {}: {} <= {})",
+                                      "xyz"[i], w.arena.max[i], w.arena.min[i]));
+      arena_ok = false;
+    }
+  }
+
+  auto& s = w.search;
+  c.positive("search.detection_radius", s.detection_radius);
+  c.positive("search.collect_radius", s.collect_radius);
+  c.positive("search.speed", s.speed);
+  if (c.finite("search.mu", s.mu) && !(s.mu > 1.0 && s.mu <= 3.0))
+    c.fail("search.mu", fmt::format("must be in (1, 3], got {}", s.mu));
+  if (std::isfinite(s.detection_radius)) {
+    if (s.min_flight < 0) s.min_flight = s.detection_radius;
+    if (s.restart_distance < 0) s.restart_distance = s.detection_radius;
+    if (s.step_length < 0) s.step_length = s.detection_radius;
+  }
+  c.positive("search.min_flight", s.min_flight);
+  c.positive("search.step_length", s.step_length);
+  if (std::isnan(s.max_flight) || !(s.max_flight > s.min_flight))
+    c.fail("search.max_flight",
+           fmt::format("must exceed search.min_flight ({}), got {}", s.min_flight, s.max_flight));
+  if (c.finite("search.restart_distance", s.restart_distance) &&
+      s.restart_distance < s.detection_radius)
+    c.fail("search.restart_distance",
+           fmt::format("must be >= search.detection_radius ({}), got {}: a visited reward must be "
+                       "left behind before it can be detected again",
+                       s.detection_radius, s.restart_distance));
+  if (s.collect_radius > s.detection_radius)
+    c.fail("search.collect_radius",
+           fmt::format("must not exceed search.detection_radius ({}), got {}", s.detection_radius,
+                       s.collect_radius));
+
+  if (arena_ok) {
+    c.inside("start", w.start, w);
+    double extent = 0;
+    for (int i = 0; i < w.dimensions; ++i)
+      extent = std::max(extent, w.arena.max[i] - w.arena.min[i]);
+    if (s.detection_radius >= extent)
+      c.fail("search.detection_radius",
+             fmt::format("covers the whole arena ({} m >= {} m): nothing would be searched",
+                         s.detection_radius, extent));
+  }
+
+  for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
+    const auto& cl = w.rewards.clusters[k];
+    const std::string key = fmt::format("rewards.clusters[{}]", k);
+    if (arena_ok) c.inside(key + ".center", cl.center, w);
+    c.positive(key + ".radius", cl.radius);
+    if (cl.count < 0) c.fail(key + ".count", fmt::format("must be >= 0, got {}", cl.count));
+  }
+  for (std::size_t k = 0; k < w.rewards.points.size(); ++k)
+    if (arena_ok) c.inside(fmt::format("rewards.points[{}]", k), w.rewards.points[k], w);
+  if (c.finite("rewards.poisson.density", w.rewards.poisson_density) &&
+      w.rewards.poisson_density < 0)
+    c.fail("rewards.poisson.density",
+           fmt::format("must be >= 0, got {}", w.rewards.poisson_density));
+  if (arena_ok && w.total_rewards() > kMaxRewards)
+    c.fail("rewards", fmt::format("places {} rewards, more than the limit of {}", w.total_rewards(),
+                                  kMaxRewards));
+
+  c.positive("stop.max_time", w.stop.max_time);
+  if (w.stop.max_flights <= 0)
+    c.fail("stop.max_flights", fmt::format("must be > 0, got {}", w.stop.max_flights));
+  if (w.stop.when == StopWhen::AllClustersFound && w.rewards.clusters.empty())
+    c.fail("stop.when", "is all_clusters_found but the world has no clusters");
+  if (w.agent.type == AgentType::Quadrotor)
+    c.fail("agent.type", "quadrotor is not built yet; use kinematic");
+  if (w.search.policy == Policy::Lawnmower && w.search.foraging == Foraging::NonDestructive)
+    c.fail("search.policy", "lawnmower supports destructive foraging only");
+  return problems;
+}
+
+const char* to_string(Boundary b) {
+  switch (b) {
+    case Boundary::Truncate:
+      return "truncate";
+    case Boundary::Reflect:
+      return "reflect";
+    case Boundary::Periodic:
+      return "periodic";
+  }
+  return "?";
+}
+const char* to_string(Policy p) {
+  switch (p) {
+    case Policy::Levy:
+      return "levy";
+    case Policy::Brownian:
+      return "brownian";
+    case Policy::Ballistic:
+      return "ballistic";
+    case Policy::Lawnmower:
+      return "lawnmower";
+  }
+  return "?";
+}
+const char* to_string(Foraging f) {
+  return f == Foraging::Destructive ? "destructive" : "non_destructive";
+}
+const char* to_string(StopWhen s) {
+  switch (s) {
+    case StopWhen::AllCollected:
+      return "all_collected";
+    case StopWhen::AllClustersFound:
+      return "all_clusters_found";
+    case StopWhen::MaxTime:
+      return "max_time";
+  }
+  return "?";
+}
+const char* to_string(ClusterShape c) {
+  return c == ClusterShape::Uniform ? "uniform" : "gaussian";
+}
+const char* to_string(StepDistribution s) {
+  return s == StepDistribution::Exponential ? "exponential" : "gaussian";
+}
+const char* to_string(AgentType a) {
+  return a == AgentType::Kinematic ? "kinematic" : "quadrotor";
+}
+
+}  // namespace levysim

@@ -1,0 +1,454 @@
+#include "levysim/world_io.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <variant>
+
+namespace levysim {
+namespace {
+
+const std::map<std::string, std::vector<std::string>>& schema() {
+  static const std::map<std::string, std::vector<std::string>> keys = {
+      {"", {"name", "seed", "dimensions", "arena", "start", "rewards", "search", "agent", "stop"}},
+      {"arena", {"min", "max", "boundary"}},
+      {"rewards", {"clusters", "poisson", "points"}},
+      {"rewards.clusters[]", {"center", "radius", "count", "distribution"}},
+      {"rewards.poisson", {"density"}},
+      {"search",
+       {"policy", "mu", "min_flight", "max_flight", "detection_radius", "collect_radius",
+        "restart_distance", "foraging", "speed", "step_length", "step_distribution"}},
+      {"agent", {"type"}},
+      {"stop", {"max_time", "max_flights", "when"}},
+  };
+  return keys;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Errors raised while reading; formatted with locations at the end.
+struct ReadError {
+  std::string key;
+  std::string message;
+  YAML::Mark mark;
+};
+
+// Walks the YAML tree, remembering where every key path was written.
+class Reader {
+ public:
+  std::map<std::string, YAML::Mark> marks;
+
+  void record(const std::string& key, const YAML::Node& n) { marks.emplace(key, n.Mark()); }
+
+  [[noreturn]] void fail(const std::string& key, const YAML::Node& n, std::string msg) {
+    throw ReadError{key, std::move(msg), n.Mark()};
+  }
+
+  // Checks that `n` is a map with only known keys (section names a schema entry).
+  void check_map(const YAML::Node& n, const std::string& key, const std::string& section) {
+    if (!n.IsMap()) fail(key.empty() ? "(top level)" : key, n, "must be a map of keys");
+    const auto& allowed = schema().at(section);
+    for (const auto& kv : n) {
+      const auto name = kv.first.as<std::string>();
+      if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+      std::string best;
+      std::size_t best_d = 1000;
+      for (const auto& a : allowed) {
+        const auto d = edit_distance(name, a);
+        if (d < best_d) best_d = d, best = a;
+      }
+      const std::string full = key.empty() ? name : key + "." + name;
+      std::string msg = "unknown key";
+      if (best_d <= std::max<std::size_t>(2, name.size() / 3))
+        msg += fmt::format("; did you mean '{}'?", best);
+      else
+        msg += fmt::format("; valid keys here: {}", fmt::join(allowed, ", "));
+      fail(full, kv.first, msg);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& key) {
+    record(key, n);
+    if (!n.IsScalar()) fail(key, n, "must be a number");
+    const auto& s = n.Scalar();
+    // yaml-cpp's own conversion accepts .inf and .nan; reject anything with trailing text.
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, n, fmt::format("must be a number, got '{}'", s));
+    }
+    return v;
+  }
+
+  std::int64_t integer(const YAML::Node& n, const std::string& key) {
+    const double v = number(n, key);
+    if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9.0e15)
+      fail(key, n, fmt::format("must be a whole number, got '{}'", n.Scalar()));
+    return static_cast<std::int64_t>(v);
+  }
+
+  std::string text(const YAML::Node& n, const std::string& key) {
+    record(key, n);
+    if (!n.IsScalar()) fail(key, n, "must be a string");
+    return n.Scalar();
+  }
+
+  template <class E>
+  E choice(const YAML::Node& n, const std::string& key, std::initializer_list<E> options) {
+    const auto s = text(n, key);
+    std::vector<std::string> names;
+    for (E e : options) {
+      if (s == to_string(e)) return e;
+      names.emplace_back(to_string(e));
+    }
+    fail(key, n, fmt::format("must be one of {}, got '{}'", fmt::join(names, " | "), s));
+  }
+
+  Vec3 vector(const YAML::Node& n, const std::string& key, int dims) {
+    record(key, n);
+    if (!n.IsSequence() || static_cast<int>(n.size()) != dims)
+      fail(key, n,
+           fmt::format("must be a list of {} numbers (dimensions is {}){}", dims, dims,
+                       n.IsSequence() ? fmt::format(", got {}", n.size()) : std::string()));
+    Vec3 v = Vec3::Zero();
+    for (int i = 0; i < dims; ++i) v[i] = number(n[i], fmt::format("{}[{}]", key, i));
+    return v;
+  }
+};
+
+World read_world(const YAML::Node& root, Reader& r) {
+  World w;
+  r.check_map(root, "", "");
+  if (auto n = root["name"]) w.name = r.text(n, "name");
+  if (auto n = root["seed"]) {
+    const auto v = r.integer(n, "seed");
+    if (v < 0) r.fail("seed", n, "must be >= 0");
+    w.seed = static_cast<std::uint64_t>(v);
+  }
+  if (auto n = root["dimensions"]) {
+    const auto d = r.integer(n, "dimensions");
+    if (d != 2 && d != 3) r.fail("dimensions", n, fmt::format("must be 2 or 3, got {}", d));
+    w.dimensions = static_cast<int>(d);
+  }
+  const int dims = w.dimensions;
+  if (dims == 3) w.arena.min.z() = -100, w.arena.max.z() = 100;
+
+  if (auto a = root["arena"]) {
+    r.record("arena", a);
+    r.check_map(a, "arena", "arena");
+    if (auto n = a["min"]) w.arena.min = r.vector(n, "arena.min", dims);
+    if (auto n = a["max"]) w.arena.max = r.vector(n, "arena.max", dims);
+    if (auto n = a["boundary"])
+      w.arena.boundary = r.choice(n, "arena.boundary",
+                                  {Boundary::Truncate, Boundary::Reflect, Boundary::Periodic});
+  }
+  if (auto n = root["start"]) w.start = r.vector(n, "start", dims);
+
+  if (auto rw = root["rewards"]) {
+    r.record("rewards", rw);
+    r.check_map(rw, "rewards", "rewards");
+    if (auto cl = rw["clusters"]) {
+      r.record("rewards.clusters", cl);
+      if (!cl.IsSequence()) r.fail("rewards.clusters", cl, "must be a list of clusters");
+      for (std::size_t k = 0; k < cl.size(); ++k) {
+        const auto key = fmt::format("rewards.clusters[{}]", k);
+        const auto& c = cl[k];
+        r.record(key, c);
+        r.check_map(c, key, "rewards.clusters[]");
+        ClusterDef def;
+        if (!c["center"]) r.fail(key + ".center", c, "is required");
+        def.center = r.vector(c["center"], key + ".center", dims);
+        if (auto n = c["radius"]) def.radius = r.number(n, key + ".radius");
+        if (auto n = c["count"]) def.count = r.integer(n, key + ".count");
+        if (auto n = c["distribution"])
+          def.distribution =
+              r.choice(n, key + ".distribution", {ClusterShape::Uniform, ClusterShape::Gaussian});
+        w.rewards.clusters.push_back(def);
+      }
+    }
+    if (auto p = rw["poisson"]) {
+      r.check_map(p, "rewards.poisson", "rewards.poisson");
+      if (auto n = p["density"]) w.rewards.poisson_density = r.number(n, "rewards.poisson.density");
+    }
+    if (auto pts = rw["points"]) {
+      r.record("rewards.points", pts);
+      if (!pts.IsSequence()) r.fail("rewards.points", pts, "must be a list of positions");
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        w.rewards.points.push_back(r.vector(pts[k], fmt::format("rewards.points[{}]", k), dims));
+    }
+  }
+
+  if (auto s = root["search"]) {
+    r.record("search", s);
+    r.check_map(s, "search", "search");
+    auto& d = w.search;
+    if (auto n = s["policy"])
+      d.policy = r.choice(n, "search.policy",
+                          {Policy::Levy, Policy::Brownian, Policy::Ballistic, Policy::Lawnmower});
+    if (auto n = s["mu"]) d.mu = r.number(n, "search.mu");
+    if (auto n = s["min_flight"]) d.min_flight = r.number(n, "search.min_flight");
+    if (auto n = s["max_flight"]) d.max_flight = r.number(n, "search.max_flight");
+    if (auto n = s["detection_radius"]) d.detection_radius = r.number(n, "search.detection_radius");
+    if (auto n = s["collect_radius"]) d.collect_radius = r.number(n, "search.collect_radius");
+    if (auto n = s["restart_distance"]) d.restart_distance = r.number(n, "search.restart_distance");
+    if (auto n = s["foraging"])
+      d.foraging =
+          r.choice(n, "search.foraging", {Foraging::Destructive, Foraging::NonDestructive});
+    if (auto n = s["speed"]) d.speed = r.number(n, "search.speed");
+    if (auto n = s["step_length"]) d.step_length = r.number(n, "search.step_length");
+    if (auto n = s["step_distribution"])
+      d.step_distribution = r.choice(n, "search.step_distribution",
+                                     {StepDistribution::Exponential, StepDistribution::Gaussian});
+    // Negative sentinels mean "not set"; a user writing a negative value gets a range error.
+    for (auto [key, v] : {std::pair{"min_flight", &d.min_flight},
+                          {"restart_distance", &d.restart_distance},
+                          {"step_length", &d.step_length}})
+      if (s[key] && *v < 0) r.fail(std::string("search.") + key, s[key], "must be > 0");
+  }
+  if (auto a = root["agent"]) {
+    r.record("agent", a);
+    r.check_map(a, "agent", "agent");
+    if (auto n = a["type"])
+      w.agent.type = r.choice(n, "agent.type", {AgentType::Kinematic, AgentType::Quadrotor});
+  }
+  if (auto s = root["stop"]) {
+    r.record("stop", s);
+    r.check_map(s, "stop", "stop");
+    if (auto n = s["max_time"]) w.stop.max_time = r.number(n, "stop.max_time");
+    if (auto n = s["max_flights"]) w.stop.max_flights = r.integer(n, "stop.max_flights");
+    if (auto n = s["when"])
+      w.stop.when = r.choice(
+          n, "stop.when", {StopWhen::AllCollected, StopWhen::AllClustersFound, StopWhen::MaxTime});
+  }
+  return w;
+}
+
+struct Override {
+  std::string key, value, text;
+};
+
+// Splits "rewards.clusters[1].radius" into map keys and list indices.
+std::vector<std::variant<std::string, std::size_t>> split_key(const Override& o) {
+  std::vector<std::variant<std::string, std::size_t>> parts;
+  std::string cur;
+  const auto& k = o.key;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const char ch = k[i];
+    if (ch == '.') {
+      if (!cur.empty()) parts.emplace_back(cur);
+      cur.clear();
+    } else if (ch == '[') {
+      if (!cur.empty()) parts.emplace_back(cur);
+      cur.clear();
+      const auto close = k.find(']', i);
+      const auto idx = k.substr(i + 1, close == std::string::npos ? 0 : close - i - 1);
+      if (close == std::string::npos || idx.empty() ||
+          idx.find_first_not_of("0123456789") != std::string::npos)
+        throw WorldError(fmt::format("--set {}: bad list index in key '{}'", o.text, k));
+      parts.emplace_back(static_cast<std::size_t>(std::stoull(idx)));
+      i = close;
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) parts.emplace_back(cur);
+  if (parts.empty()) throw WorldError(fmt::format("--set {}: empty key", o.text));
+  return parts;
+}
+
+void apply_override(YAML::Node root, const Override& o) {
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    throw WorldError(fmt::format("--set {}: value is not valid YAML: {}", o.text, e.msg));
+  }
+  const auto parts = split_key(o);
+  // yaml-cpp nodes are handles: walk by reassigning, creating maps on the way.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    YAML::Node next;
+    if (auto* name = std::get_if<std::string>(&parts[i])) {
+      if (cur.IsDefined() && !cur.IsNull() && !cur.IsMap())
+        throw WorldError(fmt::format("--set {}: '{}' is not a map", o.text, *name));
+      next = cur[*name];
+    } else {
+      const auto idx = std::get<std::size_t>(parts[i]);
+      if (!cur.IsSequence() || idx >= cur.size())
+        throw WorldError(
+            fmt::format("--set {}: list index {} is out of range (the list has {} items)", o.text,
+                        idx, cur.IsSequence() ? cur.size() : 0));
+      next = cur[idx];
+    }
+    chain.push_back(next);
+  }
+  YAML::Node parent = chain.back();
+  if (auto* name = std::get_if<std::string>(&parts.back())) {
+    parent[*name] = value;
+  } else {
+    const auto idx = std::get<std::size_t>(parts.back());
+    if (!parent.IsSequence() || idx >= parent.size())
+      throw WorldError(fmt::format("--set {}: list index {} is out of range", o.text, idx));
+    parent[idx] = value;
+  }
+}
+
+bool key_under(const std::string& key, const std::string& prefix) {
+  if (key.compare(0, prefix.size(), prefix) != 0) return false;
+  return key.size() == prefix.size() || key[prefix.size()] == '.' || key[prefix.size()] == '[';
+}
+
+std::string locate(const std::string& source, const std::vector<Override>& overrides,
+                   const std::map<std::string, YAML::Mark>& marks, const std::string& key,
+                   const YAML::Mark* mark) {
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+    if (key_under(key, it->key)) return "--set " + it->text;
+  if (mark == nullptr) {
+    // The longest recorded key path that contains this key (a problem about a default
+    // value points at its parent section, or the file itself).
+    std::string probe = key;
+    while (!probe.empty()) {
+      auto m = marks.find(probe);
+      if (m != marks.end()) {
+        mark = &m->second;
+        break;
+      }
+      const auto cut = probe.find_last_of(".[");
+      probe = cut == std::string::npos ? std::string() : probe.substr(0, cut);
+    }
+  }
+  if (mark == nullptr || mark->line < 0) return source;
+  return fmt::format("{}:{}:{}", source, mark->line + 1, mark->column + 1);
+}
+
+}  // namespace
+
+const std::vector<std::string>& world_keys(const std::string& section) {
+  return schema().at(section);
+}
+
+World load_world_text(const std::string& text, const std::string& source,
+                      const std::vector<std::string>& override_texts) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw WorldError(fmt::format("{}:{}:{}: malformed YAML: {}", source, e.mark.line + 1,
+                                 e.mark.column + 1, e.msg));
+  }
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+
+  std::vector<Override> overrides;
+  for (const auto& t : override_texts) {
+    const auto eq = t.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw WorldError(fmt::format("--set {}: expected key.path=value", t));
+    overrides.push_back({t.substr(0, eq), t.substr(eq + 1), t});
+    if (root.IsMap() || root.IsNull()) apply_override(root, overrides.back());
+  }
+
+  Reader reader;
+  World world;
+  try {
+    world = read_world(root, reader);
+  } catch (const ReadError& e) {
+    throw WorldError(fmt::format(
+        "{}: {}: {}", locate(source, overrides, reader.marks, e.key, &e.mark), e.key, e.message));
+  } catch (const YAML::Exception& e) {
+    throw WorldError(
+        fmt::format("{}:{}:{}: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  const auto problems = validate(world);
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) {
+      if (!msg.empty()) msg += '\n';
+      msg += fmt::format("{}: {}: {}", locate(source, overrides, reader.marks, p.key, nullptr),
+                         p.key, p.message);
+    }
+    throw WorldError(msg);
+  }
+  return world;
+}
+
+World load_world(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw WorldError(fmt::format("{}: cannot open world file", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return load_world_text(ss.str(), path, overrides);
+}
+
+nlohmann::ordered_json world_to_json(const World& w) {
+  using J = nlohmann::ordered_json;
+  auto vec = [&](const Vec3& v) {
+    J a = J::array();
+    for (int i = 0; i < w.dimensions; ++i) a.push_back(v[i]);
+    return a;
+  };
+  // JSON has no infinity: an unbounded length is written as null.
+  auto num = [](double v) { return std::isfinite(v) ? J(v) : J(nullptr); };
+  J clusters = J::array();
+  for (const auto& c : w.rewards.clusters)
+    clusters.push_back({{"center", vec(c.center)},
+                        {"radius", c.radius},
+                        {"count", c.count},
+                        {"distribution", to_string(c.distribution)}});
+  J points = J::array();
+  for (const auto& p : w.rewards.points) points.push_back(vec(p));
+  const auto& s = w.search;
+  return J{
+      {"name", w.name},
+      {"seed", w.seed},
+      {"dimensions", w.dimensions},
+      {"arena",
+       {{"min", vec(w.arena.min)},
+        {"max", vec(w.arena.max)},
+        {"boundary", to_string(w.arena.boundary)}}},
+      {"start", vec(w.start)},
+      {"rewards",
+       {{"clusters", clusters},
+        {"poisson", {{"density", w.rewards.poisson_density}}},
+        {"points", points}}},
+      {"search",
+       {{"policy", to_string(s.policy)},
+        {"mu", s.mu},
+        {"min_flight", s.min_flight},
+        {"max_flight", num(s.max_flight)},
+        {"detection_radius", s.detection_radius},
+        {"collect_radius", s.collect_radius},
+        {"restart_distance", s.restart_distance},
+        {"foraging", to_string(s.foraging)},
+        {"speed", s.speed},
+        {"step_length", s.step_length},
+        {"step_distribution", to_string(s.step_distribution)}}},
+      {"agent", {{"type", to_string(w.agent.type)}}},
+      {"stop",
+       {{"max_time", w.stop.max_time},
+        {"max_flights", w.stop.max_flights},
+        {"when", to_string(w.stop.when)}}},
+  };
+}
+
+}  // namespace levysim

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(levysim_tests
+  agent_kinematic_test.cpp
+  levy_test.cpp
+  rewards_test.cpp
+  search_test.cpp
+  trial_test.cpp
+  world_io_test.cpp
+)
+target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main)
+target_compile_options(levysim_tests PRIVATE ${LEVYSIM_WARNINGS})
+target_compile_definitions(levysim_tests PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)
+
+# The CLI itself, end to end: every shipped world, bad input, help.
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+
+# Formatting is part of the build's contract: every C++ file as clang-format leaves it.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE LEVYSIM_CXX_FILES CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp
+    ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+  add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${LEVYSIM_CXX_FILES})
+endif()

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# End-to-end checks of the levysim command line: every shipped world runs; bad input
+# exits 2 with file, line and key and writes nothing; help and validate work.
+set -u
+bin=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_CODE COMMAND...
+  local name=$1 want=$2
+  shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local got=$?
+  if [ "$got" != "$want" ]; then
+    echo "FAIL $name: exit $got, expected $want"; cat "$tmp/out" "$tmp/err"; fail=1
+  else
+    echo "ok   $name"
+  fi
+}
+
+cd "$src" || exit 1
+for w in worlds/*.yaml; do
+  n=$(basename "$w" .yaml)
+  check "run $n" 0 "$bin" run "$w" --set stop.max_time=3000 --out "$tmp/$n" --quiet
+  for f in summary.json trajectory.csv flights.csv events.csv rewards.csv; do
+    [ -s "$tmp/$n/$f" ] || { echo "FAIL $n: no $f"; fail=1; }
+  done
+  check "validate $n" 0 "$bin" validate "$w"
+done
+
+check "summary logs" 0 "$bin" run --logs summary --out "$tmp/lean" --quiet
+[ -f "$tmp/lean/summary.json" ] && [ ! -e "$tmp/lean/trajectory.csv" ] || { echo "FAIL summary logs wrote CSVs"; fail=1; }
+check "refuse to overwrite" 2 "$bin" run --logs summary --out "$tmp/lean" --quiet
+check "force overwrite" 0 "$bin" run --logs summary --out "$tmp/lean" --quiet --force
+
+printf 'name: bad\nsearch:\n  mu: 0.5\n' >"$tmp/bad.yaml"
+check "bad world" 2 "$bin" run "$tmp/bad.yaml" --out "$tmp/bad_out"
+grep -q "bad.yaml:3:7: search.mu: must be in (1, 3]" "$tmp/err" || { echo "FAIL bad world message: $(cat "$tmp/err")"; fail=1; }
+[ ! -e "$tmp/bad_out" ] || { echo "FAIL bad world wrote output"; fail=1; }
+check "bad --set" 2 "$bin" run --set search.speed=-1 --out "$tmp/bad_set"
+grep -q -- "--set search.speed=-1: search.speed: must be > 0" "$tmp/err" || { echo "FAIL bad --set message"; fail=1; }
+check "missing world" 2 "$bin" run "$tmp/nope.yaml"
+check "bad option" 2 "$bin" run --logs sometimes
+check "help" 0 "$bin" --help
+check "run help" 0 "$bin" run --help
+grep -q -- "--set" "$tmp/out" || { echo "FAIL run --help does not mention --set"; fail=1; }
+check "table" 0 "$bin" table "$tmp/paper_two_clusters" "$tmp/lean"
+grep -q "paper_two_clusters" "$tmp/out" || { echo "FAIL table"; fail=1; }
+check "table of nothing" 2 "$bin" table "$tmp/none"
+check "bench" 0 "$bin" bench --flights 20000 --repeats 1
+
+[ $fail = 0 ] && echo "cli: all passed"
+exit $fail

@@ -1,0 +1,306 @@
+#include "levysim/trial.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "levysim/agent_kinematic.hpp"
+#include "levysim/levy.hpp"
+#include "levysim/output.hpp"
+#include "levysim/world_io.hpp"
+#include "stats.hpp"
+
+namespace levysim {
+namespace {
+
+namespace fs = std::filesystem;
+
+World paper(const std::string& name, std::vector<std::string> sets = {}) {
+  return load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/" + name + ".yaml", sets);
+}
+
+double segment_distance(const Vec3& q, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - q).norm();
+}
+
+// The model's invariants, checked by brute force on the logs of a destructive run.
+void check_destructive_invariants(const World& w, const TrialResult& r) {
+  const double rd = w.search.detection_radius, rc = w.search.collect_radius;
+  auto alive_at = [&](std::size_t i, double t) {
+    return std::isnan(r.first_collected[i]) || r.first_collected[i] > t;
+  };
+  // 1. No forage segment passes closer than r_d to a reward alive at the time.
+  for (std::size_t k = 1; k < r.trajectory.size(); ++k) {
+    const auto& a = r.trajectory[k - 1];
+    const auto& b = r.trajectory[k];
+    if (b.mode != Mode::Forage) continue;
+    for (std::size_t i = 0; i < r.rewards.size(); ++i) {
+      if (!alive_at(i, b.t)) continue;
+      ASSERT_GE(segment_distance(r.rewards[i].position, a.p, b.p), rd - 1e-9)
+          << "reward " << i << " missed on segment " << k;
+    }
+  }
+  // 2. Detections happen at exactly r_d; collections within collect_radius; each reward
+  //    collected once; after mode_forage nothing alive is within r_d.
+  std::vector<int> collected(r.rewards.size(), 0);
+  std::int64_t n_collect = 0;
+  for (const auto& e : r.events) {
+    if (e.kind == EventKind::Detect) {
+      ASSERT_NEAR((r.rewards[e.reward].position - e.p).norm(), rd, 1e-9);
+    }
+    if (e.kind == EventKind::Collect) {
+      ASSERT_LE((r.rewards[e.reward].position - e.p).norm(), rc + 1e-9);
+      ASSERT_EQ(++collected[e.reward], 1) << "reward " << e.reward << " collected twice";
+      ++n_collect;
+    }
+    if (e.kind == EventKind::ModeForage) {
+      for (std::size_t i = 0; i < r.rewards.size(); ++i) {
+        if (alive_at(i, e.t)) {
+          ASSERT_GT((r.rewards[i].position - e.p).norm(), rd);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(n_collect, r.rewards_collected);
+  EXPECT_EQ(r.visits, r.rewards_collected);
+}
+
+TEST(Trial, PaperWorldsKeepTheModelInvariants) {
+  for (const char* name : {"paper_single_cluster", "paper_two_clusters"}) {
+    const World w = paper(name);
+    const TrialResult r = run_trial(w, 1);
+    EXPECT_EQ(r.status, Status::Completed) << name;
+    EXPECT_EQ(r.rewards_collected, r.rewards_total);
+    check_destructive_invariants(w, r);
+  }
+  const World w3 = paper("paper_four_clusters_3d", {"stop.max_time=8000"});
+  const TrialResult r3 = run_trial(w3, 2);
+  EXPECT_EQ(r3.status, Status::MaxTime);
+  EXPECT_DOUBLE_EQ(r3.time, 8000.0);
+  check_destructive_invariants(w3, r3);
+}
+
+TEST(Trial, OtherPoliciesAndBoundariesKeepTheInvariants) {
+  for (const auto& sets :
+       std::vector<std::vector<std::string>>{{"search.policy=ballistic"},
+                                             {"search.policy=brownian"},
+                                             {"search.policy=lawnmower"},
+                                             {"arena.boundary=reflect"},
+                                             {"search.mu=1.2", "search.max_flight=300"}}) {
+    const World w = paper("paper_two_clusters", sets);
+    const TrialResult r = run_trial(w, 3);
+    check_destructive_invariants(w, r);
+  }
+}
+
+TEST(Trial, ModeAAndModeBInOrderOnAHandBuiltWorld) {
+  // The lawnmower is deterministic: start (0, 0); lanes at y = 5, 15, ... (r_d = 5);
+  // one reward at (50, 5) on the first lane.
+  const World w = load_world_text(R"(
+dimensions: 2
+arena: {min: [0, 0], max: [100, 100]}
+start: [0, 0]
+rewards: {points: [[50, 5]]}
+search: {policy: lawnmower, detection_radius: 5, collect_radius: 0.5, speed: 2}
+)",
+                                  "hand");
+  const TrialResult r = run_trial(w, 1);
+  ASSERT_EQ(r.status, Status::Completed);
+  std::vector<EventKind> kinds;
+  for (const auto& e : r.events) kinds.push_back(e.kind);
+  EXPECT_EQ(kinds,
+            (std::vector<EventKind>{EventKind::Detect, EventKind::ModeCollect, EventKind::Approach,
+                                    EventKind::Collect, EventKind::End}));
+  // Detected where the lane meets the detection circle: 5 m to the lane, 45 m along it.
+  EXPECT_DOUBLE_EQ(r.events[0].t, 50.0 / 2);
+  EXPECT_NEAR(r.events[0].p.x(), 45.0, 1e-12);
+  // Collected collect_radius short of it.
+  EXPECT_DOUBLE_EQ(r.events[3].t, (50.0 + 4.5) / 2);
+  EXPECT_NEAR(r.events[3].p.x(), 49.5, 1e-12);
+  EXPECT_EQ(r.flights_log.back().end, LegEnd::Detection);
+}
+
+TEST(Trial, ReturnsToForagingWhenNothingIsLeftInRange) {
+  // Two rewards 30 m apart: collect one, go back to Mode A, find the other by search.
+  const World w = load_world_text(R"(
+dimensions: 2
+arena: {min: [0, 0], max: [100, 100]}
+start: [0, 0]
+rewards: {points: [[50, 5], [80, 5]]}
+search: {policy: lawnmower, detection_radius: 5}
+)",
+                                  "hand");
+  const TrialResult r = run_trial(w, 1);
+  ASSERT_EQ(r.status, Status::Completed);
+  int forage = 0;
+  for (const auto& e : r.events) forage += e.kind == EventKind::ModeForage;
+  EXPECT_EQ(forage, 1);
+  EXPECT_EQ(r.rewards_collected, 2);
+}
+
+// Ballistic first-detection distance in a uniform field: exponential, mean lambda.
+std::vector<double> free_paths(int dims, double density, double extent, int fields, int per_field) {
+  const World w = load_world_text(
+      fmt::format(
+          "dimensions: {}\narena: {{min: [{}], max: [{}], boundary: periodic}}\nstart: [{}]\n"
+          "rewards: {{poisson: {{density: {}}}}}\nsearch: {{detection_radius: 1}}\n",
+          dims, fmt::join(std::vector<double>(dims, 0.0), ","),
+          fmt::join(std::vector<double>(dims, extent), ","),
+          fmt::join(std::vector<double>(dims, extent / 2), ","), density),
+      "free_path");
+  std::vector<double> out;
+  for (int f = 0; f < fields; ++f) {
+    const RewardField field(w, place_rewards(w, 100 + f));
+    const KinematicAgent agent(w);
+    Rng rng(200 + f);
+    std::vector<Sighting> seen;
+    for (int i = 0; i < per_field; ++i) {
+      AgentState s;
+      do {
+        for (int j = 0; j < dims; ++j) s.p[j] = rng.uniform(0, extent);
+        field.within(s.p, 1.0, seen);
+      } while (!seen.empty());  // the law holds given no target in the starting ball
+      Sensing sense{1.0, {}, 1.0};
+      const auto m = agent.move(s, random_direction(rng, dims), kInf, field, sense, 1e9,
+                                Mode::Forage, nullptr);
+      EXPECT_EQ(m.end, LegEnd::Detection);
+      out.push_back(m.executed);
+    }
+  }
+  return out;
+}
+
+TEST(Trial, BallisticFreePathIsExponentialWithMeanLambda2D) {
+  const double rho = 0.005, lambda = mean_free_path(rho, 1.0, 2);  // 100 m
+  const auto x = free_paths(2, rho, 2000, 10, 300);
+  const double n = static_cast<double>(x.size());
+  EXPECT_NEAR(test::mean(x), lambda, 4 * lambda / std::sqrt(n));
+  EXPECT_LT(test::ks_statistic(x, [&](double l) { return 1 - std::exp(-l / lambda); }),
+            test::ks_critical_001(x.size()));
+}
+
+TEST(Trial, BallisticFreePathIsExponentialWithMeanLambda3D) {
+  const double rho = 0.01, lambda = mean_free_path(rho, 1.0, 3);  // 31.8 m
+  const auto x = free_paths(3, rho, 200, 6, 500);
+  const double n = static_cast<double>(x.size());
+  EXPECT_NEAR(test::mean(x), lambda, 4 * lambda / std::sqrt(n));
+  EXPECT_LT(test::ks_statistic(x, [&](double l) { return 1 - std::exp(-l / lambda); }),
+            test::ks_critical_001(x.size()));
+}
+
+TEST(Trial, NonDestructiveRevisitsOnlyAfterLeavingRestartDistance) {
+  const World w = load_world_text(R"(
+dimensions: 2
+arena: {min: [-50, -50], max: [50, 50], boundary: periodic}
+rewards: {poisson: {density: 0.01}}
+search: {detection_radius: 2, restart_distance: 3, foraging: non_destructive, min_flight: 1}
+stop: {max_time: 5000, when: max_time}
+)",
+                                  "ndf");
+  const TrialResult r = run_trial(w, 4);
+  EXPECT_EQ(r.status, Status::MaxTime);
+  EXPECT_GT(r.visits, r.rewards_collected);  // revisits happen
+  // Between two visits of the same reward the searcher went farther than r_o from it:
+  // check on the trajectory vertices (the farthest point of a segment is a vertex).
+  RewardField field(w, r.rewards);
+  std::vector<double> last_visit(r.rewards.size(), -1);
+  std::size_t v = 0;
+  for (const auto& e : r.events) {
+    if (e.kind != EventKind::Visit) continue;
+    const double prev = last_visit[e.reward];
+    if (prev >= 0) {
+      double far = 0;
+      for (; v < r.trajectory.size() && r.trajectory[v].t <= e.t; ++v)
+        if (r.trajectory[v].t >= prev)
+          far = std::max(far, field.offset_to(r.trajectory[v].p, e.reward).norm());
+      EXPECT_GT(far, 3.0) << "reward " << e.reward << " revisited at " << e.t;
+    }
+    last_visit[e.reward] = e.t;
+    v = 0;
+  }
+}
+
+std::map<std::string, std::string> run_files(const World& w, std::uint64_t seed,
+                                             const fs::path& dir) {
+  const TrialResult r = run_trial(w, seed);
+  write_run(dir.string(), w, r, true);
+  std::map<std::string, std::string> files;
+  for (const auto& f : fs::directory_iterator(dir)) {
+    std::ifstream in(f.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    if (f.path().filename() == "summary.json") {
+      auto j = nlohmann::ordered_json::parse(text);
+      j.erase("wall_time");  // the one timing field
+      text = j.dump();
+    }
+    files[f.path().filename().string()] = text;
+  }
+  return files;
+}
+
+TEST(Trial, SameSeedGivesByteIdenticalFilesOtherSeedsDiffer) {
+  const fs::path tmp = fs::temp_directory_path() / fmt::format("levysim_det_{}", ::getpid());
+  const World w = paper("paper_two_clusters");
+  const auto a = run_files(w, 5, tmp / "a");
+  const auto b = run_files(w, 5, tmp / "b");
+  const auto c = run_files(w, 6, tmp / "c");
+  ASSERT_EQ(a.size(), 5u);
+  for (const auto& [name, text] : a) {
+    EXPECT_EQ(text, b.at(name)) << name;
+    EXPECT_NE(text, c.at(name)) << name;
+  }
+  fs::remove_all(tmp);
+}
+
+TEST(Trial, GoldenSummaryPinsAShortRun) {
+  // A change that moves any number here changes what users get for the same seed: if it
+  // is meant, update the pins and say so in the commit.
+  const World w = paper("paper_two_clusters", {"stop.max_time=2000"});
+  const TrialResult r = run_trial(w, 1, TrialOptions{.full_logs = false});
+  EXPECT_EQ(r.status, Status::MaxTime);
+  EXPECT_EQ(r.flights, 41);
+  EXPECT_EQ(r.rewards_collected, 1000);
+  EXPECT_NEAR(r.clusters[1].first_detection_time, 544.2283678635403, 1e-9);
+  EXPECT_NEAR(r.clusters[1].depleted_time, 1886.543304360554, 1e-9);
+  EXPECT_TRUE(std::isnan(r.clusters[0].first_detection_time));
+}
+
+TEST(Trial, SummaryLogsMatchFullLogs) {
+  const World w = paper("paper_two_clusters");
+  const TrialResult full = run_trial(w, 8);
+  const TrialResult lean = run_trial(w, 8, TrialOptions{.full_logs = false});
+  EXPECT_EQ(full.time, lean.time);
+  EXPECT_EQ(full.flights, lean.flights);
+  EXPECT_EQ(full.rewards_collected, lean.rewards_collected);
+  EXPECT_TRUE(lean.trajectory.empty() && lean.events.empty());
+}
+
+TEST(Trial, StopsAtMaxFlights) {
+  const TrialResult r = run_trial(paper("paper_two_clusters", {"stop.max_flights=10"}), 1);
+  EXPECT_EQ(r.status, Status::MaxFlights);
+  EXPECT_EQ(r.flights, 10);
+}
+
+TEST(Trial, AllClustersFoundRecordsArrivalOrder) {
+  const TrialResult r =
+      run_trial(paper("paper_four_clusters_3d", {"stop.when=all_clusters_found"}), 1);
+  ASSERT_EQ(r.status, Status::Completed);
+  ASSERT_EQ(r.arrival_order.size(), 4u);
+  double prev = 0;
+  for (int c : r.arrival_order) {
+    EXPECT_GE(r.clusters[c].first_detection_time, prev);
+    prev = r.clusters[c].first_detection_time;
+  }
+}
+
+}  // namespace
+}  // namespace levysim

@@ -1,0 +1,142 @@
+#include "levysim/world_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace levysim {
+namespace {
+
+// The message a world gives, or "" when it loads.
+std::string error_of(const std::string& yaml, std::vector<std::string> sets = {}) {
+  try {
+    load_world_text(yaml, "w.yaml", sets);
+  } catch (const WorldError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+#define EXPECT_ERROR(yaml, where, text)                                  \
+  do {                                                                   \
+    const std::string msg = error_of(yaml);                              \
+    EXPECT_NE(msg.find(where), std::string::npos) << "message: " << msg; \
+    EXPECT_NE(msg.find(text), std::string::npos) << "message: " << msg;  \
+  } while (0)
+
+TEST(WorldIo, ShippedWorldsLoad) {
+  for (const auto& f :
+       std::filesystem::directory_iterator(std::string(LEVYSIM_SOURCE_DIR) + "/worlds"))
+    if (f.path().extension() == ".yaml") {
+      EXPECT_NO_THROW(load_world(f.path().string())) << f.path();
+    }
+}
+
+TEST(WorldIo, DefaultsResolveFromDetectionRadius) {
+  const World w = load_world_text("search: {detection_radius: 4}\n", "w.yaml");
+  EXPECT_EQ(w.search.min_flight, 4.0);
+  EXPECT_EQ(w.search.restart_distance, 4.0);
+  EXPECT_TRUE(std::isinf(w.search.max_flight));
+  const World w3 = load_world_text("dimensions: 3\nsearch: {detection_radius: 4}\n", "w.yaml");
+  EXPECT_EQ(w3.arena.min.z(), -100.0);
+}
+
+TEST(WorldIo, MalformedYamlNamesTheLine) {
+  EXPECT_ERROR("name: x\nsearch: {mu: 2\n", "w.yaml:", "malformed YAML");
+}
+
+TEST(WorldIo, UnknownKeySuggestsTheNearest) {
+  EXPECT_ERROR("name: x\nsearch:\n  muu: 2\n", "w.yaml:3:3",
+               "search.muu: unknown key; did you mean 'mu'?");
+  EXPECT_ERROR("serch: {}\n", "w.yaml:1:1", "did you mean 'search'?");
+  EXPECT_ERROR("zzzzzzzz: 1\n", "w.yaml:1:1", "valid keys here");
+}
+
+TEST(WorldIo, WrongTypes) {
+  EXPECT_ERROR("search:\n  mu: fast\n", "w.yaml:2:7", "search.mu: must be a number, got 'fast'");
+  EXPECT_ERROR("stop: {max_flights: 1.5}\n", "w.yaml:1:21",
+               "stop.max_flights: must be a whole number");
+  EXPECT_ERROR("arena: {boundary: wrap}\n", "w.yaml:1:19",
+               "must be one of truncate | reflect | periodic");
+  EXPECT_ERROR("search: 3\n", "w.yaml:1:9", "search: must be a map");
+}
+
+TEST(WorldIo, VectorLengthMustMatchDimensions) {
+  EXPECT_ERROR("dimensions: 3\nstart: [0, 0]\n", "w.yaml:2:8",
+               "start: must be a list of 3 numbers");
+  EXPECT_ERROR("rewards:\n  clusters:\n    - {center: [1, 2, 3], count: 5}\n", "w.yaml:3:16",
+               "rewards.clusters[0].center: must be a list of 2 numbers");
+}
+
+TEST(WorldIo, OutOfRangeValues) {
+  EXPECT_ERROR("search:\n  mu: 1.0\n", "w.yaml:2:7", "search.mu: must be in (1, 3], got 1");
+  EXPECT_ERROR("search:\n  mu: 3.5\n", "w.yaml:2:7", "must be in (1, 3]");
+  EXPECT_ERROR("search:\n  detection_radius: -1\n", "w.yaml:2:21",
+               "search.detection_radius: must be > 0");
+  EXPECT_ERROR("rewards:\n  clusters:\n    - {center: [0, 0], radius: 0}\n", "w.yaml:3:32",
+               "rewards.clusters[0].radius: must be > 0");
+  EXPECT_ERROR("start: [0, 200]\n", "w.yaml:1:8", "start: lies outside the arena (axis y");
+  EXPECT_ERROR("rewards:\n  clusters:\n    - {center: [500, 0]}\n", "w.yaml:3:16",
+               "rewards.clusters[0].center: lies outside the arena");
+  EXPECT_ERROR("rewards:\n  clusters:\n    - {center: [0, 0], count: -5}\n", "w.yaml:3:31",
+               "rewards.clusters[0].count: must be >= 0");
+  EXPECT_ERROR("search:\n  speed: .nan\n", "w.yaml:2:10", "search.speed: must be a finite number");
+  EXPECT_ERROR("arena: {min: [0, 0], max: [0, 10]}\n",
+               "w.yaml:1:", "arena.max: must exceed arena.min");
+  EXPECT_ERROR("search: {detection_radius: 5, restart_distance: 2}\n",
+               "w.yaml:1:", "search.restart_distance: must be >=");
+  EXPECT_ERROR("search: {min_flight: 5, max_flight: 4}\n",
+               "w.yaml:1:", "search.max_flight: must exceed");
+  EXPECT_ERROR("search: {detection_radius: 500}\n", "w.yaml:1:", "covers the whole arena");
+  EXPECT_ERROR("name: ../../etc\n", "w.yaml:1:7", "name: must be 1 to 100 characters");
+  EXPECT_ERROR("rewards: {poisson: {density: 1e6}}\n", "w.yaml:1:", "more than the limit");
+  EXPECT_ERROR("stop: {when: all_clusters_found}\n", "w.yaml:1:", "no clusters");
+}
+
+TEST(WorldIo, MissingFile) {
+  try {
+    load_world("/nonexistent/world.yaml");
+    FAIL();
+  } catch (const WorldError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/world.yaml: cannot open world file");
+  }
+}
+
+TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
+  const World w =
+      load_world_text("search: {mu: 2}\n", "w.yaml",
+                      {"search.mu=1.5", "start=[10, 20]", "rewards.poisson.density=1e-3"});
+  EXPECT_EQ(w.search.mu, 1.5);
+  EXPECT_EQ(w.start, Vec3(10, 20, 0));
+  EXPECT_EQ(w.rewards.poisson_density, 1e-3);
+  auto msg = error_of("search: {mu: 2}\n", {"search.mu=0.5"});
+  EXPECT_EQ(msg, "--set search.mu=0.5: search.mu: must be in (1, 3], got 0.5");
+  msg = error_of("", {"search.mux=2"});
+  EXPECT_NE(msg.find("--set search.mux=2: search.mux: unknown key; did you mean 'mu'?"),
+            std::string::npos)
+      << msg;
+  msg = error_of("", {"search.mu"});
+  EXPECT_NE(msg.find("expected key.path=value"), std::string::npos);
+  const World c = load_world_text("rewards:\n  clusters:\n    - {center: [0, 0]}\n", "w.yaml",
+                                  {"rewards.clusters[0].radius=3"});
+  EXPECT_EQ(c.rewards.clusters[0].radius, 3.0);
+  msg =
+      error_of("rewards:\n  clusters:\n    - {center: [0, 0]}\n", {"rewards.clusters[4].radius=3"});
+  EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+}
+
+TEST(WorldIo, JsonRoundTripKeepsTheContract) {
+  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml");
+  const auto j = world_to_json(w);
+  EXPECT_EQ(j["search"]["mu"], 2.0);
+  EXPECT_EQ(j["rewards"]["clusters"][1]["count"], 1000);
+  EXPECT_TRUE(j["search"]["max_flight"].is_null());  // unbounded
+  // Every key written is a key the loader takes.
+  for (const auto& [k, v] : j.items()) {
+    const auto& top = world_keys("");
+    EXPECT_NE(std::find(top.begin(), top.end(), k), top.end()) << k;
+  }
+}
+
+}  // namespace
+}  // namespace levysim

@@ -1,0 +1,204 @@
+// levysim: the command line. Argument parsing and dispatch only; the work is in the
+// library. Exit codes: 0 success, 1 a run failed (I/O), 2 bad input.
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <fmt/ranges.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "levysim/bench.hpp"
+#include "levysim/levy.hpp"
+#include "levysim/output.hpp"
+#include "levysim/trial.hpp"
+#include "levysim/world_io.hpp"
+
+namespace fs = std::filesystem;
+using namespace levysim;
+
+namespace {
+
+constexpr int kBadInput = 2;
+
+// The default world, found from the working folder or the source tree it was built from.
+std::string default_world() {
+  const std::string rel = "worlds/paper_two_clusters.yaml";
+  if (fs::exists(rel)) return rel;
+  return std::string(LEVYSIM_SOURCE_DIR) + "/" + rel;
+}
+
+struct RunArgs {
+  std::string world;
+  std::int64_t seed = -1;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string logs = "full";
+  bool quiet = false;
+  bool force = false;
+};
+
+int cmd_run(const RunArgs& a) {
+  World w = load_world(a.world.empty() ? default_world() : a.world, a.sets);
+  const std::uint64_t seed = a.seed >= 0 ? static_cast<std::uint64_t>(a.seed) : w.seed;
+  const std::string out = a.out.empty() ? fmt::format("runs/{}/seed-{}", w.name, seed) : a.out;
+  if (fs::exists(fs::path(out) / "summary.json") && !a.force) {
+    fmt::print(stderr, "levysim: {} already holds a run; pass --force to overwrite it\n", out);
+    return kBadInput;
+  }
+  const bool full = a.logs == "full";
+  const TrialResult r = run_trial(w, seed, TrialOptions{.full_logs = full});
+  write_run(out, w, r, full);
+  if (!a.quiet) fmt::print("{}  wrote {}/\n", format_summary(w, r), out);
+  return 0;
+}
+
+int cmd_validate(const std::string& path, const std::vector<std::string>& sets) {
+  const World w = load_world(path, sets);
+  const double measure = w.arena_measure();
+  const double density = static_cast<double>(w.total_rewards()) / measure;
+  const double lambda = mean_free_path(density, w.search.detection_radius, w.dimensions);
+  fmt::print("{}: valid\n", path);
+  fmt::print("  name {}, {}D, arena {} {}, boundary {}\n", w.name, w.dimensions, measure,
+             w.dimensions == 2 ? "m^2" : "m^3", to_string(w.arena.boundary));
+  fmt::print("  rewards: {} in {} clusters, {} Poisson, {} points\n", w.total_rewards(),
+             w.rewards.clusters.size(), w.poisson_count(), w.rewards.points.size());
+  for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
+    const auto& c = w.rewards.clusters[k];
+    const double v =
+        w.dimensions == 2 ? M_PI * c.radius * c.radius : 4.0 / 3.0 * M_PI * std::pow(c.radius, 3);
+    fmt::print("    cluster {}: {} rewards, density {:.4g} per {}\n", k, c.count,
+               static_cast<double>(c.count) / v, w.dimensions == 2 ? "m^2" : "m^3");
+  }
+  fmt::print("  mean density {:.4g}, mean free path lambda {:.4g} m, lambda/r_d {:.4g}\n", density,
+             lambda, lambda / w.search.detection_radius);
+  if (w.search.policy == Policy::Levy) {
+    const PowerLaw law(w.search.mu, w.search.min_flight, w.search.max_flight);
+    fmt::print("  levy: mu {}, flights on [{}, {}] m, mean commanded flight {:.4g} m\n",
+               w.search.mu, w.search.min_flight, w.search.max_flight, law.mean());
+  } else {
+    fmt::print("  policy {}\n", to_string(w.search.policy));
+  }
+  fmt::print("  r_d {} m, collect {} m, r_o {} m, {} foraging, {} m/s, stop {} within {} s\n",
+             w.search.detection_radius, w.search.collect_radius, w.search.restart_distance,
+             to_string(w.search.foraging), w.search.speed, to_string(w.stop.when), w.stop.max_time);
+  return 0;
+}
+
+// One line per run folder, from its summary.json.
+int cmd_table(const std::vector<std::string>& dirs) {
+  fmt::print("{:<26} {:<11} {:>9} {:>9} {:>11} {:>7}  {}\n", "world", "status", "time s", "dist m",
+             "rewards", "rew/m", "first arrival per cluster, s (order)");
+  int missing = 0;
+  for (const auto& d : dirs) {
+    std::ifstream in(fs::path(d) / "summary.json");
+    if (!in) {
+      fmt::print(stderr, "levysim: {}: no summary.json\n", d);
+      ++missing;
+      continue;
+    }
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "levysim: {}/summary.json: {}\n", d, e.what());
+      ++missing;
+      continue;
+    }
+    std::vector<std::string> arrivals;
+    for (const auto& c : j["clusters"])
+      arrivals.push_back(c["first_detection_time"].is_null()
+                             ? "-"
+                             : fmt::format("{:.0f}", c["first_detection_time"].get<double>()));
+    std::vector<int> order = j["arrival_order"].get<std::vector<int>>();
+    fmt::print("{:<26} {:<11} {:>9.0f} {:>9.0f} {:>5}/{:<5} {:>7.4f}  {} ({})\n",
+               j["world"]["name"].get<std::string>(), j["status"].get<std::string>(),
+               j["time"].get<double>(), j["distance"].get<double>(),
+               j["rewards_collected"].get<long>(), j["rewards_total"].get<long>(),
+               j["efficiency"].get<double>(), fmt::join(arrivals, ", "), fmt::join(order, " "));
+  }
+  return missing ? kBadInput : 0;
+}
+
+int cmd_bench(const BenchOptions& o) {
+  fmt::print(
+      "levysim bench: Lévy search (mu 2, r_d 1, l_max 1000) in a periodic Poisson field,\n"
+      "{} flights, best of {}, one thread\n",
+      o.flights, o.repeats);
+  const BenchResult r = run_bench(o);
+  fmt::print("  baseline (draw length + direction only): {:.3g} flights/s\n",
+             r.baseline_flights_per_s);
+  fmt::print("  full search:                            {:.3g} flights/s, {:.3g} m/s searched\n",
+             r.flights_per_s, r.metres_per_s);
+  fmt::print("  ratio full / baseline time per flight:  {:.2f}\n",
+             r.baseline_flights_per_s / r.flights_per_s);
+  fmt::print("  {} rewards, {:.4f} detections per flight\n", r.rewards, r.detections_per_flight);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "levysim: memoryless Lévy-walk search for sparse clustered rewards.\n"
+      "Worlds are YAML files (see worlds/); outputs go to runs/<name>/seed-<N>/."};
+  app.require_subcommand(1);
+
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "Run one trial of a world and write its outputs");
+  run_cmd->add_option("world", run.world, "World file (default: worlds/paper_two_clusters.yaml)");
+  run_cmd->add_option("--seed", run.seed, "Trial seed (default: the world's seed)")
+      ->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--set", run.sets,
+                      "Override a world key, e.g. --set search.mu=1.5 (repeatable)");
+  run_cmd->add_option("--out", run.out, "Output folder (default: runs/<name>/seed-<N>)");
+  run_cmd
+      ->add_option("--logs", run.logs,
+                   "full: summary.json and CSV logs; summary: summary.json only")
+      ->check(CLI::IsMember({"full", "summary"}));
+  run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing on success");
+  run_cmd->add_flag("--force", run.force, "Overwrite an existing run in the output folder");
+
+  std::string validate_path;
+  std::vector<std::string> validate_sets;
+  auto* val_cmd = app.add_subcommand("validate", "Check a world and print its derived quantities");
+  val_cmd->add_option("world", validate_path, "World file")->required();
+  val_cmd->add_option("--set", validate_sets, "Override a world key (repeatable)");
+
+  BenchOptions bench;
+  auto* bench_cmd =
+      app.add_subcommand("bench", "Measure search speed against an in-process baseline");
+  bench_cmd->add_option("--flights", bench.flights, "Flights per timed run")
+      ->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--repeats", bench.repeats, "Timed runs; the best counts")
+      ->check(CLI::PositiveNumber);
+
+  std::vector<std::string> table_dirs;
+  auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
+  table_cmd->add_option("runs", table_dirs, "Run folders (each holding summary.json)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kBadInput;
+  }
+  try {
+    if (*run_cmd) return cmd_run(run);
+    if (*val_cmd) return cmd_validate(validate_path, validate_sets);
+    if (*bench_cmd) return cmd_bench(bench);
+    if (*table_cmd) return cmd_table(table_dirs);
+  } catch (const WorldError& e) {
+    std::cerr << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "levysim: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
