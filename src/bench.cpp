@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "levysim/levy.hpp"
+#include "levysim/render.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
 
@@ -68,6 +69,70 @@ BenchResult run_bench(const BenchOptions& o) {
   out.metres_per_s = r.distance / best;
   out.detections_per_flight = static_cast<double>(r.visits) / static_cast<double>(r.flights);
   out.rewards = r.rewards_total;
+  return out;
+}
+
+RenderBenchResult run_render_bench(std::size_t points, std::size_t rewards, int repeats,
+                                   const std::string& png_path, bool antialias) {
+  RunData run;
+  run.world = load_world_text(R"(
+name: render_bench
+dimensions: 2
+rewards:
+  clusters:
+    - {center: [-50, -10], radius: 20, count: 1}
+    - {center: [40, 50], radius: 10, count: 1}
+    - {center: [50, -60], radius: 15, count: 1}
+    - {center: [-60, 60], radius: 12, count: 1}
+search: {detection_radius: 2}
+)",
+                              "render_bench");
+  Rng rng(11);
+  const PowerLaw law(2.0, 1.0, 200.0);
+  Vec3 p = Vec3::Zero();
+  double t = 0;
+  for (std::size_t i = 0; i < points; ++i) {
+    const Vec3 d = random_direction_2d(rng);
+    p += law.sample(rng) * d;
+    for (int k = 0; k < 2; ++k) {  // reflect into the arena
+      if (p[k] > 100) p[k] = 200 - p[k];
+      if (p[k] < -100) p[k] = -200 - p[k];
+      p[k] = std::clamp(p[k], -100.0, 100.0);
+    }
+    t += 1;
+    run.trajectory.push_back({t, p, rng.uniform() < 0.1 ? Mode::Collect : Mode::Forage});
+  }
+  const auto& cl = run.world.rewards.clusters;
+  for (std::size_t i = 0; i < rewards; ++i) {
+    const auto& c = cl[i % cl.size()];
+    const Vec3 q = c.center + c.radius * std::sqrt(rng.uniform()) * random_direction_2d(rng);
+    run.rewards.push_back({q, static_cast<std::int32_t>(i % cl.size())});
+    run.collected_time.push_back(i % 2 ? t * rng.uniform() : kNaN);
+  }
+  run.time = t;
+  run.status = "max_time";
+  run.rewards_total = static_cast<std::int64_t>(rewards);
+  run.rewards_collected = static_cast<std::int64_t>(rewards / 2);
+
+  RenderBenchResult out{};
+  out.points = points;
+  out.rewards = rewards;
+  const auto t0 = std::chrono::steady_clock::now();
+  RenderOptions ro;
+  ro.antialias = antialias;
+  Renderer renderer{ro};
+  out.context_s = seconds_since(t0);
+  out.render_s = out.png_s = 1e300;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const Image img = renderer.top_view(run);
+    const double r = seconds_since(t1);
+    const auto t2 = std::chrono::steady_clock::now();
+    write_png(png_path, img);
+    out.png_s = std::min(out.png_s, seconds_since(t2));
+    out.render_s = std::min(out.render_s, r);
+  }
+  out.backend = renderer.context().description();
   return out;
 }
 

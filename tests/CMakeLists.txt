@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(levysim_tests
   agent_kinematic_test.cpp
   levy_test.cpp
+  render_test.cpp
   rewards_test.cpp
   search_test.cpp
   trial_test.cpp

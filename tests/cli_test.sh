@@ -45,6 +45,13 @@ check "bad option" 2 "$bin" run --logs sometimes
 check "help" 0 "$bin" --help
 check "run help" 0 "$bin" run --help
 grep -q -- "--set" "$tmp/out" || { echo "FAIL run --help does not mention --set"; fail=1; }
+check "render" 0 "$bin" render "$tmp/paper_four_clusters_3d" --out "$tmp/png" --size 800x600 --theme dark --color-by time
+for f in top.png view3d.png charts.png; do [ -s "$tmp/png/$f" ] || { echo "FAIL render: no $f"; fail=1; }; done
+check "run --render" 0 "$bin" run worlds/paper_single_cluster.yaml --set stop.max_time=500 --out "$tmp/rr" --render --render-out "$tmp/rr_png" --quiet
+[ -s "$tmp/rr_png/top.png" ] || { echo "FAIL run --render wrote no top.png"; fail=1; }
+check "render bad size" 2 "$bin" render "$tmp/paper_four_clusters_3d" --size 800 --out "$tmp/png2"
+check "render summary-only run" 1 "$bin" render "$tmp/lean" --out "$tmp/png3"
+grep -q "trajectory.csv: missing" "$tmp/err" || { echo "FAIL render of a summary-only run: $(cat "$tmp/err")"; fail=1; }
 check "table" 0 "$bin" table "$tmp/paper_two_clusters" "$tmp/lean"
 grep -q "paper_two_clusters" "$tmp/out" || { echo "FAIL table"; fail=1; }
 check "table of nothing" 2 "$bin" table "$tmp/none"

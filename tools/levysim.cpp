@@ -8,10 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "levysim/bench.hpp"
 #include "levysim/levy.hpp"
 #include "levysim/output.hpp"
+#include "levysim/render.hpp"
+#include "levysim/run_io.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
 
@@ -29,6 +32,65 @@ std::string default_world() {
   return std::string(LEVYSIM_SOURCE_DIR) + "/" + rel;
 }
 
+struct RenderArgs {
+  std::string out;
+  std::string size = "1600x1200";
+  std::string theme = "light";
+  std::string color_by = "mode";
+  std::vector<double> camera;
+  bool view3d = false;
+  std::string antialias = "msaa";
+};
+
+RenderOptions render_options(const RenderArgs& a) {
+  RenderOptions o;
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(a.size);
+  if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
+    throw CLI::ValidationError("--size", "expected WIDTHxHEIGHT, e.g. 1600x1200");
+  o.width = w, o.height = h;
+  o.theme = a.theme == "dark" ? Theme::Dark : Theme::Light;
+  o.color_by = a.color_by == "time" ? ColorBy::Time : ColorBy::Mode;
+  if (!a.camera.empty()) {
+    if (a.camera.size() < 2 || a.camera.size() > 3)
+      throw CLI::ValidationError("--camera", "expected AZIMUTH,ELEVATION[,DISTANCE]");
+    o.camera.azimuth_deg = a.camera[0];
+    o.camera.elevation_deg = a.camera[1];
+    if (a.camera.size() == 3) o.camera.distance = a.camera[2];
+  }
+  o.view3d_for_2d = a.view3d;
+  o.antialias = a.antialias == "msaa";
+  return o;
+}
+
+void render_to(const RunData& run, const RenderArgs& a, bool quiet) {
+  const std::string out =
+      a.out.empty() ? fmt::format("renders/{}/seed-{}", run.world.name, run.seed) : a.out;
+  Renderer renderer(render_options(a));
+  for (const auto& p : renderer.render_all(run, out))
+    if (!quiet) fmt::print("  rendered {}\n", p);
+}
+
+void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help) {
+  cmd->add_option("--size", a.size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
+  cmd->add_option("--theme", a.theme, "light or dark")
+      ->check(CLI::IsMember({"light", "dark"}))
+      ->capture_default_str();
+  cmd->add_option("--color-by", a.color_by, "Colour the path by mode (A/B) or time")
+      ->check(CLI::IsMember({"mode", "time"}))
+      ->capture_default_str();
+  cmd->add_option("--camera", a.camera,
+                  "3D view camera: AZIMUTH,ELEVATION[,DISTANCE] in degrees and m")
+      ->delimiter(',');
+  cmd->add_flag("--view3d", a.view3d, "Also draw the 3D perspective view for 2D worlds");
+  cmd->add_option("--antialias", a.antialias, "msaa: 4x multisampling; none: aliased, faster")
+      ->check(CLI::IsMember({"msaa", "none"}))
+      ->capture_default_str();
+  cmd->add_option(out_help == "render" ? "--out" : "--render-out", a.out,
+                  "Folder for the PNGs (default: renders/<name>/seed-<N>)");
+}
+
 struct RunArgs {
   std::string world;
   std::int64_t seed = -1;
@@ -37,6 +99,8 @@ struct RunArgs {
   std::string logs = "full";
   bool quiet = false;
   bool force = false;
+  bool render = false;
+  RenderArgs render_args;
 };
 
 int cmd_run(const RunArgs& a) {
@@ -51,6 +115,10 @@ int cmd_run(const RunArgs& a) {
   const TrialResult r = run_trial(w, seed, TrialOptions{.full_logs = full});
   write_run(out, w, r, full);
   if (!a.quiet) fmt::print("{}  wrote {}/\n", format_summary(w, r), out);
+  if (a.render) {
+    if (!full) throw std::runtime_error("--render needs --logs full");
+    render_to(run_data(w, r), a.render_args, a.quiet);
+  }
   return 0;
 }
 
@@ -121,6 +189,19 @@ int cmd_table(const std::vector<std::string>& dirs) {
   return missing ? kBadInput : 0;
 }
 
+int cmd_render_bench(int repeats, bool antialias) {
+  const std::string png = (fs::temp_directory_path() / "levysim_render_bench.png").string();
+  fmt::print(
+      "levysim bench --render: 1600x1200 top view, 1,000,000 trajectory points, 5000 rewards\n");
+  const RenderBenchResult r = run_render_bench(1000000, 5000, repeats, png, antialias);
+  fmt::print("  backend: {}\n", r.backend);
+  fmt::print("  context creation (once): {:.3f} s\n", r.context_s);
+  fmt::print("  render (best of {}):      {:.3f} s\n", repeats, r.render_s);
+  fmt::print("  PNG encode + write:      {:.3f} s\n", r.png_s);
+  fmt::print("  render + write:          {:.3f} s  ({})\n", r.render_s + r.png_s, png);
+  return 0;
+}
+
 int cmd_bench(const BenchOptions& o) {
   fmt::print(
       "levysim bench: Lévy search (mu 2, r_d 1, l_max 1000) in a periodic Poisson field,\n"
@@ -160,6 +241,17 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing on success");
   run_cmd->add_flag("--force", run.force, "Overwrite an existing run in the output folder");
 
+  run_cmd->add_flag("--render", run.render,
+                    "Render the run to PNG at the end (see levysim render)");
+  add_render_options(run_cmd, run.render_args, "run");
+
+  std::string render_dir;
+  RenderArgs render_args;
+  auto* render_cmd = app.add_subcommand(
+      "render", "Render a finished run folder off-screen: top.png, view3d.png (3D), charts.png");
+  render_cmd->add_option("run", render_dir, "Run folder (written with --logs full)")->required();
+  add_render_options(render_cmd, render_args, "render");
+
   std::string validate_path;
   std::vector<std::string> validate_sets;
   auto* val_cmd = app.add_subcommand("validate", "Check a world and print its derived quantities");
@@ -178,6 +270,13 @@ int main(int argc, char** argv) {
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
   table_cmd->add_option("runs", table_dirs, "Run folders (each holding summary.json)")->required();
 
+  bool bench_render = false;
+  std::string bench_aa = "msaa";
+  bench_cmd->add_option("--antialias", bench_aa, "With --render: msaa or none")
+      ->check(CLI::IsMember({"msaa", "none"}));
+  bench_cmd->add_flag("--render", bench_render,
+                      "Time rendering a 1M-point, 5000-reward top view instead");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -191,8 +290,16 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return cmd_run(run);
     if (*val_cmd) return cmd_validate(validate_path, validate_sets);
-    if (*bench_cmd) return cmd_bench(bench);
+    if (*bench_cmd)
+      return bench_render ? cmd_render_bench(bench.repeats, bench_aa == "msaa") : cmd_bench(bench);
     if (*table_cmd) return cmd_table(table_dirs);
+    if (*render_cmd) {
+      render_to(load_run(render_dir), render_args, false);
+      return 0;
+    }
+  } catch (const CLI::ValidationError& e) {
+    std::cerr << "levysim: " << e.what() << '\n';
+    return kBadInput;
   } catch (const WorldError& e) {
     std::cerr << e.what() << '\n';
     return kBadInput;

@@ -27,4 +27,19 @@ std::string bench_world_yaml();
 
 BenchResult run_bench(const BenchOptions& options);
 
+struct RenderBenchResult {
+  double context_s;  ///< one-time: OSMesa context and font
+  double render_s;   ///< drawing the top view (GL, resolve, text)
+  double png_s;      ///< encoding and writing the PNG atomically
+  std::size_t points, rewards;
+  std::string backend;
+};
+
+/// Renders a 1600 x 1200 top view of a synthetic run: a reflecting Lévy walk
+/// (mu = 2, l_min = 1 m) of `points` trajectory vertices, a tenth of its segments in
+/// Mode B, and `rewards` rewards in four clusters, half of them collected. The PNG goes
+/// to `png_path`. Best of `repeats`.
+RenderBenchResult run_render_bench(std::size_t points, std::size_t rewards, int repeats,
+                                   const std::string& png_path, bool antialias = true);
+
 }  // namespace levysim

@@ -4,6 +4,7 @@
 /// frame W (x east, y north, z up); 2D worlds keep z = 0.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
 

@@ -1,0 +1,34 @@
+#pragma once
+/// @file run_io.hpp
+/// A finished run as data: what the renderer consumes, read back from a run folder or
+/// taken from a TrialResult in memory. The renderer never sees the live simulator.
+
+#include <string>
+#include <vector>
+
+#include "levysim/metrics.hpp"
+#include "levysim/world.hpp"
+
+namespace levysim {
+
+struct RunData {
+  World world;
+  std::uint64_t seed = 0;
+  std::string status;
+  double time = 0, distance = 0;
+  std::int64_t rewards_collected = 0, rewards_total = 0;
+  std::vector<ClusterStats> clusters;
+  std::vector<std::int32_t> arrival_order;
+  std::vector<TrajectoryPoint> trajectory;
+  std::vector<Reward> rewards;
+  std::vector<double> collected_time;  ///< per reward, s; NaN: never
+};
+
+/// The in-memory equivalent of a run folder (needs full logs).
+RunData run_data(const World& world, const TrialResult& result);
+
+/// Reads summary.json, trajectory.csv and rewards.csv of a run folder. Throws
+/// std::runtime_error naming the file (and line) that is missing or malformed.
+RunData load_run(const std::string& dir);
+
+}  // namespace levysim
