@@ -16,6 +16,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# Bullet's double-precision build; only src/physics.cpp includes it.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 
@@ -24,20 +26,25 @@ set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
 add_library(levysim
   src/agent_kinematic.cpp
   src/bench.cpp
+  src/controller.cpp
   src/gl_context_osmesa.cpp
   src/image.cpp
   src/levy.cpp
   src/output.cpp
+  src/physics.cpp
+  src/quadrotor.cpp
+  src/reference.cpp
   src/render.cpp
   src/rewards.cpp
   src/run_io.cpp
   src/search.cpp
   src/trial.cpp
+  src/vehicle.cpp
   src/world.cpp
   src/world_io.cpp
 )
 target_include_directories(levysim PUBLIC include)
-target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG Freetype::Freetype)
+target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype)
 target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
 
 add_executable(levysim_cli tools/levysim.cpp)

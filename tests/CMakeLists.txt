@@ -3,11 +3,14 @@ include(GoogleTest)
 
 add_executable(levysim_tests
   agent_kinematic_test.cpp
+  controller_test.cpp
   levy_test.cpp
+  physics_test.cpp
   render_test.cpp
   rewards_test.cpp
   search_test.cpp
   trial_test.cpp
+  vehicle_test.cpp
   world_io_test.cpp
 )
 target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main)

@@ -1,0 +1,63 @@
+#pragma once
+/// @file physics.hpp
+/// Rigid bodies in Bullet (double precision), behind a wrapper: the rest of levysim sees
+/// Eigen types only. One PhysicsWorld per trial, so trials are independent.
+///
+/// Bullet traps handled here (each one tested in tests/physics_test.cpp):
+/// - bodies fall asleep when slow: deactivation is disabled;
+/// - bodies get default damping: set to zero (drag is modelled by the vehicle);
+/// - stepSimulation subdivides and interpolates: each call to step() advances exactly one
+///   step of dt (maxSubSteps = 0), and state() reads the body's own transform, never an
+///   interpolated motion state;
+/// - forces are cleared after every step: they are applied again before each step;
+/// - applyForce's offset is in world axes: levysim applies central forces and world
+///   torques only;
+/// - Bullet clamps |omega| dt to pi/2 per step (1571 rad/s at 1 kHz), far above any
+///   rate a vehicle in control reaches; the quadrotor declares lost control long before.
+
+#include <memory>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "levysim/types.hpp"
+
+namespace levysim {
+
+/// State of a rigid body. W: world frame (z up); B: body frame.
+struct BodyState {
+  Vec3 p_W = Vec3::Zero();                                   ///< position of the centre of mass, m
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< attitude, body to world
+  Vec3 v_W = Vec3::Zero();                                   ///< velocity, m/s
+  Vec3 omega_B = Vec3::Zero();  ///< angular velocity in body axes, rad/s
+};
+
+class PhysicsWorld {
+ public:
+  /// gravity: m/s^2 along -z. ground_z: a static plane at that height, or none.
+  explicit PhysicsWorld(double gravity = 9.81, std::optional<double> ground_z = std::nullopt);
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  /// Adds a body (a sphere of `radius` for contacts) with the given mass (kg) and
+  /// principal moments of inertia (kg m^2, body axes); returns its index.
+  int add_body(double mass, const Vec3& inertia_B, double radius, const BodyState& initial);
+
+  /// Force at the centre of mass (N, world axes) and torque (N m, body axes) for the next
+  /// step only.
+  void apply(int body, const Vec3& F_W, const Vec3& tau_B);
+
+  /// Advances exactly one step of dt seconds.
+  void step(double dt);
+
+  BodyState state(int body) const;
+  /// True when the body touched the ground plane during the last step.
+  bool touching_ground(int body) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace levysim

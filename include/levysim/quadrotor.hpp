@@ -1,0 +1,58 @@
+#pragma once
+/// @file quadrotor.hpp
+/// One simulated quadrotor: the controller cascade, motors, drag and a Bullet rigid body,
+/// advanced one fixed physics step at a time. The search agent (agent_quadrotor.hpp) and
+/// the benchmark drive it.
+
+#include <optional>
+
+#include "levysim/controller.hpp"
+#include "levysim/physics.hpp"
+#include "levysim/vehicle.hpp"
+
+namespace levysim {
+
+struct QuadrotorConfig {
+  VehicleParams vehicle = crazyflie();
+  ControllerGains gains;
+  double physics_rate = 1000;      ///< Hz: Bullet, motors and the inner (attitude) loop
+  double control_rate = 500;       ///< Hz: the outer (position) loop; divides physics_rate
+  double gravity = 9.81;           ///< m/s^2
+  std::optional<double> ground_z;  ///< m: a ground plane, or none
+};
+
+class QuadrotorSim {
+ public:
+  /// Starts at rest at p_W, level, rotors at hover speed.
+  QuadrotorSim(const QuadrotorConfig& config, const Vec3& p_W);
+
+  /// One physics step towards `ref`: the outer loop runs every
+  /// physics_rate / control_rate steps, the inner loop, motors, drag and Bullet every
+  /// step. wind_W is the air's velocity (drag acts on the air-relative velocity).
+  void step(const Reference& ref, const Vec3& wind_W = Vec3::Zero());
+
+  const BodyState& state() const { return state_; }
+  const Vec4& rotor_speeds() const { return w_; }
+  double dt() const { return dt_; }
+  double time() const { return static_cast<double>(steps_) * dt_; }
+  std::int64_t steps() const { return steps_; }
+  double energy() const { return energy_; }  ///< J of rotor mechanical work
+  bool touching_ground() const { return physics_.touching_ground(body_); }
+  const QuadrotorConfig& config() const { return cfg_; }
+
+ private:
+  QuadrotorConfig cfg_;
+  Mixer mixer_;
+  PhysicsWorld physics_;
+  int body_;
+  double dt_;
+  int outer_every_;
+  std::int64_t steps_ = 0;
+  BodyState state_;
+  ControllerState ctrl_;
+  AttitudeTarget target_;
+  Vec4 w_;
+  double energy_ = 0;
+};
+
+}  // namespace levysim

@@ -1,0 +1,131 @@
+#include "levysim/vehicle.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/LU>
+
+namespace levysim {
+
+namespace {
+constexpr double kYawSign[4] = {-1, 1, -1, 1};
+}
+
+double VehicleParams::hover_speed(double g) const {
+  return std::sqrt(mass * g / (4 * kf));
+}
+
+std::array<Vec3, 4> VehicleParams::rotor_positions() const {
+  std::array<Vec3, 4> p;
+  for (int i = 0; i < 4; ++i) {
+    const double a = std::numbers::pi / 4 + std::numbers::pi / 2 * i;
+    p[static_cast<std::size_t>(i)] = Vec3(arm * std::cos(a), arm * std::sin(a), 0);
+  }
+  return p;
+}
+
+VehicleParams crazyflie() {
+  // gym-pybullet-drones' Crazyflie 2.x: kf = 3.16e-10 N/rpm^2 and km = 7.94e-12 N m/rpm^2,
+  // converted to rad/s by (60 / 2 pi)^2; maximum speed from thrust-to-weight 2.25.
+  VehicleParams v;
+  v.name = "crazyflie";
+  const double rpm2 = std::pow(60.0 / (2 * std::numbers::pi), 2);
+  v.kf = 3.16e-10 * rpm2;
+  v.km = 7.94e-12 * rpm2;
+  v.rotor_speed_max = std::sqrt(2.25 * v.mass * 9.81 / (4 * v.kf));
+  return v;
+}
+
+VehicleParams hummingbird() {
+  // RotorPy's Hummingbird-class 0.5 kg quadrotor.
+  VehicleParams v;
+  v.name = "hummingbird";
+  v.mass = 0.5;
+  v.inertia = {3.65e-3, 3.68e-3, 7.03e-3};
+  v.arm = 0.17;
+  v.kf = 5.57e-6;
+  v.km = 1.36e-7;
+  v.motor_time_constant = 0.005;
+  v.rotor_speed_min = 0;
+  v.rotor_speed_max = 1500;
+  v.drag = {5e-3, 5e-3, 1e-2};
+  v.collision_radius = 0.22;
+  return v;
+}
+
+Mixer::Mixer(const VehicleParams& v) : kf_(v.kf) {
+  const auto r = v.rotor_positions();
+  for (int i = 0; i < 4; ++i) {
+    A_(0, i) = 1;
+    A_(1, i) = r[static_cast<std::size_t>(i)].y();
+    A_(2, i) = -r[static_cast<std::size_t>(i)].x();
+    A_(3, i) = v.km / v.kf * kYawSign[i];
+  }
+  A_inv_ = A_.inverse();
+  t_min_ = v.kf * v.rotor_speed_min * v.rotor_speed_min;
+  t_max_ = v.kf * v.rotor_speed_max * v.rotor_speed_max;
+}
+
+Wrench Mixer::wrench(const Vec4& t) const {
+  const Vec4 w = A_ * t;
+  return {w[0], Vec3(w[1], w[2], w[3])};
+}
+
+Wrench Mixer::wrench_from_speeds(const Vec4& w) const {
+  return wrench(kf_ * w.cwiseProduct(w));
+}
+
+bool Mixer::feasible(const Vec4& t) const {
+  return t.minCoeff() >= t_min_ - 1e-12 && t.maxCoeff() <= t_max_ + 1e-12;
+}
+
+Vec4 Mixer::thrusts(double F, const Vec3& tau) const {
+  return A_inv_ * Vec4(F, tau.x(), tau.y(), tau.z());
+}
+
+Vec4 Mixer::rotor_speeds(const Wrench& want) const {
+  const double F = std::clamp(want.thrust, 4 * t_min_, 4 * t_max_);
+  Vec4 t = thrusts(F, want.torque_B);
+  if (!feasible(t)) {
+    // Largest k in [0, 1] for which the scaled part stays feasible (bisection on a
+    // convex set: feasibility is monotone in k once k = 0 is feasible).
+    auto largest = [&](auto make) {
+      if (!feasible(make(0.0))) return 0.0;
+      double lo = 0, hi = 1;
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (feasible(make(mid)) ? lo : hi) = mid;
+      }
+      return lo;
+    };
+    const Vec3 rp(want.torque_B.x(), want.torque_B.y(), 0);
+    const double k_rp = largest([&](double k) { return thrusts(F, k * rp); });
+    if (k_rp < 1) {
+      t = thrusts(F, k_rp * rp);  // roll/pitch scaled, no yaw
+    } else {
+      const double k_yaw =
+          largest([&](double k) { return thrusts(F, rp + Vec3(0, 0, k * want.torque_B.z())); });
+      t = thrusts(F, rp + Vec3(0, 0, k_yaw * want.torque_B.z()));
+    }
+  }
+  Vec4 w;
+  for (int i = 0; i < 4; ++i) w[i] = std::sqrt(std::clamp(t[i], t_min_, t_max_) / kf_);
+  return w;
+}
+
+Vec4 motor_step(const Vec4& w, const Vec4& w_cmd, double dt, const VehicleParams& v) {
+  const double f = v.motor_time_constant > 0 ? -std::expm1(-dt / v.motor_time_constant) : 1.0;
+  Vec4 out = w + (w_cmd - w) * f;
+  for (int i = 0; i < 4; ++i) out[i] = std::clamp(out[i], v.rotor_speed_min, v.rotor_speed_max);
+  return out;
+}
+
+Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v) {
+  return -v.drag.cwiseProduct(v_air_B) * v_air_B.norm();
+}
+
+double rotor_power(const Vec4& w, const VehicleParams& v) {
+  return v.km * (w.array() * w.array() * w.array()).sum();
+}
+
+}  // namespace levysim

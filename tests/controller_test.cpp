@@ -1,0 +1,113 @@
+#include "levysim/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include "levysim/quadrotor.hpp"
+#include "levysim/reference.hpp"
+
+namespace levysim {
+namespace {
+
+QuadrotorConfig config(const VehicleParams& v) {
+  QuadrotorConfig c;
+  c.vehicle = v;
+  return c;
+}
+
+TEST(Controller, HoverHoldsAtTheAnalyticRotorSpeed) {
+  for (const auto& v : {crazyflie(), hummingbird()}) {
+    QuadrotorSim q(config(v), Vec3(0, 0, 2));
+    Reference hold;
+    hold.p = Vec3(0, 0, 2);
+    for (int i = 0; i < 10000; ++i) q.step(hold);  // 10 s
+    const double hover = v.hover_speed(9.81);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(q.rotor_speeds()[i], hover, 1e-3 * hover) << v.name;
+    EXPECT_LT((q.state().p_W - hold.p).norm(), 1e-3) << v.name;
+    EXPECT_LT(q.state().v_W.norm(), 1e-3);
+  }
+}
+
+struct StepStats {
+  double overshoot, settle_time;
+};
+
+// A 1 m step along `axis` from hover; settle: within 5 cm for good.
+StepStats step_response(const VehicleParams& v, int axis) {
+  QuadrotorSim q(config(v), Vec3::Zero());
+  Reference ref;
+  ref.p[axis] = 1.0;
+  double peak = 0, settle = 0;
+  for (int i = 0; i < 8000; ++i) {
+    q.step(ref);
+    const double x = q.state().p_W[axis];
+    peak = std::max(peak, x);
+    if (std::abs(x - 1.0) > 0.05) settle = q.time();
+  }
+  return {peak - 1.0, settle};
+}
+
+TEST(Controller, StepResponsesSettleWithSmallOvershoot) {
+  // Stated limits: settle within 5 cm of a 1 m step in under 2 s, overshoot under 8%,
+  // horizontally and vertically, for both presets (measured: 1.4-1.5 s, 2.6-3.8%).
+  for (const auto& v : {crazyflie(), hummingbird()}) {
+    for (int axis : {0, 2}) {
+      const StepStats s = step_response(v, axis);
+      EXPECT_LT(s.settle_time, 2.0) << v.name << " axis " << axis;
+      EXPECT_LT(s.overshoot, 0.08) << v.name << " axis " << axis;
+    }
+  }
+}
+
+TEST(Controller, YawTorqueTurnsTheBodyCounterClockwise) {
+  QuadrotorSim q(config(hummingbird()), Vec3::Zero());
+  Reference ref;
+  ref.yaw = 0.5;
+  for (int i = 0; i < 4000; ++i) q.step(ref);
+  const Eigen::Matrix3d R = q.state().q_WB.toRotationMatrix();
+  EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), 0.5, 0.02);
+}
+
+TEST(Controller, StraightLegAtCruiseSpeedStaysOnTrack) {
+  // 30 m along a diagonal at 2 m/s, accelerating at 2 m/s^2: cross-track error stays
+  // under 5 cm, and the vehicle cruises at the commanded speed.
+  for (const auto& v : {crazyflie(), hummingbird()}) {
+    QuadrotorSim q(config(v), Vec3(0, 0, 2));
+    const Vec3 d = Vec3(1, 2, 0).normalized();
+    const LegReference leg(Vec3(0, 0, 2), d, 30.0, 0.0, 2.0, 2.0);
+    double max_cross = 0, speed_mid = 0;
+    while (q.time() < leg.duration() + 2) {
+      q.step(leg.at(q.time(), 0.0));
+      const Vec3 rel = q.state().p_W - leg.start();
+      max_cross = std::max(max_cross, (rel - rel.dot(d) * d).norm());
+      if (std::abs(q.time() - leg.duration() / 2) < 5e-4) speed_mid = q.state().v_W.norm();
+    }
+    EXPECT_LT(max_cross, 0.05) << v.name;
+    EXPECT_NEAR(speed_mid, 2.0, 0.02) << v.name;
+    EXPECT_LT((q.state().p_W - (leg.start() + 30 * d)).norm(), 0.05) << v.name;
+  }
+}
+
+TEST(Controller, IntegralRemovesASteadyDisturbance) {
+  // A constant 1 m/s wind pushes through drag; the integral term removes the offset.
+  QuadrotorSim q(config(hummingbird()), Vec3::Zero());
+  Reference ref;
+  for (int i = 0; i < 20000; ++i) q.step(ref, Vec3(3, 0, 0));
+  EXPECT_LT(q.state().p_W.norm(), 5e-3);
+}
+
+TEST(Reference, TrapezoidHitsItsEndsAndSpeeds) {
+  const LegReference leg(Vec3::Zero(), Vec3::UnitX(), 10.0, 0.0, 2.0, 1.0);
+  EXPECT_NEAR(leg.duration(), 2 + 3 + 2, 1e-12);  // 2 s up, 6 m at 2 m/s, 2 s down
+  EXPECT_NEAR(leg.at(3.5, 0).v.x(), 2.0, 1e-12);
+  EXPECT_NEAR(leg.at(leg.duration(), 0).p.x(), 10.0, 1e-12);
+  EXPECT_NEAR(leg.at(leg.duration(), 0).v.x(), 0.0, 1e-12);
+  const LegReference tri(Vec3::Zero(), Vec3::UnitX(), 1.0, 0.0, 2.0, 1.0);  // never cruises
+  EXPECT_NEAR(tri.at(1.0, 0).v.x(), 1.0, 1e-12);
+  EXPECT_NEAR(tri.at(tri.duration(), 0).p.x(), 1.0, 1e-12);
+  const LegReference moving(Vec3::Zero(), Vec3::UnitX(), 10.0, 2.0, 2.0, 1.0);  // already at speed
+  EXPECT_NEAR(moving.at(0.0, 0).v.x(), 2.0, 1e-12);
+  EXPECT_NEAR(moving.at(moving.duration(), 0).p.x(), 10.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace levysim
