@@ -25,6 +25,7 @@ set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
 
 add_library(levysim
   src/agent_kinematic.cpp
+  src/agent_quadrotor.cpp
   src/bench.cpp
   src/controller.cpp
   src/gl_context_osmesa.cpp
@@ -46,6 +47,8 @@ add_library(levysim
 target_include_directories(levysim PUBLIC include)
 target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype)
 target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
+# Where vehicle presets are found when a world file has none beside it.
+target_compile_definitions(levysim PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 
 add_executable(levysim_cli tools/levysim.cpp)
 set_target_properties(levysim_cli PROPERTIES OUTPUT_NAME levysim)

@@ -18,13 +18,24 @@ const char* to_string(LegEnd e) {
       return "boundary";
     case LegEnd::Stopped:
       return "stopped";
+    case LegEnd::Failed:
+      return "failed";
   }
   return "?";
 }
 
+MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double radius,
+                                    const RewardField& field, double t_limit,
+                                    std::vector<TrajectoryPoint>* traj) {
+  const double dist = offset.norm();
+  if (dist <= radius) return {};
+  Sensing none;
+  return move(s, offset / dist, dist - radius, field, none, t_limit, Mode::Collect, traj);
+}
+
 MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
                                 Sensing& sense, double t_limit, Mode mode,
-                                std::vector<TrajectoryPoint>* traj) const {
+                                std::vector<TrajectoryPoint>* traj) {
   const double speed = world_.search.speed;
   const auto& arena = world_.arena;
   MoveResult res;

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "levysim/levy.hpp"
+#include "levysim/physics.hpp"
 #include "levysim/render.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
@@ -69,6 +70,50 @@ BenchResult run_bench(const BenchOptions& o) {
   out.metres_per_s = r.distance / best;
   out.detections_per_flight = static_cast<double>(r.visits) / static_cast<double>(r.flights);
   out.rewards = r.rewards_total;
+  return out;
+}
+
+QuadrotorBenchResult run_quadrotor_bench(double seconds, int repeats) {
+  QuadrotorBenchResult out{};
+  const auto steps = static_cast<std::int64_t>(seconds * 1000);
+  out.steps = steps;
+  double bare = 1e300, full = 1e300;
+  for (int rep = 0; rep < repeats; ++rep) {
+    PhysicsWorld w(9.81);
+    BodyState s0;
+    s0.p_W = Vec3(0, 0, 2);
+    const int b = w.add_body(0.027, Vec3(1.4e-5, 1.4e-5, 2.17e-5), 0.06, s0);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::int64_t i = 0; i < steps; ++i) {
+      w.apply(b, Vec3(0, 0, 0.027 * 9.81), Vec3::Zero());
+      w.step(1e-3);
+    }
+    bare = std::min(bare, seconds_since(t0));
+  }
+  const std::string yaml = R"(
+name: bench_quadrotor
+dimensions: 2
+arena: {min: [-100, -100], max: [100, 100]}
+start: [-100, 100]
+rewards:
+  clusters:
+    - {center: [-50, -10], radius: 20, count: 500}
+    - {center: [40, 50], radius: 10, count: 1000}
+search: {detection_radius: 10}
+agent: {type: quadrotor, vehicle: crazyflie}
+stop: {when: max_time}
+)";
+  const World w =
+      load_world_text(yaml, "bench_quadrotor", {fmt::format("stop.max_time={}", seconds)});
+  TrialResult r;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = run_trial(w, 1, TrialOptions{.full_logs = false});
+    full = std::min(full, seconds_since(t0));
+  }
+  out.bare_step_us = bare / static_cast<double>(steps) * 1e6;
+  out.full_step_us = full / static_cast<double>(r.vehicle.physics_steps) * 1e6;
+  out.real_time_factor = r.time / full;
   return out;
 }
 

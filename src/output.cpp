@@ -59,12 +59,26 @@ std::string to_string(const Buf& b) {
 
 std::string trajectory_csv(const TrialResult& r) {
   Buf b;
-  fmt::format_to(std::back_inserter(b), "t,x,y,z,mode\n");
-  for (const auto& v : r.trajectory) {
+  // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds.
+  const bool vehicle = r.vehicle_log.size() == r.trajectory.size() && !r.vehicle_log.empty();
+  fmt::format_to(std::back_inserter(b), "t,x,y,z,mode{}\n",
+                 vehicle ? ",qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error" : "");
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+    const auto& v = r.trajectory[i];
     num(b, v.t);
     b.push_back(',');
     xyz(b, v.p);
-    fmt::format_to(std::back_inserter(b), ",{}\n", to_string(v.mode));
+    fmt::format_to(std::back_inserter(b), ",{}", to_string(v.mode));
+    if (vehicle) {
+      const auto& s = r.vehicle_log[i];
+      fmt::format_to(
+          std::back_inserter(b),
+          ",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}",
+          s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.v_W.x(), s.v_W.y(), s.v_W.z(),
+          s.rotor_speeds[0], s.rotor_speeds[1], s.rotor_speeds[2], s.rotor_speeds[3],
+          s.tracking_error);
+    }
+    b.push_back('\n');
   }
   return to_string(b);
 }
@@ -145,21 +159,32 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
     flights["mu_standard_error"] = est.standard_error;
   }
   const double density = static_cast<double>(r.rewards_total) / w.arena_measure();
-  return J{{"status", to_string(r.status)},
-           {"time", r.time},
-           {"distance", r.distance},
-           {"rewards_collected", r.rewards_collected},
-           {"rewards_total", r.rewards_total},
-           {"visits", r.visits},
-           {"efficiency", r.efficiency},
-           {"flights", r.flights},
-           {"seed", r.seed},
-           {"mean_free_path", mean_free_path(density, w.search.detection_radius, w.dimensions)},
-           {"flight_lengths", flights},
-           {"clusters", clusters},
-           {"arrival_order", r.arrival_order},
-           {"wall_time", r.wall_time},
-           {"world", world_to_json(w)}};
+  J out = J{{"status", to_string(r.status)},
+            {"time", r.time},
+            {"distance", r.distance},
+            {"rewards_collected", r.rewards_collected},
+            {"rewards_total", r.rewards_total},
+            {"visits", r.visits},
+            {"efficiency", r.efficiency},
+            {"flights", r.flights},
+            {"seed", r.seed},
+            {"mean_free_path", mean_free_path(density, w.search.detection_radius, w.dimensions)},
+            {"flight_lengths", flights},
+            {"clusters", clusters},
+            {"arrival_order", r.arrival_order},
+            {"wall_time", r.wall_time}};
+  if (!r.failure.empty()) out["failure"] = r.failure;
+  if (r.quadrotor) {
+    const auto& q = r.vehicle;
+    out["energy"] = q.energy;
+    out["mean_tracking_error"] = q.mean_tracking_error;
+    out["max_tracking_error"] = q.max_tracking_error;
+    out["max_tilt"] = q.max_tilt * 180 / M_PI;  // degrees
+    out["physics_steps"] = q.physics_steps;
+    out["real_time_factor"] = r.wall_time > 0 ? r.time / r.wall_time : 0.0;
+  }
+  out["world"] = world_to_json(w);
+  return out;
 }
 
 void write_run(const std::string& dir, const World& w, const TrialResult& r, bool full_logs) {

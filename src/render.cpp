@@ -111,6 +111,22 @@ void disc(Batch& tri, double x, double y, double r, Rgba c, double z = 0) {
   }
 }
 
+// A segment as a quad with square caps: full coverage however short it is (GL lines
+// shorter than a pixel can vanish under the diamond-exit rule).
+void thick_line(Batch& tri, double x0, double y0, double x1, double y1, double width, Rgba c) {
+  double dx = x1 - x0, dy = y1 - y0;
+  const double len = std::hypot(dx, dy);
+  if (len > 0)
+    dx /= len, dy /= len;
+  else
+    dx = 1, dy = 0;
+  const double h = width / 2;
+  const double ax = x0 - dx * h, ay = y0 - dy * h, bx = x1 + dx * h, by = y1 + dy * h;
+  const double nx = -dy * h, ny = dx * h;
+  tri.add(ax + nx, ay + ny, 0, c), tri.add(bx + nx, by + ny, 0, c), tri.add(bx - nx, by - ny, 0, c);
+  tri.add(ax + nx, ay + ny, 0, c), tri.add(bx - nx, by - ny, 0, c), tri.add(ax - nx, ay - ny, 0, c);
+}
+
 void circle(Batch& lines, double x, double y, double r, Rgba c, bool dashed = false) {
   const int n = std::clamp(static_cast<int>(r * 0.8), 48, 720);
   for (int i = 0; i < n; ++i) {
@@ -301,8 +317,10 @@ Image Renderer::top_view(const RunData& r) {
   tris.draw(GL_TRIANGLES);
   tris.clear();
 
-  // The path, decimated in screen space: a vertex closer than a third of a pixel to the
-  // last one drawn adds nothing visible.
+  // The path, decimated in screen space: vertices closer than a pixel to the last one
+  // drawn are skipped. Besides saving time this matters for densely logged paths (the
+  // quadrotor's 50 Hz rows): GL's diamond-exit rule leaves gaps between sub-pixel
+  // segments, and the line would come out dotted.
   const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
   // One line strip per stretch between periodic wraps, flat-shaded so that each segment
   // takes the colour of the vertex it reaches (the mode it was flown in): half the
@@ -325,7 +343,7 @@ Image Renderer::top_view(const RunData& r) {
       const double dx = x - lx, dy = y - ly;
       const bool keep = i + 1 == r.trajectory.size() || r.trajectory[i + 1].mode != v.mode ||
                         last->mode != v.mode || is_wrap(v, r.trajectory[i + 1]);
-      if (dx * dx + dy * dy < 0.11 && !keep) continue;
+      if (dx * dx + dy * dy < 1.0 && !keep) continue;
     }
     path.add(x, y, 0, c);
     ++count.back();
@@ -582,7 +600,7 @@ struct Panel {
   double Y(double v) const { return y1 - (y1 - y0) * (v_max > 0 ? v / v_max : 0); }
 };
 
-// Decimates a time series to half-pixel columns, keeping each column's first, lowest,
+// Decimates a time series to pixel columns, keeping each column's first, lowest,
 // highest and last samples in time order: a million samples draw as a few thousand
 // with every extreme kept.
 std::vector<std::pair<double, double>> per_column(const std::vector<std::pair<double, double>>& pts,
@@ -590,9 +608,9 @@ std::vector<std::pair<double, double>> per_column(const std::vector<std::pair<do
   std::vector<std::pair<double, double>> out;
   std::size_t i = 0;
   while (i < pts.size()) {
-    const long col = static_cast<long>(p.X(pts[i].first) * 2);
+    const long col = static_cast<long>(p.X(pts[i].first));
     std::size_t j = i, lo = i, hi = i;
-    while (j < pts.size() && static_cast<long>(p.X(pts[j].first) * 2) == col) {
+    while (j < pts.size() && static_cast<long>(p.X(pts[j].first)) == col) {
       if (pts[j].second < pts[lo].second) lo = j;
       if (pts[j].second > pts[hi].second) hi = j;
       ++j;
@@ -611,10 +629,9 @@ Image Renderer::charts(const RunData& r) {
   const int W = opt_.width, H = opt_.height;
   const double s = W / 1600.0;
   const Palette pal = palette(opt_.theme);
-  const bool altitude = r.world.dimensions == 3;
-  const int n_panels = altitude ? 3 : 2;
+  // Altitude for 3D worlds and for flown vehicles (whose 2D worlds have a flight height).
+  const bool altitude = r.world.dimensions == 3 || r.world.agent.type == AgentType::Quadrotor;
   const double top = 130 * s, gap = 110 * s, bottom = 70 * s, left = 120 * s, right = 60 * s;
-  const double ph = (H - top - bottom - gap * (n_panels - 1)) / n_panels;
   const double t_max = std::max(r.time, 1e-9);
 
   // Series.
@@ -647,9 +664,28 @@ Image Renderer::charts(const RunData& r) {
        std::max(1.0, static_cast<double>(r.rewards_total)), pal.collected, true},
       {"Distance travelled over time", "distance (m)", &dist, 0,
        std::max(1.0, dist.back().second * 1.05), pal.forage, false}};
-  if (altitude)
-    specs.push_back({"Altitude over time", "z (m)", &alt, r.world.arena.min.z(),
-                     r.world.arena.max.z(), pal.collect, false});
+  if (altitude) {
+    double lo = r.world.arena.min.z(), hi = r.world.arena.max.z();
+    if (r.world.dimensions == 2) {
+      lo = kInf, hi = -kInf;
+      for (const auto& q : alt) lo = std::min(lo, q.second), hi = std::max(hi, q.second);
+      if (alt.empty()) lo = hi = 0;
+      lo = std::floor(lo - 0.5), hi = std::ceil(hi + 0.5);
+    }
+    specs.push_back({"Altitude over time", "z (m)", &alt, lo, hi, pal.collect, false});
+  }
+  std::vector<std::pair<double, double>> err;
+  if (r.tracking_error.size() == r.trajectory.size() && !r.tracking_error.empty()) {
+    double hi = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      err.emplace_back(r.trajectory[i].t, r.tracking_error[i]);
+      hi = std::max(hi, r.tracking_error[i]);
+    }
+    specs.push_back({"Tracking error over time", "error (m)", &err, 0, std::max(0.01, hi * 1.1),
+                     pal.start, false});
+  }
+  const int n_panels = static_cast<int>(specs.size());
+  const double ph = (H - top - bottom - gap * (n_panels - 1)) / n_panels;
 
   gl_->begin(W, H, opt_.antialias ? 4 : 1);
   pixel_projection(W, H);
@@ -684,18 +720,19 @@ Image Renderer::charts(const RunData& r) {
     lines.draw(GL_LINES);
     lines.clear();
     const auto pts = per_column(*sp.series, p);
+    Batch curve;
+    const double lw = 2.2 * s;
     for (std::size_t i = 1; i < pts.size(); ++i) {
       const double xa = p.X(pts[i - 1].first), xb = p.X(pts[i].first);
       const double ya = p.Y(pts[i - 1].second - sp.v_lo), yb = p.Y(pts[i].second - sp.v_lo);
       if (sp.step && pts.size() < static_cast<std::size_t>(p.x1 - p.x0)) {
-        lines.line(xa, ya, xb, ya, sp.color);
-        lines.line(xb, ya, xb, yb, sp.color);
+        thick_line(curve, xa, ya, xb, ya, lw, sp.color);
+        thick_line(curve, xb, ya, xb, yb, lw, sp.color);
       } else {
-        lines.line(xa, ya, xb, yb, sp.color);
+        thick_line(curve, xa, ya, xb, yb, lw, sp.color);
       }
     }
-    glLineWidth(static_cast<float>(2.2 * s));
-    lines.draw(GL_LINES);
+    curve.draw(GL_TRIANGLES);
   }
   Image img;
   img.width = W, img.height = H;
@@ -719,8 +756,12 @@ Image Renderer::charts(const RunData& r) {
     for (std::size_t rank = 0; rank < r.arrival_order.size(); ++rank) {
       const auto c = static_cast<std::size_t>(r.arrival_order[rank]);
       const double ta = r.clusters[c].first_detection_time;
-      font_->draw(img, p.X(ta) + 5 * s, p.y0 + 22 * s + 22 * s * static_cast<double>(rank),
-                  fmt::format("cluster {} reached at {:.0f} s", c, ta), fs, cluster_color(c));
+      const std::string label = fmt::format("cluster {} reached at {:.0f} s", c, ta);
+      // Near the right edge the label goes to the left of its marker.
+      const bool left = p.X(ta) + font_->width(label, fs) + 10 * s > p.x1;
+      font_->draw(img, p.X(ta) + (left ? -5 : 5) * s,
+                  p.y0 + 22 * s + 22 * s * static_cast<double>(rank), label, fs, cluster_color(c),
+                  left ? Align::Right : Align::Left);
     }
   }
   font_->draw(img, (left + W - right) / 2, H - 14 * s, "time (s)", fs, pal.text, Align::Center);

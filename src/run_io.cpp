@@ -27,6 +27,7 @@ RunData run_data(const World& w, const TrialResult& r) {
   d.trajectory = r.trajectory;
   d.rewards = r.rewards;
   d.collected_time = r.first_collected;
+  for (const auto& v : r.vehicle_log) d.tracking_error.push_back(v.tracking_error);
   return d;
 }
 
@@ -61,9 +62,9 @@ void for_csv_rows(const fs::path& p, std::size_t n_fields, Row&& row) {
       if (c == std::string_view::npos) break;
       s = c + 1;
     }
-    if (f.size() != n_fields)
-      throw std::runtime_error(
-          fmt::format("{}:{}: expected {} fields, got {}", p.string(), line, n_fields, f.size()));
+    if (f.size() < n_fields)
+      throw std::runtime_error(fmt::format("{}:{}: expected at least {} fields, got {}", p.string(),
+                                           line, n_fields, f.size()));
     row(f, line);
     pos = end;
   }
@@ -132,7 +133,10 @@ RunData load_run(const std::string& dir_text) {
   if (!fs::exists(tp))
     throw std::runtime_error(
         fmt::format("{}: missing; run with --logs full to render", tp.string()));
-  for_csv_rows(tp, 5, [&](const std::vector<std::string_view>& f, std::size_t line) {
+  // Quadrotor runs carry 12 more columns; the last is the tracking error.
+  const bool vehicle = slurp(tp).starts_with("t,x,y,z,mode,qw");
+  for_csv_rows(tp, vehicle ? 17 : 5, [&](const std::vector<std::string_view>& f, std::size_t line) {
+    if (vehicle) d.tracking_error.push_back(to_double(f[16], tp, line));
     TrajectoryPoint v{
         to_double(f[0], tp, line),
         {to_double(f[1], tp, line), to_double(f[2], tp, line), to_double(f[3], tp, line)},

@@ -82,7 +82,9 @@ FlightPlan SearchPolicy::next_flight(const Vec3& p, Rng& rng) {
         Vec3 target = resume_ ? *resume_ : waypoints_[next_waypoint_];
         const Vec3 delta = target - p;
         const double l = delta.norm();
-        if (l > 1e-9) return {delta / l, l};
+        // A flown vehicle ends a leg within centimetres of its waypoint, never on it:
+        // closer than 2% of r_d counts as there (coverage shrinks by at most that much).
+        if (l > 0.02 * s.detection_radius) return {delta / l, l};
         if (resume_) {
           resume_.reset();
           continue;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "levysim/agent_kinematic.hpp"
+#include "levysim/agent_quadrotor.hpp"
 #include "levysim/search.hpp"
 
 namespace levysim {
@@ -17,6 +18,10 @@ const char* to_string(Status s) {
       return "max_time";
     case Status::MaxFlights:
       return "max_flights";
+    case Status::LostControl:
+      return "lost_control";
+    case Status::Crashed:
+      return "crashed";
   }
   return "?";
 }
@@ -54,7 +59,6 @@ class Trial {
         opt_(opt),
         field_(w, place_rewards(w, seed)),
         policy_(w),
-        agent_(w),
         rng_(seed, Stream::Search),
         destructive_(w.search.foraging == Foraging::Destructive) {
     r_.seed = seed;
@@ -65,6 +69,15 @@ class Trial {
     if (!destructive_) visited_.assign(field_.size(), 0);
     if (opt.full_logs) r_.first_collected.assign(field_.size(), kNaN);
     s_.p = w.start;
+    if (w.agent.type == AgentType::Quadrotor) {
+      auto q = std::make_unique<QuadrotorAgent>(w);
+      quad_ = q.get();
+      if (opt.full_logs) quad_->set_vehicle_log(&r_.vehicle_log);
+      agent_ = std::move(q);
+      r_.quadrotor = true;
+    } else {
+      agent_ = std::make_unique<KinematicAgent>(w);
+    }
     sense_.radius = w.search.detection_radius;
     sense_.restart_distance = w.search.restart_distance;
   }
@@ -72,7 +85,11 @@ class Trial {
   TrialResult run() {
     const auto t0 = std::chrono::steady_clock::now();
     traj_ = opt_.full_logs ? &r_.trajectory : nullptr;
-    if (traj_) traj_->push_back({0.0, s_.p, Mode::Forage});
+    if (quad_) {
+      quad_->begin(traj_);
+    } else if (traj_) {
+      traj_->push_back({0.0, s_.p, Mode::Forage});
+    }
     // Rewards already within r_d at the entry: Mode B from the start.
     field_.within(s_.p, w_.search.detection_radius, seen_);
     if (!seen_.empty()) {
@@ -91,6 +108,7 @@ class Trial {
         r_.rewards.push_back(field_.reward(static_cast<RewardId>(i)));
     }
     r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (quad_) r_.vehicle = quad_->metrics();
     return std::move(r_);
   }
 
@@ -131,8 +149,8 @@ class Trial {
     const FlightPlan plan = policy_.next_flight(s_.p, rng_);
     FlightRecord rec{r_.flights, s_.t, s_.p, plan.length, 0.0, LegEnd::Completed};
     ++r_.flights;
-    const MoveResult m = agent_.move(s_, plan.direction, plan.length, field_, sense_,
-                                     w_.stop.max_time, Mode::Forage, traj_);
+    const MoveResult m = agent_->move(s_, plan.direction, plan.length, field_, sense_,
+                                      w_.stop.max_time, Mode::Forage, traj_);
     rec.executed_length = m.executed;
     r_.executed_total += m.executed;
     if (std::isfinite(plan.length) && plan.length > 0) {
@@ -141,6 +159,10 @@ class Trial {
     }
     rec.end = m.end;
     if (opt_.full_logs) r_.flights_log.push_back(rec);
+    if (m.end == LegEnd::Failed) {
+      fail();
+      return;
+    }
     if (m.end == LegEnd::Detection) {
       policy_.interrupted(s_.p);
       event(EventKind::Detect, m.hit.id);
@@ -149,17 +171,19 @@ class Trial {
     }
   }
 
-  // Goes to reward id, stopping collect_radius short of it. False if time ran out.
+  // Goes to reward id until it is within collect_radius. False if the time ran out or the
+  // vehicle failed (finished() or the status then says which).
   bool approach(RewardId id) {
     event(EventKind::Approach, id);
-    const Vec3 off = field_.offset_to(s_.p, id);
-    const double dist = off.norm();
-    const double go = dist - w_.search.collect_radius;
-    if (go <= 0) return true;
-    Sensing none;
-    const MoveResult m =
-        agent_.move(s_, off / dist, go, field_, none, w_.stop.max_time, Mode::Collect, traj_);
-    return m.end != LegEnd::Stopped;
+    const MoveResult m = agent_->approach(s_, field_.offset_to(s_.p, id), w_.search.collect_radius,
+                                          field_, w_.stop.max_time, traj_);
+    if (m.end == LegEnd::Failed) fail();
+    return m.end == LegEnd::Completed;
+  }
+
+  void fail() {
+    r_.failure = agent_->failure();
+    stop(r_.failure.rfind("crashed", 0) == 0 ? Status::Crashed : Status::LostControl);
   }
 
   // Mode B, entered with `target` within r_d.
@@ -238,7 +262,8 @@ class Trial {
   TrialOptions opt_;
   RewardField field_;
   SearchPolicy policy_;
-  KinematicAgent agent_;
+  std::unique_ptr<Agent> agent_;
+  QuadrotorAgent* quad_ = nullptr;
   Rng rng_;
   bool destructive_;
   AgentState s_;

@@ -150,8 +150,45 @@ std::vector<Problem> validate(World& w) {
     c.fail("stop.max_flights", fmt::format("must be > 0, got {}", w.stop.max_flights));
   if (w.stop.when == StopWhen::AllClustersFound && w.rewards.clusters.empty())
     c.fail("stop.when", "is all_clusters_found but the world has no clusters");
-  if (w.agent.type == AgentType::Quadrotor)
-    c.fail("agent.type", "quadrotor is not built yet; use kinematic");
+  if (w.agent.type == AgentType::Quadrotor) {
+    const auto& a = w.agent;
+    if (w.arena.boundary == Boundary::Periodic)
+      c.fail("arena.boundary", "periodic needs the kinematic agent: a vehicle cannot wrap around");
+    c.positive("agent.physics_rate", a.physics_rate);
+    c.positive("agent.control_rate", a.control_rate);
+    c.positive("agent.log_rate", a.log_rate);
+    c.positive("agent.acceleration", a.acceleration);
+    if (a.control_rate > a.physics_rate)
+      c.fail("agent.control_rate",
+             fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
+    if (a.log_rate > a.physics_rate)
+      c.fail("agent.log_rate",
+             fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
+    if (a.physics_rate > 100000) c.fail("agent.physics_rate", "must be at most 100000 Hz");
+    const auto& v = a.vehicle;
+    c.positive("agent.vehicle.mass", v.mass);
+    c.positive("agent.vehicle.arm", v.arm);
+    c.positive("agent.vehicle.kf", v.kf);
+    c.positive("agent.vehicle.km", v.km);
+    c.positive("agent.vehicle.collision_radius", v.collision_radius);
+    for (int i = 0; i < 3; ++i) c.positive("agent.vehicle.inertia", v.inertia[i]);
+    if (!(v.motor_time_constant >= 0)) c.fail("agent.vehicle.motor_time_constant", "must be >= 0");
+    if (!(v.rotor_speed_max > v.rotor_speed_min) || v.rotor_speed_min < 0)
+      c.fail("agent.vehicle.rotor_speed_max", "must exceed rotor_speed_min >= 0");
+    else if (v.max_thrust() <= v.mass * 9.81)
+      c.fail("agent.vehicle.rotor_speed_max",
+             fmt::format("gives {:.3g} N of thrust, not enough to lift {:.3g} N", v.max_thrust(),
+                         v.mass * 9.81));
+    for (int i = 0; i < 3; ++i)
+      if (!(v.drag[i] >= 0)) c.fail("agent.vehicle.drag", "must be >= 0");
+    if (w.dimensions == 2 && std::isfinite(w.arena.ground_z) &&
+        w.arena.altitude <= w.arena.ground_z + v.collision_radius)
+      c.fail("arena.altitude", "must clear the ground plane by the vehicle's collision radius");
+    if (w.dimensions == 3 && std::isfinite(w.arena.ground_z) &&
+        w.start.z() <= w.arena.ground_z + v.collision_radius)
+      c.fail("start", "must clear the ground plane by the vehicle's collision radius");
+    if (w.search.speed > 20) c.fail("search.speed", "above 20 m/s is beyond these vehicles");
+  }
   if (w.search.policy == Policy::Lawnmower && w.search.foraging == Foraging::NonDestructive)
     c.fail("search.policy", "lawnmower supports destructive foraging only");
   return problems;
@@ -203,6 +240,10 @@ const char* to_string(StepDistribution s) {
 }
 const char* to_string(AgentType a) {
   return a == AgentType::Kinematic ? "kinematic" : "quadrotor";
+}
+
+const char* to_string(YawMode y) {
+  return y == YawMode::Hold ? "hold" : "along";
 }
 
 }  // namespace levysim

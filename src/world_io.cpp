@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -17,14 +18,22 @@ namespace {
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"", {"name", "seed", "dimensions", "arena", "start", "rewards", "search", "agent", "stop"}},
-      {"arena", {"min", "max", "boundary"}},
+      {"arena", {"min", "max", "boundary", "altitude", "ground_z"}},
       {"rewards", {"clusters", "poisson", "points"}},
       {"rewards.clusters[]", {"center", "radius", "count", "distribution"}},
       {"rewards.poisson", {"density"}},
       {"search",
        {"policy", "mu", "min_flight", "max_flight", "detection_radius", "collect_radius",
         "restart_distance", "foraging", "speed", "step_length", "step_distribution"}},
-      {"agent", {"type"}},
+      {"agent",
+       {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
+        "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance"}},
+      {"agent.vehicle",
+       {"preset", "name", "mass", "inertia", "arm", "kf", "km", "motor_time_constant",
+        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius"}},
+      {"agent.gains",
+       {"kp", "kd", "ki", "integral_limit", "integral_band", "k_att", "k_rate", "max_tilt_deg",
+        "max_acceleration"}},
       {"stop", {"max_time", "max_flights", "when"}},
   };
   return keys;
@@ -136,7 +145,81 @@ class Reader {
   }
 };
 
-World read_world(const YAML::Node& root, Reader& r) {
+// Fills a vehicle from a map: `preset` (a name) first, then the given fields over it.
+VehicleParams read_vehicle(Reader& r, const YAML::Node& n, const std::string& key,
+                           const std::string& dir);
+
+VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& key,
+                             VehicleParams v) {
+  r.check_map(n, key, "agent.vehicle");
+  if (auto x = n["name"]) v.name = r.text(x, key + ".name");
+  if (auto x = n["mass"]) v.mass = r.number(x, key + ".mass");
+  if (auto x = n["inertia"]) v.inertia = r.vector(x, key + ".inertia", 3);
+  if (auto x = n["arm"]) v.arm = r.number(x, key + ".arm");
+  if (auto x = n["kf"]) v.kf = r.number(x, key + ".kf");
+  if (auto x = n["km"]) v.km = r.number(x, key + ".km");
+  if (auto x = n["motor_time_constant"])
+    v.motor_time_constant = r.number(x, key + ".motor_time_constant");
+  if (auto x = n["rotor_speed_min"]) v.rotor_speed_min = r.number(x, key + ".rotor_speed_min");
+  if (auto x = n["rotor_speed_max"]) v.rotor_speed_max = r.number(x, key + ".rotor_speed_max");
+  if (auto x = n["drag"]) v.drag = r.vector(x, key + ".drag", 3);
+  if (auto x = n["collision_radius"]) v.collision_radius = r.number(x, key + ".collision_radius");
+  return v;
+}
+
+// A preset by name: worlds/vehicles/<name>.yaml beside the world file, else the copy in
+// the source tree, else the built-in table (the same numbers; a test keeps them equal).
+VehicleParams preset(Reader& r, const YAML::Node& n, const std::string& key,
+                     const std::string& dir) {
+  const std::string name = r.text(n, key);
+  if (name.empty() ||
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+    r.fail(key, n,
+           fmt::format("'{}' is not a preset name (lower-case letters, digits, _ and -)", name));
+  for (const std::string& base :
+       {dir + "/vehicles", std::string(LEVYSIM_WORLDS_DIR) + "/vehicles"}) {
+    const std::string path = base + "/" + name + ".yaml";
+    std::ifstream in(path);
+    if (!in) continue;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    YAML::Node file;
+    try {
+      file = YAML::Load(ss.str());
+    } catch (const YAML::ParserException& e) {
+      throw WorldError(fmt::format("{}:{}:{}: malformed YAML: {}", path, e.mark.line + 1,
+                                   e.mark.column + 1, e.msg));
+    }
+    Reader fr;
+    try {
+      VehicleParams v = vehicle_fields(fr, file, "", VehicleParams{});
+      v.name = name;
+      return v;
+    } catch (const ReadError& e) {
+      throw WorldError(fmt::format(
+          "{}:{}:{}: {}: {}", path, e.mark.line + 1, e.mark.column + 1,
+          e.key.empty() ? "(vehicle)" : e.key.substr(e.key.front() == '.' ? 1 : 0), e.message));
+    }
+  }
+  if (name == "crazyflie") return crazyflie();
+  if (name == "hummingbird") return hummingbird();
+  r.fail(key, n,
+         fmt::format(
+             "no vehicle preset '{}' (looked in {}/vehicles/; built in: crazyflie, hummingbird)",
+             name, dir));
+}
+
+VehicleParams read_vehicle(Reader& r, const YAML::Node& n, const std::string& key,
+                           const std::string& dir) {
+  r.record(key, n);
+  if (n.IsScalar()) return preset(r, n, key, dir);
+  if (!n.IsMap()) r.fail(key, n, "must be a preset name or a map of vehicle fields");
+  VehicleParams base = crazyflie();
+  if (auto p = n["preset"]) base = preset(r, p, key + ".preset", dir);
+  return vehicle_fields(r, n, key, base);
+}
+
+World read_world(const YAML::Node& root, Reader& r, const std::string& source_dir) {
   World w;
   r.check_map(root, "", "");
   if (auto n = root["name"]) w.name = r.text(n, "name");
@@ -161,6 +244,8 @@ World read_world(const YAML::Node& root, Reader& r) {
     if (auto n = a["boundary"])
       w.arena.boundary = r.choice(n, "arena.boundary",
                                   {Boundary::Truncate, Boundary::Reflect, Boundary::Periodic});
+    if (auto n = a["altitude"]) w.arena.altitude = r.number(n, "arena.altitude");
+    if (auto n = a["ground_z"]) w.arena.ground_z = r.number(n, "arena.ground_z");
   }
   if (auto n = root["start"]) w.start = r.vector(n, "start", dims);
 
@@ -228,8 +313,36 @@ World read_world(const YAML::Node& root, Reader& r) {
   if (auto a = root["agent"]) {
     r.record("agent", a);
     r.check_map(a, "agent", "agent");
+    auto& ag = w.agent;
     if (auto n = a["type"])
-      w.agent.type = r.choice(n, "agent.type", {AgentType::Kinematic, AgentType::Quadrotor});
+      ag.type = r.choice(n, "agent.type", {AgentType::Kinematic, AgentType::Quadrotor});
+    if (auto n = a["vehicle"]) ag.vehicle = read_vehicle(r, n, "agent.vehicle", source_dir);
+    if (auto g = a["gains"]) {
+      r.record("agent.gains", g);
+      r.check_map(g, "agent.gains", "agent.gains");
+      auto& k = ag.gains;
+      if (auto n = g["kp"]) k.kp = r.vector(n, "agent.gains.kp", 3);
+      if (auto n = g["kd"]) k.kd = r.vector(n, "agent.gains.kd", 3);
+      if (auto n = g["ki"]) k.ki = r.vector(n, "agent.gains.ki", 3);
+      if (auto n = g["k_att"]) k.k_att = r.vector(n, "agent.gains.k_att", 3);
+      if (auto n = g["k_rate"]) k.k_rate = r.vector(n, "agent.gains.k_rate", 3);
+      if (auto n = g["integral_limit"])
+        k.integral_limit = r.number(n, "agent.gains.integral_limit");
+      if (auto n = g["integral_band"]) k.integral_band = r.number(n, "agent.gains.integral_band");
+      if (auto n = g["max_tilt_deg"])
+        k.max_tilt = r.number(n, "agent.gains.max_tilt_deg") * M_PI / 180;
+      if (auto n = g["max_acceleration"])
+        k.max_acceleration = r.number(n, "agent.gains.max_acceleration");
+    }
+    if (auto n = a["physics_rate"]) ag.physics_rate = r.number(n, "agent.physics_rate");
+    if (auto n = a["control_rate"]) ag.control_rate = r.number(n, "agent.control_rate");
+    if (auto n = a["log_rate"]) ag.log_rate = r.number(n, "agent.log_rate");
+    if (auto n = a["acceleration"]) ag.acceleration = r.number(n, "agent.acceleration");
+    if (auto n = a["yaw"]) ag.yaw = r.choice(n, "agent.yaw", {YawMode::Hold, YawMode::Along});
+    if (auto n = a["crash_speed"]) ag.crash_speed = r.number(n, "agent.crash_speed");
+    if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = r.number(n, "agent.lost_tilt_deg") * M_PI / 180;
+    if (auto n = a["lost_rate"]) ag.lost_rate = r.number(n, "agent.lost_rate");
+    if (auto n = a["lost_distance"]) ag.lost_distance = r.number(n, "agent.lost_distance");
   }
   if (auto s = root["stop"]) {
     r.record("stop", s);
@@ -371,7 +484,8 @@ World load_world_text(const std::string& text, const std::string& source,
   Reader reader;
   World world;
   try {
-    world = read_world(root, reader);
+    const auto parent = std::filesystem::path(source).parent_path().string();
+    world = read_world(root, reader, parent.empty() ? "." : parent);
   } catch (const ReadError& e) {
     throw WorldError(fmt::format(
         "{}: {}: {}", locate(source, overrides, reader.marks, e.key, &e.mark), e.key, e.message));
@@ -399,6 +513,51 @@ World load_world(const std::string& path, const std::vector<std::string>& overri
   ss << in.rdbuf();
   return load_world_text(ss.str(), path, overrides);
 }
+
+namespace {
+
+nlohmann::ordered_json agent_json(const World& w) {
+  using J = nlohmann::ordered_json;
+  const auto& a = w.agent;
+  if (a.type == AgentType::Kinematic) return J{{"type", "kinematic"}};
+  auto v3 = [](const Vec3& v) { return J::array({v.x(), v.y(), v.z()}); };
+  const auto& v = a.vehicle;
+  const auto& g = a.gains;
+  return J{{"type", "quadrotor"},
+           {"vehicle",
+            {{"name", v.name},
+             {"mass", v.mass},
+             {"inertia", v3(v.inertia)},
+             {"arm", v.arm},
+             {"kf", v.kf},
+             {"km", v.km},
+             {"motor_time_constant", v.motor_time_constant},
+             {"rotor_speed_min", v.rotor_speed_min},
+             {"rotor_speed_max", v.rotor_speed_max},
+             {"drag", v3(v.drag)},
+             {"collision_radius", v.collision_radius}}},
+           {"gains",
+            {{"kp", v3(g.kp)},
+             {"kd", v3(g.kd)},
+             {"ki", v3(g.ki)},
+             {"integral_limit", g.integral_limit},
+             {"integral_band", g.integral_band},
+             {"k_att", v3(g.k_att)},
+             {"k_rate", v3(g.k_rate)},
+             {"max_tilt_deg", g.max_tilt * 180 / M_PI},
+             {"max_acceleration", g.max_acceleration}}},
+           {"physics_rate", a.physics_rate},
+           {"control_rate", a.control_rate},
+           {"log_rate", a.log_rate},
+           {"acceleration", a.acceleration},
+           {"yaw", to_string(a.yaw)},
+           {"crash_speed", a.crash_speed},
+           {"lost_tilt_deg", a.lost_tilt * 180 / M_PI},
+           {"lost_rate", a.lost_rate},
+           {"lost_distance", a.lost_distance}};
+}
+
+}  // namespace
 
 nlohmann::ordered_json world_to_json(const World& w) {
   using J = nlohmann::ordered_json;
@@ -443,7 +602,7 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {"speed", s.speed},
         {"step_length", s.step_length},
         {"step_distribution", to_string(s.step_distribution)}}},
-      {"agent", {{"type", to_string(w.agent.type)}}},
+      {"agent", agent_json(w)},
       {"stop",
        {{"max_time", w.stop.max_time},
         {"max_flights", w.stop.max_flights},

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(levysim_tests
   agent_kinematic_test.cpp
+  agent_quadrotor_test.cpp
   controller_test.cpp
   levy_test.cpp
   physics_test.cpp

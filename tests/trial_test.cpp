@@ -158,7 +158,7 @@ std::vector<double> free_paths(int dims, double density, double extent, int fiel
   std::vector<double> out;
   for (int f = 0; f < fields; ++f) {
     const RewardField field(w, place_rewards(w, 100 + f));
-    const KinematicAgent agent(w);
+    KinematicAgent agent(w);
     Rng rng(200 + f);
     std::vector<Sighting> seen;
     for (int i = 0; i < per_field; ++i) {

@@ -189,6 +189,18 @@ int cmd_table(const std::vector<std::string>& dirs) {
   return missing ? kBadInput : 0;
 }
 
+int cmd_quadrotor_bench(int repeats) {
+  fmt::print("levysim bench --quadrotor: 1000 s of flight at 1 kHz, best of {}, one thread\n",
+             repeats);
+  const QuadrotorBenchResult r = run_quadrotor_bench(1000, repeats);
+  fmt::print("  (a) bare Bullet world, one free rigid body: {:.3f} us/step\n", r.bare_step_us);
+  fmt::print("  (b) full quadrotor trial step:              {:.3f} us/step\n", r.full_step_us);
+  fmt::print("  ratio (b)/(a):                              {:.2f}\n",
+             r.full_step_us / r.bare_step_us);
+  fmt::print("  real-time factor of (b) at 1 kHz:           {:.0f}\n", r.real_time_factor);
+  return 0;
+}
+
 int cmd_render_bench(int repeats, bool antialias) {
   const std::string png = (fs::temp_directory_path() / "levysim_render_bench.png").string();
   fmt::print(
@@ -270,7 +282,9 @@ int main(int argc, char** argv) {
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
   table_cmd->add_option("runs", table_dirs, "Run folders (each holding summary.json)")->required();
 
-  bool bench_render = false;
+  bool bench_render = false, bench_quad = false;
+  bench_cmd->add_flag("--quadrotor", bench_quad,
+                      "Time the quadrotor step against a bare Bullet rigid body instead");
   std::string bench_aa = "msaa";
   bench_cmd->add_option("--antialias", bench_aa, "With --render: msaa or none")
       ->check(CLI::IsMember({"msaa", "none"}));
@@ -290,8 +304,11 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return cmd_run(run);
     if (*val_cmd) return cmd_validate(validate_path, validate_sets);
-    if (*bench_cmd)
-      return bench_render ? cmd_render_bench(bench.repeats, bench_aa == "msaa") : cmd_bench(bench);
+    if (*bench_cmd) {
+      if (bench_quad) return cmd_quadrotor_bench(bench.repeats);
+      if (bench_render) return cmd_render_bench(bench.repeats, bench_aa == "msaa");
+      return cmd_bench(bench);
+    }
     if (*table_cmd) return cmd_table(table_dirs);
     if (*render_cmd) {
       render_to(load_run(render_dir), render_args, false);

@@ -5,6 +5,7 @@
 /// rule; sensing is continuous along every segment.
 
 #include <algorithm>
+#include <string>
 #include <vector>
 
 #include "levysim/rewards.hpp"
@@ -21,6 +22,7 @@ enum class LegEnd {
   Detection,  ///< a reward came within the sensing radius
   Boundary,   ///< a truncate wall cut it
   Stopped,    ///< the trial's time limit cut it
+  Failed,     ///< the vehicle lost control or crashed (see Agent::failure)
 };
 const char* to_string(LegEnd e);
 
@@ -76,20 +78,43 @@ inline double distance_to_boundary(const World& w, const Vec3& p, const Vec3& d,
   return best;
 }
 
-class KinematicAgent {
+/// What carries the searcher: the exact point (KinematicAgent) or a flown vehicle
+/// (QuadrotorAgent, agent_quadrotor.hpp). The trial drives either through this.
+class Agent {
  public:
-  explicit KinematicAgent(const World& world) : world_(world) {}
+  virtual ~Agent() = default;
 
   /// Moves from s.p along unit d for `length` m (may be +inf) or until the time
   /// `t_limit` (s), sensing as asked; reflect mirrors d, periodic wraps s.p. Appends
   /// vertices to `trajectory` when it is not null. A reward leaves `sense.hidden` once
   /// the searcher is farther than r_o from it.
+  virtual MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field,
+                          Sensing& sense, double t_limit, Mode mode,
+                          std::vector<TrajectoryPoint>* trajectory) = 0;
+
+  /// Mode B: goes towards the point s.p + offset until it is within `radius` of it.
+  virtual MoveResult approach(AgentState& s, const Vec3& offset, double radius,
+                              const RewardField& field, double t_limit,
+                              std::vector<TrajectoryPoint>* trajectory) = 0;
+
+  /// Why the last Failed move failed ("crashed: ...", "lost_control: ...").
+  virtual std::string failure() const { return {}; }
+};
+
+class KinematicAgent final : public Agent {
+ public:
+  explicit KinematicAgent(const World& world) : world_(world) {}
+
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
-                  double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) const;
+                  double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;
+
+  /// Straight to `radius` short of the point: exact, no sensing on the way.
+  MoveResult approach(AgentState& s, const Vec3& offset, double radius, const RewardField& field,
+                      double t_limit, std::vector<TrajectoryPoint>* trajectory) override;
 
  private:
   const World& world_;
-  mutable std::vector<Hidden> hidden_;  // scratch, reused across moves
+  std::vector<Hidden> hidden_;  // scratch, reused across moves
 };
 
 }  // namespace levysim

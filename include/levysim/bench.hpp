@@ -27,6 +27,18 @@ std::string bench_world_yaml();
 
 BenchResult run_bench(const BenchOptions& options);
 
+struct QuadrotorBenchResult {
+  double bare_step_us;      ///< (a) a Bullet world stepping one free rigid body, per step
+  double full_step_us;      ///< (b) the quadrotor trial per physics step: controller, motors,
+                            ///<     drag, Bullet, detection, metrics
+  double real_time_factor;  ///< simulated / wall time of (b)
+  std::int64_t steps;
+};
+
+/// (a) and (b) in one process, `seconds` of simulated flight each at 1 kHz; (b) is the
+/// paper's second world flown by the Crazyflie with summary logs. Best of `repeats`.
+QuadrotorBenchResult run_quadrotor_bench(double seconds, int repeats);
+
 struct RenderBenchResult {
   double context_s;  ///< one-time: OSMesa context and font
   double render_s;   ///< drawing the top view (GL, resolve, text)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "levysim/agent_kinematic.hpp"
+#include "levysim/agent_quadrotor.hpp"
 #include "levysim/rewards.hpp"
 
 namespace levysim {
@@ -18,9 +19,11 @@ namespace levysim {
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 enum class Status {
-  Completed,   ///< the stop rule was met (all collected, or all clusters found)
-  MaxTime,     ///< stop.max_time reached
-  MaxFlights,  ///< stop.max_flights reached
+  Completed,    ///< the stop rule was met (all collected, or all clusters found)
+  MaxTime,      ///< stop.max_time reached
+  MaxFlights,   ///< stop.max_flights reached
+  LostControl,  ///< the vehicle lost control (see TrialResult::failure)
+  Crashed,      ///< the vehicle hit the ground too fast
 };
 const char* to_string(Status s);
 
@@ -104,11 +107,15 @@ struct TrialResult {
   std::int64_t finite_flights = 0;  ///< flights with a finite commanded length
   double executed_total = 0;        ///< m flown in Mode A
   double wall_time = 0;             ///< s of real time (the one field that varies between runs)
+  std::string failure;              ///< why a LostControl or Crashed trial ended
+  bool quadrotor = false;           ///< flown by the quadrotor agent
+  QuadrotorMetrics vehicle;         ///< with the quadrotor agent
 
   // Full logs; empty unless asked for.
   std::vector<TrajectoryPoint> trajectory;
   std::vector<FlightRecord> flights_log;
   std::vector<Event> events;
+  std::vector<VehicleSample> vehicle_log;  ///< quadrotor: one per trajectory row
   std::vector<Reward> rewards;
   std::vector<double> first_collected;  ///< per reward: s, or NaN
 };

@@ -22,6 +22,7 @@ struct RunData {
   std::vector<TrajectoryPoint> trajectory;
   std::vector<Reward> rewards;
   std::vector<double> collected_time;  ///< per reward, s; NaN: never
+  std::vector<double> tracking_error;  ///< quadrotor runs: per trajectory row, m
 };
 
 /// The in-memory equivalent of a run folder (needs full logs).

@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "levysim/controller.hpp"
 #include "levysim/types.hpp"
+#include "levysim/vehicle.hpp"
 
 namespace levysim {
 
@@ -25,6 +27,8 @@ struct ArenaDef {
   Vec3 min{-100, -100, 0};  ///< m; z ignored in 2D
   Vec3 max{100, 100, 0};    ///< m
   Boundary boundary = Boundary::Truncate;
+  double altitude = 2.0;    ///< m: the quadrotor's flight height in 2D worlds
+  double ground_z = -kInf;  ///< m: a ground plane for the quadrotor; -inf: none
 };
 
 struct ClusterDef {
@@ -54,8 +58,22 @@ struct SearchDef {
   StepDistribution step_distribution = StepDistribution::Exponential;
 };
 
+enum class YawMode { Hold, Along };
+
 struct AgentDef {
   AgentType type = AgentType::Kinematic;
+  // The quadrotor (ignored by the kinematic agent):
+  VehicleParams vehicle = crazyflie();  ///< a preset name in worlds/vehicles/, or inline
+  ControllerGains gains;
+  double physics_rate = 1000;  ///< Hz: Bullet, motors, inner loop
+  double control_rate = 500;   ///< Hz: outer (position) loop
+  double log_rate = 50;        ///< Hz: trajectory.csv rows
+  double acceleration = 2.0;   ///< m/s^2: reference acceleration at leg start and stop
+  YawMode yaw = YawMode::Hold;
+  double crash_speed = 1.0;   ///< m/s: touching the ground faster is a crash
+  double lost_tilt = 1.4;     ///< rad (80 degrees): more is lost control
+  double lost_rate = 35;      ///< rad/s: spinning faster is lost control
+  double lost_distance = 10;  ///< m from the reference or outside the arena: lost control
 };
 
 struct StopDef {
@@ -105,6 +123,7 @@ const char* to_string(StopWhen s);
 const char* to_string(ClusterShape c);
 const char* to_string(StepDistribution s);
 const char* to_string(AgentType a);
+const char* to_string(YawMode y);
 
 /// Mean free path for the world's mean reward density rho and r_d:
 /// 2D lambda = 1 / (2 rho r_d), 3D lambda = 1 / (pi rho r_d^2); +inf with no rewards.

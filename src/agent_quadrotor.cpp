@@ -1,0 +1,226 @@
+#include "levysim/agent_quadrotor.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace levysim {
+namespace {
+
+QuadrotorConfig config_of(const World& w) {
+  QuadrotorConfig c;
+  c.vehicle = w.agent.vehicle;
+  c.gains = w.agent.gains;
+  c.physics_rate = w.agent.physics_rate;
+  c.control_rate = w.agent.control_rate;
+  if (std::isfinite(w.arena.ground_z)) c.ground_z = w.arena.ground_z;
+  return c;
+}
+
+Vec3 physical_start(const World& w) {
+  Vec3 p = w.start;
+  if (w.dimensions == 2) p.z() = w.arena.altitude;
+  return p;
+}
+
+}  // namespace
+
+QuadrotorAgent::QuadrotorAgent(const World& w)
+    : world_(w),
+      sim_(config_of(w), physical_start(w)),
+      log_every_(
+          std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))) {}
+
+Vec3 QuadrotorAgent::search_position(const Vec3& p) const {
+  return world_.dimensions == 2 ? Vec3(p.x(), p.y(), 0.0) : p;
+}
+
+void QuadrotorAgent::begin(std::vector<TrajectoryPoint>* traj) {
+  AgentState s;
+  s.p = search_position(sim_.state().p_W);
+  log(traj, s, Mode::Forage);
+}
+
+void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s, Mode mode) {
+  if (!traj) return;
+  const BodyState& b = sim_.state();
+  traj->push_back({s.t, world_.dimensions == 2 ? b.p_W : s.p, mode});
+  if (samples_) samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_});
+}
+
+bool QuadrotorAgent::healthy(const Reference& ref) {
+  const BodyState& b = sim_.state();
+  const auto& a = world_.agent;
+  if (!b.p_W.allFinite() || !b.v_W.allFinite() || !b.omega_B.allFinite() ||
+      !b.q_WB.coeffs().allFinite()) {
+    failure_ = "lost_control: the state is not finite";
+    return false;
+  }
+  const double tilt = tilt_angle(b.q_WB.toRotationMatrix());
+  max_tilt_ = std::max(max_tilt_, tilt);
+  if (tilt > a.lost_tilt) {
+    failure_ = fmt::format("lost_control: tilted {:.0f} degrees", tilt * 180 / M_PI);
+    return false;
+  }
+  if (b.omega_B.norm() > a.lost_rate) {
+    failure_ = fmt::format("lost_control: spinning at {:.0f} rad/s", b.omega_B.norm());
+    return false;
+  }
+  const double err = (b.p_W - ref.p).norm();
+  last_error_ = err;
+  sum_error_ += err;
+  max_error_ = std::max(max_error_, err);
+  if (err > a.lost_distance) {
+    failure_ = fmt::format("lost_control: {:.3g} m from its reference", err);
+    return false;
+  }
+  for (int i = 0; i < world_.dimensions; ++i)
+    if (b.p_W[i] < world_.arena.min[i] - a.lost_distance ||
+        b.p_W[i] > world_.arena.max[i] + a.lost_distance) {
+      failure_ = "lost_control: left the arena";
+      return false;
+    }
+  if (sim_.touching_ground() && b.v_W.norm() > a.crash_speed) {
+    failure_ = fmt::format("crashed: hit the ground at {:.2f} m/s", b.v_W.norm());
+    return false;
+  }
+  return true;
+}
+
+template <class Stop>
+QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d, double L,
+                                                   double t_limit, Mode mode,
+                                                   std::vector<TrajectoryPoint>* traj,
+                                                   Stop&& stop) {
+  const BodyState& b = sim_.state();
+  // Re-planned from where the vehicle is, keeping the speed it has along the leg; 2D legs
+  // hold the flight altitude exactly.
+  Vec3 p0 = b.p_W;
+  if (world_.dimensions == 2) p0.z() = world_.arena.altitude;
+  const LegReference leg(p0, d, L, std::max(0.0, b.v_W.dot(d)), world_.search.speed,
+                         world_.agent.acceleration);
+  if (world_.agent.yaw == YawMode::Along && std::hypot(d.x(), d.y()) > 0.1)
+    yaw_ = std::atan2(d.y(), d.x());
+  const double t0 = sim_.time();
+  for (;;) {
+    if (s.t >= t_limit) return LegOutcome::Stopped;
+    const double tau = sim_.time() - t0;
+    const Reference ref = leg.at(tau, yaw_);
+    const Vec3 prev = s.p;
+    sim_.step(ref);
+    s.t = sim_.time();
+    s.p = search_position(sim_.state().p_W);
+    s.distance += (s.p - prev).norm();
+    if (!healthy(ref)) {
+      log(traj, s, mode);
+      return LegOutcome::Failed;
+    }
+    if (stop(prev, s.p)) {
+      log(traj, s, mode);
+      return LegOutcome::Interrupted;
+    }
+    const bool done = tau + sim_.dt() >= leg.duration();
+    if (done || sim_.steps() % log_every_ == 0) log(traj, s, mode);
+    if (done) return LegOutcome::Done;
+  }
+}
+
+MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
+                                Sensing& sense, double t_limit, Mode mode,
+                                std::vector<TrajectoryPoint>* traj) {
+  MoveResult res;
+  const double start_distance = s.distance;
+  double remaining = length;
+  const double r_o2 = sense.restart_distance * sense.restart_distance;
+  for (;;) {
+    unsigned axes = 0;
+    const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
+    const double L = std::min(remaining, to_wall);
+    // Sensing on every physics step's true segment.
+    auto detect = [&](const Vec3& a, const Vec3& b) {
+      if (sense.radius <= 0) return false;
+      const Vec3 step = b - a;
+      const double len = step.norm();
+      if (!(len > 0)) return false;
+      const Vec3 u = step / len;
+      hidden_.clear();
+      std::erase_if(sense.hidden, [&](RewardId id) {
+        const Vec3 w = field.offset_to(a, id);
+        if (w.squaredNorm() > r_o2) return true;
+        const double along = w.dot(u), perp2 = w.squaredNorm() - along * along;
+        hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
+        return false;
+      });
+      const Hit hit = field.first_entry(a, u, len, sense.radius, hidden_);
+      if (hit) res.hit = hit;
+      return static_cast<bool>(hit);
+    };
+    const LegOutcome out = fly_leg(s, d, L, t_limit, mode, traj, detect);
+    res.executed = s.distance - start_distance;
+    switch (out) {
+      case LegOutcome::Interrupted:
+        res.end = LegEnd::Detection;
+        return res;
+      case LegOutcome::Stopped:
+        res.end = LegEnd::Stopped;
+        return res;
+      case LegOutcome::Failed:
+        res.end = LegEnd::Failed;
+        return res;
+      case LegOutcome::Done:
+        break;
+    }
+    const bool at_wall = to_wall < remaining;
+    remaining -= L;
+    if (!at_wall) {
+      res.end = LegEnd::Completed;
+      return res;
+    }
+    if (world_.arena.boundary == Boundary::Truncate || axes == 0) {
+      res.end = LegEnd::Boundary;
+      return res;
+    }
+    for (int i = 0; i < world_.dimensions; ++i)
+      if (axes & (1u << i)) d[i] = -d[i];
+  }
+}
+
+MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double radius,
+                                    const RewardField&, double t_limit,
+                                    std::vector<TrajectoryPoint>* traj) {
+  MoveResult res;
+  const Vec3 target = s.p + offset;
+  const double start_distance = s.distance;
+  const double t_start = s.t;
+  auto reached = [&](const Vec3&, const Vec3& now) { return (target - now).norm() <= radius; };
+  // Fly at the reward; if the leg ends with it still out of reach (tracking error),
+  // plan again from where the vehicle is, for at most 5 s.
+  while ((target - s.p).norm() > radius) {
+    const Vec3 to = target - s.p;
+    const LegOutcome out =
+        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached);
+    res.executed = s.distance - start_distance;
+    if (out == LegOutcome::Stopped) return res.end = LegEnd::Stopped, res;
+    if (out == LegOutcome::Failed) return res.end = LegEnd::Failed, res;
+    if (out == LegOutcome::Interrupted) break;
+    if (s.t - t_start > 5.0 + to.norm() / world_.search.speed) {
+      failure_ = "lost_control: could not reach a reward within 5 s of its planned arrival";
+      return res.end = LegEnd::Failed, res;
+    }
+  }
+  res.end = LegEnd::Completed;
+  return res;
+}
+
+QuadrotorMetrics QuadrotorAgent::metrics() const {
+  QuadrotorMetrics m;
+  m.energy = sim_.energy();
+  m.physics_steps = sim_.steps();
+  m.mean_tracking_error =
+      m.physics_steps > 0 ? sum_error_ / static_cast<double>(m.physics_steps) : 0;
+  m.max_tracking_error = max_error_;
+  m.max_tilt = max_tilt_;
+  return m;
+}
+
+}  // namespace levysim
