@@ -56,10 +56,13 @@ bool QuadrotorAgent::healthy(const Reference& ref) {
     failure_ = "lost_control: the state is not finite";
     return false;
   }
-  const double tilt = tilt_angle(b.q_WB.toRotationMatrix());
-  max_tilt_ = std::max(max_tilt_, tilt);
-  if (tilt > a.lost_tilt) {
-    failure_ = fmt::format("lost_control: tilted {:.0f} degrees", tilt * 180 / M_PI);
+  // cos(tilt) is the world-z component of body z: 1 - 2 (qx^2 + qy^2).
+  const auto& q = b.q_WB;
+  const double cos_tilt = 1 - 2 * (q.x() * q.x() + q.y() * q.y());
+  min_cos_tilt_ = std::min(min_cos_tilt_, cos_tilt);
+  if (cos_tilt < cos_lost_tilt_) {
+    failure_ = fmt::format("lost_control: tilted {:.0f} degrees",
+                           std::acos(std::clamp(cos_tilt, -1.0, 1.0)) * 180 / M_PI);
     return false;
   }
   if (b.omega_B.norm() > a.lost_rate) {
@@ -136,7 +139,23 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     unsigned axes = 0;
     const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
     const double L = std::min(remaining, to_wall);
-    // Sensing on every physics step's true segment.
+    // Sensing on every physics step's true segment. The rewards within r_d + 1 m of the
+    // planned leg are gathered once; while the vehicle stays within 1 m of that segment
+    // (checked every step) they are the only ones its step can reach, so testing them is
+    // exact. Off the leg, or with many candidates (inside a cluster), the grid is asked.
+    constexpr double kMargin = 1.0;
+    const Vec3 leg_start = s.p;
+    const double leg_len = std::isfinite(L) ? L : 0.0;
+    bool cached = false;
+    if (sense.radius > 0) {
+      field.near_segment(leg_start, d, leg_len, sense.radius + kMargin, candidates_);
+      cached = candidates_.size() <= 64;
+    }
+    auto near_leg = [&](const Vec3& p) {
+      const Vec3 w = p - leg_start;
+      const double t = std::clamp(w.dot(d), 0.0, leg_len);
+      return (w - t * d).squaredNorm() < kMargin * kMargin;
+    };
     auto detect = [&](const Vec3& a, const Vec3& b) {
       if (sense.radius <= 0) return false;
       const Vec3 step = b - a;
@@ -144,14 +163,17 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       if (!(len > 0)) return false;
       const Vec3 u = step / len;
       hidden_.clear();
-      std::erase_if(sense.hidden, [&](RewardId id) {
-        const Vec3 w = field.offset_to(a, id);
-        if (w.squaredNorm() > r_o2) return true;
-        const double along = w.dot(u), perp2 = w.squaredNorm() - along * along;
-        hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
-        return false;
-      });
-      const Hit hit = field.first_entry(a, u, len, sense.radius, hidden_);
+      if (!sense.hidden.empty())
+        std::erase_if(sense.hidden, [&](RewardId id) {
+          const Vec3 w = field.offset_to(a, id);
+          if (w.squaredNorm() > r_o2) return true;
+          const double along = w.dot(u), perp2 = w.squaredNorm() - along * along;
+          hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
+          return false;
+        });
+      const Hit hit = cached && near_leg(a) && near_leg(b)
+                          ? field.first_entry_among(candidates_, a, u, len, sense.radius, hidden_)
+                          : field.first_entry(a, u, len, sense.radius, hidden_);
       if (hit) res.hit = hit;
       return static_cast<bool>(hit);
     };
@@ -219,7 +241,7 @@ QuadrotorMetrics QuadrotorAgent::metrics() const {
   m.mean_tracking_error =
       m.physics_steps > 0 ? sum_error_ / static_cast<double>(m.physics_steps) : 0;
   m.max_tracking_error = max_error_;
-  m.max_tilt = max_tilt_;
+  m.max_tilt = std::acos(std::clamp(min_cos_tilt_, -1.0, 1.0));
   return m;
 }
 

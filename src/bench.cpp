@@ -77,19 +77,6 @@ QuadrotorBenchResult run_quadrotor_bench(double seconds, int repeats) {
   QuadrotorBenchResult out{};
   const auto steps = static_cast<std::int64_t>(seconds * 1000);
   out.steps = steps;
-  double bare = 1e300, full = 1e300;
-  for (int rep = 0; rep < repeats; ++rep) {
-    PhysicsWorld w(9.81);
-    BodyState s0;
-    s0.p_W = Vec3(0, 0, 2);
-    const int b = w.add_body(0.027, Vec3(1.4e-5, 1.4e-5, 2.17e-5), 0.06, s0);
-    const auto t0 = std::chrono::steady_clock::now();
-    for (std::int64_t i = 0; i < steps; ++i) {
-      w.apply(b, Vec3(0, 0, 0.027 * 9.81), Vec3::Zero());
-      w.step(1e-3);
-    }
-    bare = std::min(bare, seconds_since(t0));
-  }
   const std::string yaml = R"(
 name: bench_quadrotor
 dimensions: 2
@@ -103,12 +90,29 @@ search: {detection_radius: 10}
 agent: {type: quadrotor, vehicle: crazyflie}
 stop: {when: max_time}
 )";
-  const World w =
+  const World world =
       load_world_text(yaml, "bench_quadrotor", {fmt::format("stop.max_time={}", seconds)});
+  // (a) and (b) alternate, so a change in the machine's speed during the run (this VM
+  // has them) hits both and not just one side of the ratio.
+  double bare = 1e300, full = 1e300;
   TrialResult r;
   for (int rep = 0; rep < repeats; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    r = run_trial(w, 1, TrialOptions{.full_logs = false});
+    PhysicsWorld w(9.81);
+    // A free body that moves and turns as a flying vehicle does (gravity balanced), so
+    // Bullet does the same work per step in (a) as in (b).
+    BodyState s0;
+    s0.p_W = Vec3(0, 0, 2);
+    s0.v_W = Vec3(2, 0, 0);
+    s0.omega_B = Vec3(0.5, 0.3, 0.2);
+    const int b = w.add_body(0.027, Vec3(1.4e-5, 1.4e-5, 2.17e-5), 0.06, s0);
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::int64_t i = 0; i < steps; ++i) {
+      w.apply(b, Vec3(0, 0, 0.027 * 9.81), Vec3::Zero());
+      w.step(1e-3);
+    }
+    bare = std::min(bare, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    r = run_trial(world, 1, TrialOptions{.full_logs = false});
     full = std::min(full, seconds_since(t0));
   }
   out.bare_step_us = bare / static_cast<double>(steps) * 1e6;

@@ -13,6 +13,7 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
   state_.p_W = p;
   body_ = physics_.add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
   w_ = Vec4::Constant(c.vehicle.hover_speed(c.gravity));
+  motor_factor_ = motor_factor(dt_, c.vehicle);
   target_.force_W = Vec3(0, 0, c.vehicle.mass * c.gravity);
 }
 
@@ -28,7 +29,7 @@ void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W) {
   const Vec3 rates = desired_body_rates(R, target_.R_des, cfg_.gains.k_att);
   const Wrench want{collective_thrust(target_, R),
                     body_torque(state_.omega_B, rates, v.inertia, cfg_.gains.k_rate)};
-  w_ = motor_step(w_, mixer_.rotor_speeds(want), dt_, v);
+  w_ = motor_step_with(w_, mixer_.rotor_speeds(want), motor_factor_, v);
   const Wrench got = mixer_.wrench_from_speeds(w_);
   const Vec3 drag_W = R * body_drag(R.transpose() * (state_.v_W - wind_W), v);
   physics_.apply(body_, R.col(2) * got.thrust + drag_W, got.torque_B);

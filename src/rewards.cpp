@@ -164,7 +164,7 @@ void RewardField::for_cells_near_segment(const Vec3& a, const Vec3& d, double le
         }
   };
   // Short segments (the common case): the capsule's bounding box, when it spans at most
-  // four cells, is cheaper than walking slabs.
+  // nine cells, is cheaper than walking slabs.
   {
     long cells = 1;
     bool empty = false;
@@ -176,7 +176,7 @@ void RewardField::for_cells_near_segment(const Vec3& a, const Vec3& d, double le
       cells *= hi[j] - lo[j] + 1;
     }
     if (empty) return;
-    if (cells <= 4) {
+    if (cells <= 9) {
       visit_box();
       return;
     }
@@ -245,6 +245,50 @@ Hit RewardField::first_entry(const Vec3& a, const Vec3& d, double length, double
       found = true;
     }
   });
+  if (!found) return Hit{};
+  return best;
+}
+
+void RewardField::near_segment(const Vec3& a, const Vec3& d, double length, double r,
+                               std::vector<RewardId>& out) const {
+  out.clear();
+  const double r2 = r * r;
+  for_cells_near_segment(a, d, length, r, [&](std::size_t c, const Vec3& shift) {
+    for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+      if (!alive_[s]) continue;
+      const Vec3 w(xs_[s] + shift.x() - a.x(), ys_[s] + shift.y() - a.y(),
+                   zs_[s] + shift.z() - a.z());
+      const double t = std::clamp(w.dot(d), 0.0, length);
+      if ((w - t * d).squaredNorm() <= r2) out.push_back(ids_[s]);
+    }
+  });
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+Hit RewardField::first_entry_among(std::span<const RewardId> ids, const Vec3& a, const Vec3& d,
+                                   double length, double r, std::span<const Hidden> hidden) const {
+  Hit best;
+  best.t = length;
+  bool found = false;
+  const double r2 = r * r;
+  for (RewardId id : ids) {
+    if (!alive(id)) continue;
+    const Vec3 w = offset_to(a, id);
+    const double along = w.dot(d);
+    const double perp2 = w.squaredNorm() - along * along;
+    if (perp2 > r2) continue;
+    const double hc = std::sqrt(r2 - perp2);
+    if (along + hc < 0) continue;
+    const double t = std::max(0.0, along - hc);
+    if (t > best.t) continue;
+    bool skip = false;
+    for (const auto& h : hidden) skip |= h.id == id && t < h.until;
+    if (skip || (found && t == best.t && id > best.id)) continue;
+    best.id = id;
+    best.t = t;
+    found = true;
+  }
   if (!found) return Hit{};
   return best;
 }

@@ -113,8 +113,15 @@ Vec4 Mixer::rotor_speeds(const Wrench& want) const {
   return w;
 }
 
+double motor_factor(double dt, const VehicleParams& v) {
+  return v.motor_time_constant > 0 ? -std::expm1(-dt / v.motor_time_constant) : 1.0;
+}
+
 Vec4 motor_step(const Vec4& w, const Vec4& w_cmd, double dt, const VehicleParams& v) {
-  const double f = v.motor_time_constant > 0 ? -std::expm1(-dt / v.motor_time_constant) : 1.0;
+  return motor_step_with(w, w_cmd, motor_factor(dt, v), v);
+}
+
+Vec4 motor_step_with(const Vec4& w, const Vec4& w_cmd, double f, const VehicleParams& v) {
   Vec4 out = w + (w_cmd - w) * f;
   for (int i = 0; i < 4; ++i) out[i] = std::clamp(out[i], v.rotor_speed_min, v.rotor_speed_max);
   return out;

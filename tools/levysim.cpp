@@ -192,7 +192,7 @@ int cmd_table(const std::vector<std::string>& dirs) {
 int cmd_quadrotor_bench(int repeats) {
   fmt::print("levysim bench --quadrotor: 1000 s of flight at 1 kHz, best of {}, one thread\n",
              repeats);
-  const QuadrotorBenchResult r = run_quadrotor_bench(1000, repeats);
+  const QuadrotorBenchResult r = run_quadrotor_bench(300, std::max(repeats, 1));
   fmt::print("  (a) bare Bullet world, one free rigid body: {:.3f} us/step\n", r.bare_step_us);
   fmt::print("  (b) full quadrotor trial step:              {:.3f} us/step\n", r.full_step_us);
   fmt::print("  ratio (b)/(a):                              {:.2f}\n",

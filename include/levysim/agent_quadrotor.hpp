@@ -71,7 +71,9 @@ class QuadrotorAgent final : public Agent {
   std::string failure_;
   std::vector<VehicleSample>* samples_ = nullptr;
   std::vector<Hidden> hidden_;
-  double sum_error_ = 0, max_error_ = 0, max_tilt_ = 0;
+  std::vector<RewardId> candidates_;  // rewards near the current leg
+  double cos_lost_tilt_, min_cos_tilt_ = 1;
+  double sum_error_ = 0, max_error_ = 0;
 };
 
 }  // namespace levysim

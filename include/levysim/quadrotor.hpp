@@ -53,6 +53,7 @@ class QuadrotorSim {
   AttitudeTarget target_;
   Vec4 w_;
   double energy_ = 0;
+  double motor_factor_ = 1;
 };
 
 }  // namespace levysim

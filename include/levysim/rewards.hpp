@@ -70,6 +70,17 @@ class RewardField {
   Hit first_entry(const Vec3& p0, const Vec3& d, double length, double r,
                   std::span<const Hidden> hidden = {}) const;
 
+  /// Every alive reward whose nearest image lies within r of the segment (ids, sorted).
+  /// With first_entry_among, a caller that knows its path stays near one segment tests
+  /// only these (the quadrotor: one query per leg instead of one per physics step).
+  void near_segment(const Vec3& p0, const Vec3& d, double length, double r,
+                    std::vector<RewardId>& out) const;
+
+  /// first_entry restricted to `ids` (same geometry, same tie rule); removed ones are
+  /// skipped.
+  Hit first_entry_among(std::span<const RewardId> ids, const Vec3& p0, const Vec3& d, double length,
+                        double r, std::span<const Hidden> hidden = {}) const;
+
   /// Every alive reward within r of p (nearest images), sorted by id.
   void within(const Vec3& p, double r, std::vector<Sighting>& out) const;
 

@@ -76,6 +76,9 @@ class Mixer {
 /// First-order motor lag over dt, exact: w += (w_cmd - w)(1 - exp(-dt / tau)),
 /// clamped to the speed limits.
 Vec4 motor_step(const Vec4& w, const Vec4& w_cmd, double dt, const VehicleParams& v);
+/// The same with the factor 1 - exp(-dt / tau) computed once (motor_factor).
+Vec4 motor_step_with(const Vec4& w, const Vec4& w_cmd, double factor, const VehicleParams& v);
+double motor_factor(double dt, const VehicleParams& v);
 
 /// Quadratic parasitic drag in body axes: -c_i v_i |v| for air-relative velocity v_B.
 Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
