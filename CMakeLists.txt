@@ -41,6 +41,7 @@ add_library(levysim
   src/search.cpp
   src/trial.cpp
   src/vehicle.cpp
+  src/wind.cpp
   src/world.cpp
   src/world_io.cpp
 )

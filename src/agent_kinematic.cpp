@@ -29,14 +29,21 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
                                     std::vector<TrajectoryPoint>* traj) {
   const double dist = offset.norm();
   if (dist <= radius) return {};
+  // Relative sensing: the approach goes straight at the reward at cruise speed, whatever
+  // the drift of the flights.
   Sensing none;
-  return move(s, offset / dist, dist - radius, field, none, t_limit, Mode::Collect, traj);
+  const double keep = speed_;
+  speed_ = world_.search.speed;
+  const MoveResult m =
+      move(s, offset / dist, dist - radius, field, none, t_limit, Mode::Collect, traj);
+  speed_ = keep;
+  return m;
 }
 
 MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
                                 Sensing& sense, double t_limit, Mode mode,
                                 std::vector<TrajectoryPoint>* traj) {
-  const double speed = world_.search.speed;
+  const double speed = speed_;
   const auto& arena = world_.arena;
   MoveResult res;
   double remaining = length;
@@ -64,6 +71,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         s.t += hit.t / speed;
         s.distance += hit.t;
         res.executed += hit.t;
+        res.displacement += hit.t * d;
         res.end = LegEnd::Detection;
         res.hit = hit;
         if (traj) traj->push_back({s.t, s.p, mode});
@@ -77,6 +85,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     s.t += leg / speed;
     s.distance += leg;
     res.executed += leg;
+    res.displacement += leg * d;
     remaining -= leg;
     const bool at_wall = leg == to_wall;
     if (at_wall) {

@@ -29,7 +29,8 @@ QuadrotorAgent::QuadrotorAgent(const World& w)
     : world_(w),
       sim_(config_of(w), physical_start(w)),
       log_every_(
-          std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))) {}
+          std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
+      cos_lost_tilt_(std::cos(w.agent.lost_tilt)) {}
 
 Vec3 QuadrotorAgent::search_position(const Vec3& p) const {
   return world_.dimensions == 2 ? Vec3(p.x(), p.y(), 0.0) : p;

@@ -14,15 +14,21 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
   body_ = physics_.add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
   w_ = Vec4::Constant(c.vehicle.hover_speed(c.gravity));
   motor_factor_ = motor_factor(dt_, c.vehicle);
+  // Rotor drag linearised at hover, per unit mass (1/s): the controller's feed-forward.
+  drag_ff_ = 4 * c.vehicle.hover_speed(c.gravity) * c.vehicle.rotor_drag / c.vehicle.mass;
   target_.force_W = Vec3(0, 0, c.vehicle.mass * c.gravity);
 }
 
-void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W) {
+void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W, const BodyState* nav) {
   const auto& v = cfg_.vehicle;
   const Eigen::Matrix3d R = state_.q_WB.toRotationMatrix();
   // Outer loop: position -> acceleration -> thrust vector and attitude.
   if (steps_ % outer_every_ == 0) {
-    const Vec3 a = desired_acceleration(ref, state_, cfg_.gains, ctrl_, dt_ * outer_every_);
+    // Feed-forward of the vehicle's own (linearised) rotor drag at the reference velocity.
+    Reference r = ref;
+    r.a += drag_ff_.cwiseProduct(ref.v);
+    const Vec3 a =
+        desired_acceleration(r, nav ? *nav : state_, cfg_.gains, ctrl_, dt_ * outer_every_);
     target_ = thrust_and_attitude(a, ref.yaw, v.mass, cfg_.gravity, cfg_.gains.max_tilt);
   }
   // Inner loop: attitude -> body rates -> torque -> rotor speeds.
@@ -31,7 +37,9 @@ void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W) {
                     body_torque(state_.omega_B, rates, v.inertia, cfg_.gains.k_rate)};
   w_ = motor_step_with(w_, mixer_.rotor_speeds(want), motor_factor_, v);
   const Wrench got = mixer_.wrench_from_speeds(w_);
-  const Vec3 drag_W = R * body_drag(R.transpose() * (state_.v_W - wind_W), v);
+  // Wind acts only through the air-relative velocity: body drag and rotor drag.
+  const Vec3 v_air_B = R.transpose() * (state_.v_W - wind_W);
+  const Vec3 drag_W = R * (body_drag(v_air_B, v) + rotor_drag_force(w_, v_air_B, v));
   physics_.apply(body_, R.col(2) * got.thrust + drag_W, got.torque_B);
   physics_.step(dt_);
   energy_ += rotor_power(w_, v) * dt_;

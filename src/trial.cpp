@@ -76,9 +76,13 @@ class Trial {
       agent_ = std::move(q);
       r_.quadrotor = true;
     } else {
-      agent_ = std::make_unique<KinematicAgent>(w);
+      auto k = std::make_unique<KinematicAgent>(w);
+      kinematic_ = k.get();
+      agent_ = std::move(k);
     }
     sense_.radius = w.search.detection_radius;
+    drift_ = w.search.drift_velocity != Vec3::Zero() || w.search.drift_noise > 0;
+    drift_rng_ = Rng(seed, Stream::Wind);
     sense_.restart_distance = w.search.restart_distance;
   }
 
@@ -149,8 +153,30 @@ class Trial {
     const FlightPlan plan = policy_.next_flight(s_.p, rng_);
     FlightRecord rec{r_.flights, s_.t, s_.p, plan.length, 0.0, LegEnd::Completed};
     ++r_.flights;
-    const MoveResult m = agent_->move(s_, plan.direction, plan.length, field_, sense_,
-                                      w_.stop.max_time, Mode::Forage, traj_);
+    Vec3 dir = plan.direction;
+    double length = plan.length;
+    if (drift_) {
+      // The idealized searcher's drift: ground velocity speed * d + u, for the flight's
+      // commanded duration length / speed. Still a straight line, still exact.
+      Vec3 u = w_.search.drift_velocity;
+      for (int i = 0; i < w_.dimensions && w_.search.drift_noise > 0; ++i)
+        u[i] += w_.search.drift_noise * drift_rng_.normal();
+      const Vec3 g = w_.search.speed * plan.direction + u;
+      const double gs = g.norm();
+      dir = gs > 0 ? Vec3(g / gs) : plan.direction;
+      length = plan.length / w_.search.speed * gs;
+      kinematic_->set_ground_speed(std::max(gs, 1e-12));
+    }
+    const double t0 = s_.t;
+    MoveResult m =
+        agent_->move(s_, dir, length, field_, sense_, w_.stop.max_time, Mode::Forage, traj_);
+    // What the idealized searcher thinks it flew: its commanded velocity for that time.
+    if (kinematic_) m.believed = w_.search.speed * (s_.t - t0) * plan.direction;
+    rec.duration = s_.t - t0;
+    rec.commanded = m.believed;
+    rec.ground = m.displacement;
+    r_.drift_sum += m.displacement - m.believed;
+    r_.drift_time += rec.duration;
     rec.executed_length = m.executed;
     r_.executed_total += m.executed;
     if (std::isfinite(plan.length) && plan.length > 0) {
@@ -264,6 +290,9 @@ class Trial {
   SearchPolicy policy_;
   std::unique_ptr<Agent> agent_;
   QuadrotorAgent* quad_ = nullptr;
+  KinematicAgent* kinematic_ = nullptr;
+  bool drift_ = false;
+  Rng drift_rng_{0};
   Rng rng_;
   bool destructive_;
   AgentState s_;

@@ -33,6 +33,8 @@ VehicleParams crazyflie() {
   v.kf = 3.16e-10 * rpm2;
   v.km = 7.94e-12 * rpm2;
   v.rotor_speed_max = std::sqrt(2.25 * v.mass * 9.81 / (4 * v.kf));
+  // gym-pybullet-drones' DRAG_COEFF, which multiplies the sum of rotor speeds in rad/s.
+  v.rotor_drag = {9.1785e-7, 9.1785e-7, 10.311e-7};
   return v;
 }
 
@@ -49,6 +51,7 @@ VehicleParams hummingbird() {
   v.rotor_speed_min = 0;
   v.rotor_speed_max = 1500;
   v.drag = {5e-3, 5e-3, 1e-2};
+  v.rotor_drag = {1.19e-4, 1.19e-4, 2.32e-4};  // RotorPy's k_d and k_z
   v.collision_radius = 0.22;
   return v;
 }
@@ -129,6 +132,10 @@ Vec4 motor_step_with(const Vec4& w, const Vec4& w_cmd, double f, const VehiclePa
 
 Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v) {
   return -v.drag.cwiseProduct(v_air_B) * v_air_B.norm();
+}
+
+Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v) {
+  return -w.sum() * v.rotor_drag.cwiseProduct(v_air_B);
 }
 
 double rotor_power(const Vec4& w, const VehicleParams& v) {

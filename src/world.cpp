@@ -150,6 +150,53 @@ std::vector<Problem> validate(World& w) {
     c.fail("stop.max_flights", fmt::format("must be > 0, got {}", w.stop.max_flights));
   if (w.stop.when == StopWhen::AllClustersFound && w.rewards.clusters.empty())
     c.fail("stop.when", "is all_clusters_found but the world has no clusters");
+  // Wind and navigation act on the flown vehicle; the idealized searcher has drift.
+  if (w.agent.type == AgentType::Kinematic) {
+    if (w.wind.any())
+      c.fail("wind",
+             "acts on the quadrotor; the idealized searcher drifts with search.drift instead");
+    if (w.navigation.source != NavSource::GroundTruth)
+      c.fail("navigation.source",
+             "applies to the quadrotor; the idealized searcher knows nothing but drifts");
+  }
+  c.finite("search.drift.velocity",
+           w.search.drift_velocity.x() + w.search.drift_velocity.y() + w.search.drift_velocity.z());
+  if (!(w.search.drift_noise >= 0)) c.fail("search.drift.noise", "must be >= 0");
+  if (w.search.drift_velocity.norm() >= w.search.speed)
+    c.fail("search.drift.velocity",
+           fmt::format("must be slower than search.speed ({} m/s)", w.search.speed));
+  {
+    auto& wd = w.wind;
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(wd.mean[i])) c.fail("wind.mean", "must be finite");
+    if (wd.airspeed <= 0) wd.airspeed = w.search.speed;
+    const double h =
+        w.dimensions == 2
+            ? w.arena.altitude - (std::isfinite(w.arena.ground_z) ? w.arena.ground_z : 0.0)
+            : (std::isfinite(w.arena.ground_z) ? w.start.z() - w.arena.ground_z : 10.0);
+    if (wd.turbulence != Turbulence::None) {
+      Vec3 sigma, L;
+      dryden_low_altitude(
+          wd.turbulence == Turbulence::Custom ? Turbulence::Moderate : wd.turbulence, h, sigma, L);
+      if (wd.turbulence != Turbulence::Custom && wd.sigma == Vec3::Zero()) wd.sigma = sigma;
+      for (int i = 0; i < 3; ++i) {
+        if (!(wd.length_scale[i] > 0)) wd.length_scale[i] = L[i];
+        if (!(wd.sigma[i] >= 0) || !std::isfinite(wd.sigma[i]))
+          c.fail("wind.sigma", "must be >= 0 and finite");
+      }
+      c.positive("wind.length_scale", wd.length_scale.minCoeff());
+    }
+    for (std::size_t k = 0; k < wd.gusts.size(); ++k) {
+      c.positive(fmt::format("wind.gusts[{}].duration", k), wd.gusts[k].duration);
+      c.finite(fmt::format("wind.gusts[{}].start", k), wd.gusts[k].start);
+    }
+    c.positive("wind.sine.period", wd.sine_period);
+    const double peak = wd.mean.norm() + 3 * wd.sigma.norm() + wd.sine_amplitude.norm();
+    if (peak > 50)
+      c.fail("wind", fmt::format("reaches {:.0f} m/s: beyond any small vehicle", peak));
+  }
+  if (!(w.navigation.velocity_noise >= 0)) c.fail("navigation.velocity_noise", "must be >= 0");
+  if (!(w.navigation.bias_walk >= 0)) c.fail("navigation.bias_walk", "must be >= 0");
   if (w.agent.type == AgentType::Quadrotor) {
     const auto& a = w.agent;
     if (w.arena.boundary == Boundary::Periodic)
@@ -179,8 +226,10 @@ std::vector<Problem> validate(World& w) {
       c.fail("agent.vehicle.rotor_speed_max",
              fmt::format("gives {:.3g} N of thrust, not enough to lift {:.3g} N", v.max_thrust(),
                          v.mass * 9.81));
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
       if (!(v.drag[i] >= 0)) c.fail("agent.vehicle.drag", "must be >= 0");
+      if (!(v.rotor_drag[i] >= 0)) c.fail("agent.vehicle.rotor_drag", "must be >= 0");
+    }
     if (w.dimensions == 2 && std::isfinite(w.arena.ground_z) &&
         w.arena.altitude <= w.arena.ground_z + v.collision_radius)
       c.fail("arena.altitude", "must clear the ground plane by the vehicle's collision radius");
@@ -244,6 +293,28 @@ const char* to_string(AgentType a) {
 
 const char* to_string(YawMode y) {
   return y == YawMode::Hold ? "hold" : "along";
+}
+
+const char* to_string(NavSource n) {
+  return n == NavSource::GroundTruth ? "ground_truth"
+         : n == NavSource::Odometry  ? "odometry"
+                                     : "air_relative";
+}
+
+const char* to_string(Turbulence t) {
+  switch (t) {
+    case Turbulence::None:
+      return "none";
+    case Turbulence::Light:
+      return "light";
+    case Turbulence::Moderate:
+      return "moderate";
+    case Turbulence::Severe:
+      return "severe";
+    case Turbulence::Custom:
+      return "custom";
+  }
+  return "?";
 }
 
 }  // namespace levysim

@@ -17,20 +17,29 @@ namespace {
 
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> keys = {
-      {"", {"name", "seed", "dimensions", "arena", "start", "rewards", "search", "agent", "stop"}},
+      {"",
+       {"name", "seed", "dimensions", "arena", "start", "rewards", "search", "agent", "wind",
+        "navigation", "stop"}},
+      {"wind",
+       {"mean", "mean_speed", "heading_deg", "turbulence", "sigma", "length_scale", "airspeed",
+        "gusts", "sine"}},
+      {"wind.gusts[]", {"start", "duration", "amplitude"}},
+      {"wind.sine", {"amplitude", "period"}},
+      {"navigation", {"source", "velocity_noise", "bias_walk"}},
+      {"search.drift", {"velocity", "noise"}},
       {"arena", {"min", "max", "boundary", "altitude", "ground_z"}},
       {"rewards", {"clusters", "poisson", "points"}},
       {"rewards.clusters[]", {"center", "radius", "count", "distribution"}},
       {"rewards.poisson", {"density"}},
       {"search",
        {"policy", "mu", "min_flight", "max_flight", "detection_radius", "collect_radius",
-        "restart_distance", "foraging", "speed", "step_length", "step_distribution"}},
+        "restart_distance", "foraging", "speed", "step_length", "step_distribution", "drift"}},
       {"agent",
        {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
         "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance"}},
       {"agent.vehicle",
        {"preset", "name", "mass", "inertia", "arm", "kf", "km", "motor_time_constant",
-        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius"}},
+        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius", "rotor_drag"}},
       {"agent.gains",
        {"kp", "kd", "ki", "integral_limit", "integral_band", "k_att", "k_rate", "max_tilt_deg",
         "max_acceleration"}},
@@ -164,6 +173,7 @@ VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& 
   if (auto x = n["rotor_speed_max"]) v.rotor_speed_max = r.number(x, key + ".rotor_speed_max");
   if (auto x = n["drag"]) v.drag = r.vector(x, key + ".drag", 3);
   if (auto x = n["collision_radius"]) v.collision_radius = r.number(x, key + ".collision_radius");
+  if (auto x = n["rotor_drag"]) v.rotor_drag = r.vector(x, key + ".rotor_drag", 3);
   return v;
 }
 
@@ -304,6 +314,12 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = s["step_distribution"])
       d.step_distribution = r.choice(n, "search.step_distribution",
                                      {StepDistribution::Exponential, StepDistribution::Gaussian});
+    if (auto dr = s["drift"]) {
+      r.record("search.drift", dr);
+      r.check_map(dr, "search.drift", "search.drift");
+      if (auto n = dr["velocity"]) d.drift_velocity = r.vector(n, "search.drift.velocity", dims);
+      if (auto n = dr["noise"]) d.drift_noise = r.number(n, "search.drift.noise");
+    }
     // Negative sentinels mean "not set"; a user writing a negative value gets a range error.
     for (auto [key, v] : {std::pair{"min_flight", &d.min_flight},
                           {"restart_distance", &d.restart_distance},
@@ -343,6 +359,64 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = r.number(n, "agent.lost_tilt_deg") * M_PI / 180;
     if (auto n = a["lost_rate"]) ag.lost_rate = r.number(n, "agent.lost_rate");
     if (auto n = a["lost_distance"]) ag.lost_distance = r.number(n, "agent.lost_distance");
+  }
+  if (auto wn = root["wind"]) {
+    r.record("wind", wn);
+    r.check_map(wn, "wind", "wind");
+    auto& wd = w.wind;
+    if (auto n = wn["mean"]) wd.mean = r.vector(n, "wind.mean", 3);
+    if (auto n = wn["mean_speed"]) {
+      if (wn["mean"])
+        r.fail("wind.mean_speed", n,
+               "give wind.mean or wind.mean_speed with heading_deg, not both");
+      const double sp = r.number(n, "wind.mean_speed");
+      const double hd = wn["heading_deg"] ? r.number(wn["heading_deg"], "wind.heading_deg") : 0.0;
+      // Heading: the direction the air moves towards, counter-clockwise from +x.
+      wd.mean = Vec3(sp * std::cos(hd * M_PI / 180), sp * std::sin(hd * M_PI / 180), 0);
+    } else if (auto h = wn["heading_deg"]) {
+      r.fail("wind.heading_deg", h, "needs wind.mean_speed");
+    }
+    if (auto n = wn["turbulence"])
+      wd.turbulence = r.choice(n, "wind.turbulence",
+                               {Turbulence::None, Turbulence::Light, Turbulence::Moderate,
+                                Turbulence::Severe, Turbulence::Custom});
+    if (auto n = wn["sigma"]) {
+      wd.sigma = r.vector(n, "wind.sigma", 3);  // overrides a named level's; its length scales stay
+      if (!wn["turbulence"]) wd.turbulence = Turbulence::Custom;
+    }
+    if (auto n = wn["length_scale"]) wd.length_scale = r.vector(n, "wind.length_scale", 3);
+    if (auto n = wn["airspeed"]) wd.airspeed = r.number(n, "wind.airspeed");
+    if (auto g = wn["gusts"]) {
+      r.record("wind.gusts", g);
+      if (!g.IsSequence()) r.fail("wind.gusts", g, "must be a list of gusts");
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        const auto key = fmt::format("wind.gusts[{}]", k);
+        r.record(key, g[k]);
+        r.check_map(g[k], key, "wind.gusts[]");
+        GustDef gd;
+        if (auto n = g[k]["start"]) gd.start = r.number(n, key + ".start");
+        if (auto n = g[k]["duration"]) gd.duration = r.number(n, key + ".duration");
+        if (auto n = g[k]["amplitude"]) gd.amplitude = r.vector(n, key + ".amplitude", 3);
+        wd.gusts.push_back(gd);
+      }
+    }
+    if (auto sn = wn["sine"]) {
+      r.record("wind.sine", sn);
+      r.check_map(sn, "wind.sine", "wind.sine");
+      if (auto n = sn["amplitude"]) wd.sine_amplitude = r.vector(n, "wind.sine.amplitude", 3);
+      if (auto n = sn["period"]) wd.sine_period = r.number(n, "wind.sine.period");
+    }
+  }
+  if (auto nv = root["navigation"]) {
+    r.record("navigation", nv);
+    r.check_map(nv, "navigation", "navigation");
+    if (auto n = nv["source"])
+      w.navigation.source =
+          r.choice(n, "navigation.source",
+                   {NavSource::GroundTruth, NavSource::Odometry, NavSource::AirRelative});
+    if (auto n = nv["velocity_noise"])
+      w.navigation.velocity_noise = r.number(n, "navigation.velocity_noise");
+    if (auto n = nv["bias_walk"]) w.navigation.bias_walk = r.number(n, "navigation.bias_walk");
   }
   if (auto s = root["stop"]) {
     r.record("stop", s);
@@ -535,7 +609,8 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"rotor_speed_min", v.rotor_speed_min},
              {"rotor_speed_max", v.rotor_speed_max},
              {"drag", v3(v.drag)},
-             {"collision_radius", v.collision_radius}}},
+             {"collision_radius", v.collision_radius},
+             {"rotor_drag", v3(v.rotor_drag)}}},
            {"gains",
             {{"kp", v3(g.kp)},
              {"kd", v3(g.kd)},
@@ -555,6 +630,22 @@ nlohmann::ordered_json agent_json(const World& w) {
            {"lost_tilt_deg", a.lost_tilt * 180 / M_PI},
            {"lost_rate", a.lost_rate},
            {"lost_distance", a.lost_distance}};
+}
+
+nlohmann::ordered_json wind_json(const World& w) {
+  using J = nlohmann::ordered_json;
+  const auto& wd = w.wind;
+  auto v3 = [](const Vec3& v) { return J::array({v.x(), v.y(), v.z()}); };
+  J gusts = J::array();
+  for (const auto& g : wd.gusts)
+    gusts.push_back({{"start", g.start}, {"duration", g.duration}, {"amplitude", v3(g.amplitude)}});
+  return J{{"mean", v3(wd.mean)},
+           {"turbulence", to_string(wd.turbulence)},
+           {"sigma", v3(wd.sigma)},
+           {"length_scale", v3(wd.length_scale)},
+           {"airspeed", wd.airspeed},
+           {"gusts", gusts},
+           {"sine", {{"amplitude", v3(wd.sine_amplitude)}, {"period", wd.sine_period}}}};
 }
 
 }  // namespace
@@ -601,8 +692,14 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {"foraging", to_string(s.foraging)},
         {"speed", s.speed},
         {"step_length", s.step_length},
-        {"step_distribution", to_string(s.step_distribution)}}},
+        {"step_distribution", to_string(s.step_distribution)},
+        {"drift", {{"velocity", vec(s.drift_velocity)}, {"noise", s.drift_noise}}}}},
       {"agent", agent_json(w)},
+      {"wind", wind_json(w)},
+      {"navigation",
+       {{"source", to_string(w.navigation.source)},
+        {"velocity_noise", w.navigation.velocity_noise},
+        {"bias_walk", w.navigation.bias_walk}}},
       {"stop",
        {{"max_time", w.stop.max_time},
         {"max_flights", w.stop.max_flights},

@@ -88,10 +88,12 @@ TEST(Controller, StraightLegAtCruiseSpeedStaysOnTrack) {
 }
 
 TEST(Controller, IntegralRemovesASteadyDisturbance) {
-  // A constant 1 m/s wind pushes through drag; the integral term removes the offset.
+  // A steady 3 m/s wind pushes through rotor and body drag (1.4 m/s^2 on the
+  // Hummingbird): the offset starts near 1.4 / kp = 0.36 m and the integral removes it
+  // with a time constant near kp / ki = 8 s; after 60 s it is below 5 mm.
   QuadrotorSim q(config(hummingbird()), Vec3::Zero());
   Reference ref;
-  for (int i = 0; i < 20000; ++i) q.step(ref, Vec3(3, 0, 0));
+  for (int i = 0; i < 60000; ++i) q.step(ref, Vec3(3, 0, 0));
   EXPECT_LT(q.state().p_W.norm(), 5e-3);
 }
 

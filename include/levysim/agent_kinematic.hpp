@@ -52,8 +52,10 @@ struct Sensing {
 
 struct MoveResult {
   LegEnd end = LegEnd::Completed;
-  double executed = 0;  ///< m flown
-  Hit hit;              ///< the detection, with end == Detection
+  double executed = 0;               ///< m flown
+  Hit hit;                           ///< the detection, with end == Detection
+  Vec3 displacement = Vec3::Zero();  ///< true ground displacement, m (unwrapped)
+  Vec3 believed = Vec3::Zero();      ///< displacement in the searcher's own frame, m
 };
 
 /// Distance from p along the unit vector d to the arena boundary (+inf if d never
@@ -103,7 +105,10 @@ class Agent {
 
 class KinematicAgent final : public Agent {
  public:
-  explicit KinematicAgent(const World& world) : world_(world) {}
+  explicit KinematicAgent(const World& world) : world_(world), speed_(world.search.speed) {}
+
+  /// The ground speed of the next moves (m/s): search.speed unless a drift changes it.
+  void set_ground_speed(double v) { speed_ = v; }
 
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
                   double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;
@@ -114,6 +119,7 @@ class KinematicAgent final : public Agent {
 
  private:
   const World& world_;
+  double speed_;
   std::vector<Hidden> hidden_;  // scratch, reused across moves
 };
 

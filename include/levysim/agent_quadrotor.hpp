@@ -72,7 +72,7 @@ class QuadrotorAgent final : public Agent {
   std::vector<VehicleSample>* samples_ = nullptr;
   std::vector<Hidden> hidden_;
   std::vector<RewardId> candidates_;  // rewards near the current leg
-  double cos_lost_tilt_, min_cos_tilt_ = 1;
+  double cos_lost_tilt_ = 0, min_cos_tilt_ = 1;
   double sum_error_ = 0, max_error_ = 0;
 };
 

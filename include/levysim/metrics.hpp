@@ -68,6 +68,9 @@ struct FlightRecord {
   double commanded_length;  ///< m, as drawn (may be +inf: ballistic)
   double executed_length;   ///< m, as flown
   LegEnd end;
+  double duration = 0;            ///< s
+  Vec3 commanded = Vec3::Zero();  ///< displacement in the searcher's frame, m
+  Vec3 ground = Vec3::Zero();     ///< true ground displacement, m
 };
 
 enum class EventKind {
@@ -107,6 +110,9 @@ struct TrialResult {
   std::int64_t finite_flights = 0;  ///< flights with a finite commanded length
   double executed_total = 0;        ///< m flown in Mode A
   double wall_time = 0;             ///< s of real time (the one field that varies between runs)
+  Vec3 drift_sum = Vec3::Zero();    ///< over flights: ground - commanded displacement, m
+  double drift_time = 0;            ///< sum of flight durations, s
+  double navigation_error = 0;      ///< mean |believed - true position|, m (quadrotor)
   std::string failure;              ///< why a LostControl or Crashed trial ended
   bool quadrotor = false;           ///< flown by the quadrotor agent
   QuadrotorMetrics vehicle;         ///< with the quadrotor agent

@@ -29,7 +29,10 @@ class QuadrotorSim {
   /// One physics step towards `ref`: the outer loop runs every
   /// physics_rate / control_rate steps, the inner loop, motors, drag and Bullet every
   /// step. wind_W is the air's velocity (drag acts on the air-relative velocity).
-  void step(const Reference& ref, const Vec3& wind_W = Vec3::Zero());
+  /// `nav`, when given, is what the controller believes (position and velocity; attitude
+  /// and rates come from the true state, as from an IMU).
+  void step(const Reference& ref, const Vec3& wind_W = Vec3::Zero(),
+            const BodyState* nav = nullptr);
 
   const BodyState& state() const { return state_; }
   const Vec4& rotor_speeds() const { return w_; }
@@ -54,6 +57,7 @@ class QuadrotorSim {
   Vec4 w_;
   double energy_ = 0;
   double motor_factor_ = 1;
+  Vec3 drag_ff_ = Vec3::Zero();
 };
 
 }  // namespace levysim

@@ -29,6 +29,9 @@ struct VehicleParams {
   double rotor_speed_max = 2274;          ///< rad/s
   Vec3 drag{3e-4, 3e-4, 6e-4};            ///< quadratic body drag, N / (m/s)^2, body axes
   double collision_radius = 0.06;         ///< m, for ground contact
+  /// Rotor (induced) drag: F_B = -(sum w_i) rotor_drag (.) v_air_B, in the rotor plane
+  /// (x, y) and along the axis (z); N / ((rad/s) (m/s)).
+  Vec3 rotor_drag{9.1785e-7, 9.1785e-7, 10.311e-7};
 
   /// Rotor speed that holds the vehicle in hover: sqrt(m g / (4 kf)).
   double hover_speed(double g) const;
@@ -82,6 +85,9 @@ double motor_factor(double dt, const VehicleParams& v);
 
 /// Quadratic parasitic drag in body axes: -c_i v_i |v| for air-relative velocity v_B.
 Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
+
+/// Rotor drag for rotor speeds w and air-relative velocity v_B (body axes), N.
+Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v);
 
 /// Rotor mechanical power sum(Q_i w_i) = km sum(w_i^3), W.
 double rotor_power(const Vec4& w, const VehicleParams& v);

@@ -12,6 +12,7 @@
 #include "levysim/controller.hpp"
 #include "levysim/types.hpp"
 #include "levysim/vehicle.hpp"
+#include "levysim/wind.hpp"
 
 namespace levysim {
 
@@ -56,6 +57,19 @@ struct SearchDef {
   double speed = 2.0;       ///< m/s, cruise speed
   double step_length = -1;  ///< m; brownian mean step; resolved to detection_radius
   StepDistribution step_distribution = StepDistribution::Exponential;
+  /// The idealized searcher's drift: each flight's ground velocity is speed * d plus
+  /// drift_velocity plus, per flight, independent N(0, drift_noise^2) per axis.
+  Vec3 drift_velocity = Vec3::Zero();  ///< m/s
+  double drift_noise = 0;              ///< m/s
+};
+
+enum class NavSource { GroundTruth, Odometry, AirRelative };
+
+/// What the quadrotor's controller believes about where it is.
+struct NavigationDef {
+  NavSource source = NavSource::GroundTruth;
+  double velocity_noise = 0.05;  ///< m/s per physics step (odometry), white
+  double bias_walk = 0.01;       ///< m/s per sqrt(s) (odometry), random walk of the velocity bias
 };
 
 enum class YawMode { Hold, Along };
@@ -91,6 +105,8 @@ struct World {
   RewardsDef rewards;
   SearchDef search;
   AgentDef agent;
+  WindDef wind;
+  NavigationDef navigation;
   StopDef stop;
 
   /// Arena measure: area (2D, m^2) or volume (3D, m^3).
@@ -124,6 +140,8 @@ const char* to_string(ClusterShape c);
 const char* to_string(StepDistribution s);
 const char* to_string(AgentType a);
 const char* to_string(YawMode y);
+const char* to_string(NavSource n);
+const char* to_string(Turbulence t);
 
 /// Mean free path for the world's mean reward density rho and r_d:
 /// 2D lambda = 1 / (2 rho r_d), 3D lambda = 1 / (pi rho r_d^2); +inf with no rewards.

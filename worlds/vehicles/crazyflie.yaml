@@ -10,3 +10,4 @@ rotor_speed_min: 0                # rad/s
 rotor_speed_max: 2273.8547844853015   # rad/s: thrust-to-weight 2.25
 drag: [3.0e-4, 3.0e-4, 6.0e-4]    # quadratic body drag, N/(m/s)^2; levysim's choice
 collision_radius: 0.06            # m, for ground contact
+rotor_drag: [9.1785e-7, 9.1785e-7, 10.311e-7]  # N/((rad/s)(m/s)): gym-pybullet-drones' DRAG_COEFF (times the sum of rotor speeds)

@@ -10,3 +10,4 @@ rotor_speed_min: 0                 # rad/s
 rotor_speed_max: 1500              # rad/s
 drag: [5.0e-3, 5.0e-3, 1.0e-2]     # parasitic drag coefficients, N/(m/s)^2
 collision_radius: 0.22             # m, for ground contact
+rotor_drag: [1.19e-4, 1.19e-4, 2.32e-4]  # N/((rad/s)(m/s)): RotorPy's rotor drag k_d (in plane) and induced inflow k_z
