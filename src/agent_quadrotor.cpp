@@ -25,12 +25,43 @@ Vec3 physical_start(const World& w) {
 
 }  // namespace
 
-QuadrotorAgent::QuadrotorAgent(const World& w)
+QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed)
     : world_(w),
       sim_(config_of(w), physical_start(w)),
       log_every_(
           std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
-      cos_lost_tilt_(std::cos(w.agent.lost_tilt)) {}
+      nav_rng_(seed, Stream::Sensors),
+      cos_lost_tilt_(std::cos(w.agent.lost_tilt)) {
+  if (w.wind.any()) wind_.emplace(w.wind, seed);
+  nav_ = sim_.state();
+}
+
+void QuadrotorAgent::update_navigation(const Vec3& wind_W) {
+  const BodyState& b = sim_.state();
+  const double dt = sim_.dt();
+  const auto& nd = world_.navigation;
+  const Vec3 p_prev = nav_.p_W;
+  nav_ = b;  // attitude, rates (and, for ground truth, everything) from the true state
+  if (nd.source == NavSource::GroundTruth) return;
+  Vec3 v = b.v_W;
+  if (nd.source == NavSource::Odometry) {
+    // Velocity measured with white noise and a slowly wandering (random-walk) bias.
+    for (int i = 0; i < world_.dimensions; ++i) {
+      bias_[i] += nd.bias_walk * std::sqrt(dt) * nav_rng_.normal();
+      v[i] += bias_[i] + nd.velocity_noise * nav_rng_.normal();
+    }
+  } else {
+    // Dead reckoning from airspeed: the air mass's motion is invisible.
+    for (int i = 0; i < world_.dimensions; ++i) v[i] -= wind_W[i];
+  }
+  nav_.v_W = v;
+  nav_.p_W = p_prev + v * dt;
+  // 2D worlds hold altitude on a true height sensor: only x and y are dead-reckoned.
+  if (world_.dimensions == 2) {
+    nav_.p_W.z() = b.p_W.z();
+    nav_.v_W.z() = b.v_W.z();
+  }
+}
 
 Vec3 QuadrotorAgent::search_position(const Vec3& p) const {
   return world_.dimensions == 2 ? Vec3(p.x(), p.y(), 0.0) : p;
@@ -46,10 +77,10 @@ void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s
   if (!traj) return;
   const BodyState& b = sim_.state();
   traj->push_back({s.t, world_.dimensions == 2 ? b.p_W : s.p, mode});
-  if (samples_) samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_});
+  if (samples_) samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_, nav_.p_W});
 }
 
-bool QuadrotorAgent::healthy(const Reference& ref) {
+bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   const BodyState& b = sim_.state();
   const auto& a = world_.agent;
   if (!b.p_W.allFinite() || !b.v_W.allFinite() || !b.omega_B.allFinite() ||
@@ -70,7 +101,9 @@ bool QuadrotorAgent::healthy(const Reference& ref) {
     failure_ = fmt::format("lost_control: spinning at {:.0f} rad/s", b.omega_B.norm());
     return false;
   }
-  const double err = (b.p_W - ref.p).norm();
+  // Tracking error as the controller sees it: against the believed position when the
+  // leg is flown on navigation (the navigation error is reported on its own).
+  const double err = ((believed ? nav_.p_W : b.p_W) - ref.p).norm();
   last_error_ = err;
   sum_error_ += err;
   max_error_ = std::max(max_error_, err);
@@ -94,9 +127,10 @@ bool QuadrotorAgent::healthy(const Reference& ref) {
 template <class Stop>
 QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d, double L,
                                                    double t_limit, Mode mode,
-                                                   std::vector<TrajectoryPoint>* traj,
-                                                   Stop&& stop) {
-  const BodyState& b = sim_.state();
+                                                   std::vector<TrajectoryPoint>* traj, Stop&& stop,
+                                                   bool truth) {
+  const bool believed = !truth && world_.navigation.source != NavSource::GroundTruth;
+  const BodyState& b = believed ? nav_ : sim_.state();
   // Re-planned from where the vehicle is, keeping the speed it has along the leg; 2D legs
   // hold the flight altitude exactly.
   Vec3 p0 = b.p_W;
@@ -111,11 +145,14 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     const double tau = sim_.time() - t0;
     const Reference ref = leg.at(tau, yaw_);
     const Vec3 prev = s.p;
-    sim_.step(ref);
+    const Vec3 wind = wind_ ? wind_->step(sim_.time(), sim_.dt()) : Vec3::Zero();
+    sim_.step(ref, wind, believed ? &nav_ : nullptr);
+    update_navigation(wind);
+    nav_error_sum_ += (nav_.p_W - sim_.state().p_W).norm();
     s.t = sim_.time();
     s.p = search_position(sim_.state().p_W);
     s.distance += (s.p - prev).norm();
-    if (!healthy(ref)) {
+    if (!healthy(ref, believed)) {
       log(traj, s, mode);
       return LegOutcome::Failed;
     }
@@ -134,9 +171,19 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
                                 std::vector<TrajectoryPoint>* traj) {
   MoveResult res;
   const double start_distance = s.distance;
+  const Vec3 true_start = s.p, believed_start = believed_search_position();
+  auto finish = [&](LegEnd e) {
+    res.end = e;
+    res.executed = s.distance - start_distance;
+    res.displacement = s.p - true_start;
+    res.believed = believed_search_position() - believed_start;
+    return res;
+  };
   double remaining = length;
   const double r_o2 = sense.restart_distance * sense.restart_distance;
   for (;;) {
+    // Walls are sensed, like rewards, relative to the vehicle: the leg to a wall is
+    // measured from the true position whatever navigation believes.
     unsigned axes = 0;
     const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
     const double L = std::min(remaining, to_wall);
@@ -178,31 +225,51 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       if (hit) res.hit = hit;
       return static_cast<bool>(hit);
     };
-    const LegOutcome out = fly_leg(s, d, L, t_limit, mode, traj, detect);
+    bool left = false;
+    auto stop = [&](const Vec3& a, const Vec3& b) {
+      if (detect(a, b)) return true;
+      // A drifting vehicle can meet the true wall before its believed leg ends.
+      for (int i = 0; i < world_.dimensions; ++i)
+        if (b[i] < world_.arena.min[i] - 0.1 || b[i] > world_.arena.max[i] + 0.1) {
+          left = true;
+          axes = 1u << i;
+          return true;
+        }
+      return false;
+    };
+    const LegOutcome out = fly_leg(s, d, L, t_limit, mode, traj, stop);
     res.executed = s.distance - start_distance;
     switch (out) {
       case LegOutcome::Interrupted:
-        res.end = LegEnd::Detection;
-        return res;
+        if (!left) return finish(LegEnd::Detection);
+        {
+          // Past the true wall (drift can carry a vehicle there): the wall is sensed, so
+          // fly back, on relative sensing, to 0.5 m inside it before anything else.
+          Vec3 in = s.p;
+          for (int i = 0; i < world_.dimensions; ++i)
+            in[i] = std::clamp(in[i], world_.arena.min[i] + 0.5, world_.arena.max[i] - 0.5);
+          auto back = [&](const Vec3&, const Vec3& now) { return (in - now).norm() < 0.1; };
+          const Vec3 to = in - s.p;
+          const LegOutcome r =
+              fly_leg(s, to.normalized(), to.norm(), t_limit, mode, traj, back, true);
+          if (r == LegOutcome::Failed) return finish(LegEnd::Failed);
+          if (r == LegOutcome::Stopped) return finish(LegEnd::Stopped);
+        }
+        if (world_.arena.boundary == Boundary::Truncate) return finish(LegEnd::Boundary);
+        for (int i = 0; i < world_.dimensions; ++i)
+          if (axes & (1u << i)) d[i] = -d[i];
+        continue;
       case LegOutcome::Stopped:
-        res.end = LegEnd::Stopped;
-        return res;
+        return finish(LegEnd::Stopped);
       case LegOutcome::Failed:
-        res.end = LegEnd::Failed;
-        return res;
+        return finish(LegEnd::Failed);
       case LegOutcome::Done:
         break;
     }
     const bool at_wall = to_wall < remaining;
     remaining -= L;
-    if (!at_wall) {
-      res.end = LegEnd::Completed;
-      return res;
-    }
-    if (world_.arena.boundary == Boundary::Truncate || axes == 0) {
-      res.end = LegEnd::Boundary;
-      return res;
-    }
+    if (!at_wall) return finish(LegEnd::Completed);
+    if (world_.arena.boundary == Boundary::Truncate || axes == 0) return finish(LegEnd::Boundary);
     for (int i = 0; i < world_.dimensions; ++i)
       if (axes & (1u << i)) d[i] = -d[i];
   }
@@ -220,8 +287,9 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
   // plan again from where the vehicle is, for at most 5 s.
   while ((target - s.p).norm() > radius) {
     const Vec3 to = target - s.p;
+    // Relative sensing: the reward's position relative to the vehicle does not drift.
     const LegOutcome out =
-        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached);
+        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached, true);
     res.executed = s.distance - start_distance;
     if (out == LegOutcome::Stopped) return res.end = LegEnd::Stopped, res;
     if (out == LegOutcome::Failed) return res.end = LegEnd::Failed, res;
@@ -243,6 +311,8 @@ QuadrotorMetrics QuadrotorAgent::metrics() const {
       m.physics_steps > 0 ? sum_error_ / static_cast<double>(m.physics_steps) : 0;
   m.max_tracking_error = max_error_;
   m.max_tilt = std::acos(std::clamp(min_cos_tilt_, -1.0, 1.0));
+  m.mean_navigation_error =
+      m.physics_steps > 0 ? nav_error_sum_ / static_cast<double>(m.physics_steps) : 0;
   return m;
 }
 

@@ -62,7 +62,7 @@ std::string trajectory_csv(const TrialResult& r) {
   // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds.
   const bool vehicle = r.vehicle_log.size() == r.trajectory.size() && !r.vehicle_log.empty();
   fmt::format_to(std::back_inserter(b), "t,x,y,z,mode{}\n",
-                 vehicle ? ",qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error" : "");
+                 vehicle ? ",qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz" : "");
   for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
     const auto& v = r.trajectory[i];
     num(b, v.t);
@@ -77,6 +77,8 @@ std::string trajectory_csv(const TrialResult& r) {
           s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.v_W.x(), s.v_W.y(), s.v_W.z(),
           s.rotor_speeds[0], s.rotor_speeds[1], s.rotor_speeds[2], s.rotor_speeds[3],
           s.tracking_error);
+      b.push_back(',');
+      xyz(b, s.believed_W);
     }
     b.push_back('\n');
   }
@@ -86,7 +88,8 @@ std::string trajectory_csv(const TrialResult& r) {
 std::string flights_csv(const TrialResult& r) {
   Buf b;
   fmt::format_to(std::back_inserter(b),
-                 "index,t_start,x0,y0,z0,commanded_length,executed_length,end\n");
+                 "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
+                 "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz\n");
   for (const auto& f : r.flights_log) {
     fmt::format_to(std::back_inserter(b), "{},", f.index);
     num(b, f.t_start);
@@ -96,7 +99,11 @@ std::string flights_csv(const TrialResult& r) {
     num(b, f.commanded_length);
     b.push_back(',');
     num(b, f.executed_length);
-    fmt::format_to(std::back_inserter(b), ",{}\n", to_string(f.end));
+    fmt::format_to(std::back_inserter(b), ",{},", to_string(f.end));
+    xyz(b, f.commanded);
+    b.push_back(',');
+    xyz(b, f.ground);
+    b.push_back('\n');
   }
   return to_string(b);
 }
@@ -174,6 +181,13 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
             {"arrival_order", r.arrival_order},
             {"wall_time", r.wall_time}};
   if (!r.failure.empty()) out["failure"] = r.failure;
+  // Realised minus commanded displacement over the flights' duration (m/s).
+  {
+    J drift = J::array();
+    for (int i = 0; i < w.dimensions; ++i)
+      drift.push_back(r.drift_time > 0 ? r.drift_sum[i] / r.drift_time : 0.0);
+    out["mean_drift_velocity"] = drift;
+  }
   if (r.quadrotor) {
     const auto& q = r.vehicle;
     out["energy"] = q.energy;
@@ -181,6 +195,7 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
     out["max_tracking_error"] = q.max_tracking_error;
     out["max_tilt"] = q.max_tilt * 180 / M_PI;  // degrees
     out["physics_steps"] = q.physics_steps;
+    out["mean_navigation_error"] = q.mean_navigation_error;
     out["real_time_factor"] = r.wall_time > 0 ? r.time / r.wall_time : 0.0;
   }
   out["world"] = world_to_json(w);

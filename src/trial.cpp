@@ -70,7 +70,7 @@ class Trial {
     if (opt.full_logs) r_.first_collected.assign(field_.size(), kNaN);
     s_.p = w.start;
     if (w.agent.type == AgentType::Quadrotor) {
-      auto q = std::make_unique<QuadrotorAgent>(w);
+      auto q = std::make_unique<QuadrotorAgent>(w, seed);
       quad_ = q.get();
       if (opt.full_logs) quad_->set_vehicle_log(&r_.vehicle_log);
       agent_ = std::move(q);

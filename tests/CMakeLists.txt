@@ -12,6 +12,7 @@ add_executable(levysim_tests
   search_test.cpp
   trial_test.cpp
   vehicle_test.cpp
+  wind_test.cpp
   world_io_test.cpp
 )
 target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main)

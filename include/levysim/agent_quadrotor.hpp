@@ -16,6 +16,9 @@
 #include "levysim/agent_kinematic.hpp"
 #include "levysim/quadrotor.hpp"
 #include "levysim/reference.hpp"
+#include "levysim/wind.hpp"
+
+#include <optional>
 
 namespace levysim {
 
@@ -25,6 +28,7 @@ struct VehicleSample {
   Vec3 v_W;
   Vec4 rotor_speeds;      ///< rad/s
   double tracking_error;  ///< m, |p - p_ref| at this row
+  Vec3 believed_W;        ///< m, where the controller believes the vehicle is
 };
 
 struct QuadrotorMetrics {
@@ -33,11 +37,13 @@ struct QuadrotorMetrics {
   double max_tracking_error = 0;   ///< m
   double max_tilt = 0;             ///< rad
   std::int64_t physics_steps = 0;
+  double mean_navigation_error = 0;  ///< m, |believed - true| over physics steps
 };
 
 class QuadrotorAgent final : public Agent {
  public:
-  explicit QuadrotorAgent(const World& world);
+  /// `seed` is the trial's: wind and sensor noise draw from its Wind and Sensors streams.
+  QuadrotorAgent(const World& world, std::uint64_t seed);
 
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
                   double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;
@@ -56,11 +62,15 @@ class QuadrotorAgent final : public Agent {
   enum class LegOutcome { Done, Stopped, Failed, Interrupted };
   // Flies one straight leg of length L along d from where the vehicle is; after each
   // physics step, stop(prev, now) may end it early (Interrupted).
+  // truth: plan and control on the true state (Mode B's relative sensing); otherwise on
+  // what navigation believes.
   template <class Stop>
   LegOutcome fly_leg(AgentState& s, const Vec3& d, double L, double t_limit, Mode mode,
-                     std::vector<TrajectoryPoint>* traj, Stop&& stop);
+                     std::vector<TrajectoryPoint>* traj, Stop&& stop, bool truth = false);
+  void update_navigation(const Vec3& wind_W);
+  Vec3 believed_search_position() const { return search_position(nav_.p_W); }
   Vec3 search_position(const Vec3& p_W) const;
-  bool healthy(const Reference& ref);
+  bool healthy(const Reference& ref, bool believed);
   void log(std::vector<TrajectoryPoint>* traj, const AgentState& s, Mode mode);
   double last_error_ = 0;
 
@@ -72,6 +82,11 @@ class QuadrotorAgent final : public Agent {
   std::vector<VehicleSample>* samples_ = nullptr;
   std::vector<Hidden> hidden_;
   std::vector<RewardId> candidates_;  // rewards near the current leg
+  std::optional<WindField> wind_;
+  BodyState nav_;             // the believed state (position, velocity)
+  Vec3 bias_ = Vec3::Zero();  // odometry velocity bias, m/s
+  Rng nav_rng_;
+  double nav_error_sum_ = 0;
   double cos_lost_tilt_ = 0, min_cos_tilt_ = 1;
   double sum_error_ = 0, max_error_ = 0;
 };
