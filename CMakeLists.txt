@@ -20,6 +20,8 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -39,6 +41,7 @@ add_library(levysim
   src/rewards.cpp
   src/run_io.cpp
   src/search.cpp
+  src/sweep.cpp
   src/trial.cpp
   src/vehicle.cpp
   src/wind.cpp
@@ -46,7 +49,7 @@ add_library(levysim
   src/world_io.cpp
 )
 target_include_directories(levysim PUBLIC include)
-target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype)
+target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype SQLite::SQLite3 Threads::Threads)
 target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
 # Where vehicle presets are found when a world file has none beside it.
 target_compile_definitions(levysim PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")

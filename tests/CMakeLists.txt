@@ -10,12 +10,13 @@ add_executable(levysim_tests
   render_test.cpp
   rewards_test.cpp
   search_test.cpp
+  sweep_test.cpp
   trial_test.cpp
   vehicle_test.cpp
   wind_test.cpp
   world_io_test.cpp
 )
-target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main)
+target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main SQLite::SQLite3)
 target_compile_options(levysim_tests PRIVATE ${LEVYSIM_WARNINGS})
 target_compile_definitions(levysim_tests PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)

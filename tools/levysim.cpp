@@ -15,6 +15,11 @@
 #include "levysim/output.hpp"
 #include "levysim/render.hpp"
 #include "levysim/run_io.hpp"
+#include "levysim/sweep.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
 
@@ -189,6 +194,57 @@ int cmd_table(const std::vector<std::string>& dirs) {
   return missing ? kBadInput : 0;
 }
 
+struct SweepArgs {
+  std::string world;
+  std::vector<std::string> grid, sets;
+  int trials = 10, threads = 0;
+  std::string out;
+  bool resume = false, force = false, quiet = false;
+};
+
+int cmd_sweep(const SweepArgs& a) {
+  SweepOptions o;
+  o.world = a.world;
+  o.sets = a.sets;
+  o.trials = a.trials;
+  o.threads = a.threads;
+  o.out = a.out;
+  o.resume = a.resume;
+  for (const auto& g : a.grid) o.axes.push_back(parse_grid_axis(g));
+  if (a.force && !a.out.empty()) {
+    std::error_code ec;
+    for (const char* f : {"sweep.db", "sweep.db-wal", "sweep.db-shm"})
+      fs::remove(fs::path(a.out) / f, ec);
+  }
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  std::int64_t first_done = -1;
+  if (!a.quiet)
+    o.progress = [&](std::int64_t done, std::int64_t total) {
+      const auto now = std::chrono::steady_clock::now();
+      if (first_done < 0) first_done = done - 1;
+      const double el = std::chrono::duration<double>(now - t0).count();
+      const double rate = el > 0 ? static_cast<double>(done - first_done) / el : 0;
+      const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
+      if (tty) {
+        const int w = 30, fill = static_cast<int>(w * done / std::max<std::int64_t>(1, total));
+        fmt::print(stderr, "\r[{}{}] {}/{} trials, {:.1f}/s, ETA {:.0f} s   ",
+                   std::string(fill, '#'), std::string(w - fill, '.'), done, total, rate, eta);
+        if (done == total) fmt::print(stderr, "\n");
+      } else if (std::chrono::duration<double>(now - last).count() >= 5 || done == total) {
+        // Not a terminal: a plain line every 5 s.
+        fmt::print(stderr, "sweep: {}/{} trials, {:.1f}/s, ETA {:.0f} s\n", done, total, rate, eta);
+        last = now;
+      }
+    };
+  const SweepSummary s = run_sweep(o);
+  if (!a.quiet)
+    fmt::print("sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s\n", s.total,
+               s.ran, s.skipped, s.failed, s.wall_time);
+  return 0;
+}
+
 int cmd_quadrotor_bench(int repeats) {
   fmt::print("levysim bench --quadrotor: 1000 s of flight at 1 kHz, best of {}, one thread\n",
              repeats);
@@ -278,6 +334,26 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--repeats", bench.repeats, "Timed runs; the best counts")
       ->check(CLI::PositiveNumber);
 
+  SweepArgs sweep;
+  auto* sweep_cmd = app.add_subcommand(
+      "sweep", "Run many trials over a grid of world keys into a SQLite database");
+  sweep_cmd->add_option("world", sweep.world, "World file")->required();
+  sweep_cmd->add_option(
+      "--grid", sweep.grid,
+      "An axis: key=a:b:step (inclusive) or key=v1,v2,...; the grid is the product (repeatable)");
+  sweep_cmd->add_option("--set", sweep.sets, "Fixed override for every trial (repeatable)");
+  sweep_cmd->add_option("--trials", sweep.trials, "Trials per grid point")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sweep_cmd->add_option("--threads", sweep.threads, "Worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sweep_cmd->add_option("--out", sweep.out, "Output folder (default: sweeps/<name>)");
+  sweep_cmd->add_flag("--resume", sweep.resume,
+                      "Continue a sweep: skip the trials already in sweep.db");
+  sweep_cmd->add_flag("--force", sweep.force,
+                      "Start over in a folder that holds a sweep (needs --out)");
+  sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "No progress or summary");
+
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
   table_cmd->add_option("runs", table_dirs, "Run folders (each holding summary.json)")->required();
@@ -310,10 +386,14 @@ int main(int argc, char** argv) {
       return cmd_bench(bench);
     }
     if (*table_cmd) return cmd_table(table_dirs);
+    if (*sweep_cmd) return cmd_sweep(sweep);
     if (*render_cmd) {
       render_to(load_run(render_dir), render_args, false);
       return 0;
     }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "levysim: " << e.what() << '\n';
+    return kBadInput;
   } catch (const CLI::ValidationError& e) {
     std::cerr << "levysim: " << e.what() << '\n';
     return kBadInput;

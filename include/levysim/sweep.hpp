@@ -1,0 +1,61 @@
+#pragma once
+/// @file sweep.hpp
+/// Batches of trials over a grid of world parameters, stored as they finish.
+///
+/// Seeds: trial t of grid point g of a world with seed s runs with
+/// trial_seed(s, g, t) = splitmix64 applied to s, then g, then t (see sweep.cpp), so a
+/// sweep's results do not depend on thread count or order, and any one trial can be run
+/// alone with `levysim run WORLD --set <its grid values> --seed <its seed>`.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace levysim {
+
+/// One grid axis: a world key and its values as YAML scalars ("1.5", "levy").
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+/// Parses `key=a:b:step` (inclusive range) or `key=v1,v2,...`. Throws
+/// std::invalid_argument with a message naming the axis.
+GridAxis parse_grid_axis(const std::string& text);
+
+/// The product of the axes, first axis slowest; each point a list of `key=value`.
+std::vector<std::vector<std::string>> grid_points(const std::vector<GridAxis>& axes);
+
+std::uint64_t trial_seed(std::uint64_t world_seed, std::uint64_t point, std::uint64_t trial);
+
+/// Mean, sample standard deviation and the half-width of the 95% confidence interval of
+/// the mean (Student's t with n - 1 degrees of freedom); NaN where undefined.
+struct Stats {
+  double mean, sd, ci95;
+  std::size_t n;
+};
+Stats describe(const std::vector<double>& x);
+
+struct SweepOptions {
+  std::string world;
+  std::vector<std::string> sets;  ///< fixed overrides for every trial
+  std::vector<GridAxis> axes;
+  int trials = 10;
+  int threads = 0;  ///< 0: all cores
+  std::string out;
+  bool resume = false;
+  std::function<void(std::int64_t done, std::int64_t total)> progress;  ///< may be empty
+};
+
+struct SweepSummary {
+  std::int64_t total = 0, ran = 0, skipped = 0, failed = 0;
+  double wall_time = 0;
+};
+
+/// Runs the sweep into `out`: sweep.db (SQLite, WAL, a transaction per finished batch),
+/// then trials.csv, summary.csv and sweep.json from the database. Throws on bad input
+/// (WorldError, std::invalid_argument) and on I/O failure (std::runtime_error).
+SweepSummary run_sweep(const SweepOptions& options);
+
+}  // namespace levysim

@@ -1,0 +1,444 @@
+#include "levysim/sweep.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <sqlite3.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "levysim/output.hpp"
+#include "levysim/rng.hpp"
+#include "levysim/trial.hpp"
+#include "levysim/world_io.hpp"
+
+namespace levysim {
+namespace fs = std::filesystem;
+
+GridAxis parse_grid_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument(
+        fmt::format("--grid {}: expected key=a:b:step or key=v1,v2,...", text));
+  GridAxis axis{text.substr(0, eq), {}};
+  const std::string spec = text.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  const char sep = spec.find(':') != std::string::npos ? ':' : ',';
+  for (;;) {
+    const auto c = spec.find(sep, start);
+    parts.push_back(spec.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  if (sep == ':') {
+    if (parts.size() != 3)
+      throw std::invalid_argument(fmt::format("--grid {}: a range is a:b:step", text));
+    double v[3];
+    for (int i = 0; i < 3; ++i) {
+      std::size_t used = 0;
+      try {
+        v[i] = std::stod(parts[static_cast<std::size_t>(i)], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != parts[static_cast<std::size_t>(i)].size() || !std::isfinite(v[i]))
+        throw std::invalid_argument(fmt::format("--grid {}: '{}' is not a number", text,
+                                                parts[static_cast<std::size_t>(i)]));
+    }
+    if (v[2] == 0 || (v[1] - v[0]) / v[2] < 0)
+      throw std::invalid_argument(
+          fmt::format("--grid {}: the step must be non-zero and lead from a to b", text));
+    const double count = std::floor((v[1] - v[0]) / v[2] + 1e-9) + 1;
+    if (count > 100000)
+      throw std::invalid_argument(fmt::format("--grid {}: {} values is too many", text, count));
+    for (int i = 0; i < static_cast<int>(count); ++i)
+      axis.values.push_back(fmt::format("{:.12g}", v[0] + i * v[2]));
+  } else {
+    for (const auto& p : parts) {
+      if (p.empty()) throw std::invalid_argument(fmt::format("--grid {}: an empty value", text));
+      axis.values.push_back(p);
+    }
+  }
+  return axis;
+}
+
+std::vector<std::vector<std::string>> grid_points(const std::vector<GridAxis>& axes) {
+  std::vector<std::vector<std::string>> points{{}};
+  for (const auto& a : axes) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& p : points)
+      for (const auto& v : a.values) {
+        auto q = p;
+        q.push_back(a.key + "=" + v);
+        next.push_back(std::move(q));
+      }
+    points = std::move(next);
+  }
+  return points;
+}
+
+std::uint64_t trial_seed(std::uint64_t world_seed, std::uint64_t point, std::uint64_t trial) {
+  std::uint64_t s = world_seed;
+  s = splitmix64(s) ^ (point * 0x9e3779b97f4a7c15ULL);
+  s = splitmix64(s) ^ (trial * 0xd1b54a32d192ed03ULL);
+  return splitmix64(s);
+}
+
+Stats describe(const std::vector<double>& x) {
+  Stats s{kNaN, kNaN, kNaN, x.size()};
+  if (x.empty()) return s;
+  double sum = 0;
+  for (double v : x) sum += v;
+  s.mean = sum / static_cast<double>(x.size());
+  if (x.size() < 2) return s;
+  double ss = 0;
+  for (double v : x) ss += (v - s.mean) * (v - s.mean);
+  s.sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
+  // Student's t, 97.5% quantile: exact table to 30 degrees of freedom, then the
+  // Cornish-Fisher expansion around z = 1.959964 (error below 1e-4).
+  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  const std::size_t df = x.size() - 1;
+  double q;
+  if (df <= 30) {
+    q = t[df - 1];
+  } else {
+    const double z = 1.959964, d = static_cast<double>(df);
+    q = z + (z * z * z + z) / (4 * d) +
+        (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / (96 * d * d);
+  }
+  s.ci95 = q * s.sd / std::sqrt(static_cast<double>(x.size()));
+  return s;
+}
+
+namespace {
+
+// The metrics a sweep stores for every trial, in column order.
+const std::vector<std::string> kMetrics = {
+    "time", "distance", "rewards_collected", "rewards_total", "visits", "flights", "efficiency"};
+const std::vector<std::string> kStatuses = {"completed",    "max_time", "max_flights",
+                                            "lost_control", "crashed",  "error"};
+
+struct Row {
+  std::int64_t point, trial;
+  std::uint64_t seed;
+  std::string status, failure;
+  std::vector<double> metrics;
+  double wall_time;
+};
+
+class Db {
+ public:
+  explicit Db(const std::string& path) {
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK)
+      throw std::runtime_error(fmt::format("{}: cannot open: {}", path, sqlite3_errmsg(db_)));
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=NORMAL");
+    std::string cols;
+    for (const auto& m : kMetrics) cols += ", " + m + " REAL";
+    exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)");
+    exec(
+        "CREATE TABLE IF NOT EXISTS trials (point INTEGER, trial INTEGER, seed INTEGER, status "
+        "TEXT" +
+        cols + ", failure TEXT, wall_time REAL, PRIMARY KEY (point, trial))");
+  }
+  ~Db() { sqlite3_close(db_); }
+  Db(const Db&) = delete;
+  Db& operator=(const Db&) = delete;
+
+  void exec(const std::string& sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string msg = err ? err : "?";
+      sqlite3_free(err);
+      throw std::runtime_error(fmt::format("sweep.db: {} ({})", msg, sql.substr(0, 60)));
+    }
+  }
+
+  std::string meta(const std::string& key) {
+    std::string out;
+    sqlite3_stmt* st = prepare("SELECT value FROM meta WHERE key = ?");
+    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(st) == SQLITE_ROW)
+      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    return out;
+  }
+  void set_meta(const std::string& key, const std::string& value) {
+    sqlite3_stmt* st = prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st, 2, value.c_str(), -1, SQLITE_TRANSIENT);
+    step_done(st);
+  }
+
+  std::set<std::pair<std::int64_t, std::int64_t>> done() {
+    std::set<std::pair<std::int64_t, std::int64_t>> out;
+    sqlite3_stmt* st = prepare("SELECT point, trial FROM trials");
+    while (sqlite3_step(st) == SQLITE_ROW)
+      out.emplace(sqlite3_column_int64(st, 0), sqlite3_column_int64(st, 1));
+    sqlite3_finalize(st);
+    return out;
+  }
+
+  // One transaction for the batch: a crash leaves whole rows or none.
+  void insert(const std::vector<Row>& rows) {
+    exec("BEGIN");
+    std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
+    for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
+    q += ", ?, ?)";
+    sqlite3_stmt* st = prepare(q);
+    for (const auto& r : rows) {
+      int k = 1;
+      sqlite3_bind_int64(st, k++, r.point);
+      sqlite3_bind_int64(st, k++, r.trial);
+      sqlite3_bind_int64(st, k++, static_cast<sqlite3_int64>(r.seed));
+      sqlite3_bind_text(st, k++, r.status.c_str(), -1, SQLITE_TRANSIENT);
+      for (double m : r.metrics)
+        std::isfinite(m) ? sqlite3_bind_double(st, k++, m) : sqlite3_bind_null(st, k++);
+      sqlite3_bind_text(st, k++, r.failure.c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_double(st, k++, r.wall_time);
+      if (sqlite3_step(st) != SQLITE_DONE) {
+        sqlite3_finalize(st);
+        exec("ROLLBACK");
+        throw std::runtime_error(fmt::format("sweep.db: insert failed: {}", sqlite3_errmsg(db_)));
+      }
+      sqlite3_reset(st);
+    }
+    sqlite3_finalize(st);
+    exec("COMMIT");
+  }
+
+  std::vector<Row> all() {
+    std::vector<Row> out;
+    std::string q = "SELECT point, trial, seed, status";
+    for (const auto& m : kMetrics) q += ", " + m;
+    q += ", failure, wall_time FROM trials ORDER BY point, trial";
+    sqlite3_stmt* st = prepare(q);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      Row r;
+      r.point = sqlite3_column_int64(st, 0);
+      r.trial = sqlite3_column_int64(st, 1);
+      r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st, 2));
+      r.status = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+      for (std::size_t i = 0; i < kMetrics.size(); ++i) {
+        const int c = static_cast<int>(4 + i);
+        r.metrics.push_back(
+            sqlite3_column_type(st, c) == SQLITE_NULL ? kNaN : sqlite3_column_double(st, c));
+      }
+      const unsigned char* f = sqlite3_column_text(st, static_cast<int>(4 + kMetrics.size()));
+      r.failure = f ? reinterpret_cast<const char*>(f) : "";
+      out.push_back(std::move(r));
+    }
+    sqlite3_finalize(st);
+    return out;
+  }
+
+ private:
+  sqlite3_stmt* prepare(const std::string& q) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr) != SQLITE_OK)
+      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
+    return st;
+  }
+  void step_done(sqlite3_stmt* st) {
+    const int rc = sqlite3_step(st);
+    sqlite3_finalize(st);
+    if (rc != SQLITE_DONE)
+      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
+  }
+  sqlite3* db_ = nullptr;
+};
+
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{}", v) : std::string();
+}
+
+std::string value_of(const std::string& kv) {
+  return kv.substr(kv.find('=') + 1);
+}
+
+}  // namespace
+
+SweepSummary run_sweep(const SweepOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.trials < 1) throw std::invalid_argument("--trials must be at least 1");
+  const World base = load_world(o.world, o.sets);
+  const auto points = grid_points(o.axes);
+  // Every point is loaded and validated before anything runs: a bad value in the grid
+  // fails now, with its key, not halfway through.
+  std::vector<World> worlds;
+  for (const auto& p : points) {
+    auto sets = o.sets;
+    sets.insert(sets.end(), p.begin(), p.end());
+    worlds.push_back(load_world(o.world, sets));
+  }
+  const std::string out = o.out.empty() ? fmt::format("sweeps/{}", base.name) : o.out;
+  fs::create_directories(out);
+  const std::string db_path = (fs::path(out) / "sweep.db").string();
+  nlohmann::ordered_json spec = {
+      {"world", o.world},
+      {"sets", o.sets},
+      {"trials", o.trials},
+      {"seed", base.seed},
+      {"seed_rule", "trial_seed(world seed, point, trial): splitmix64 chain"}};
+  nlohmann::ordered_json axes = nlohmann::ordered_json::array();
+  for (const auto& a : o.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
+  spec["grid"] = axes;
+  const bool existed = fs::exists(db_path);
+  if (existed && !o.resume)
+    throw std::invalid_argument(fmt::format(
+        "{} already holds a sweep: pass --resume to continue it or --force to start over", out));
+  Db db(db_path);
+  if (existed) {
+    const std::string old = db.meta("spec");
+    if (!old.empty() && old != spec.dump())
+      throw std::invalid_argument(
+          fmt::format("{}: --resume with a different sweep (world, grid, trials or --set)", out));
+  }
+  db.set_meta("spec", spec.dump());
+
+  const auto done = db.done();
+  std::vector<std::pair<std::int64_t, std::int64_t>> todo;
+  for (std::size_t p = 0; p < points.size(); ++p)
+    for (int t = 0; t < o.trials; ++t)
+      if (!done.count({static_cast<std::int64_t>(p), t}))
+        todo.emplace_back(static_cast<std::int64_t>(p), t);
+
+  SweepSummary sum;
+  sum.total = static_cast<std::int64_t>(points.size()) * o.trials;
+  sum.skipped = sum.total - static_cast<std::int64_t>(todo.size());
+
+  // Workers run trials; this thread alone writes the database, in batches.
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<Row> ready;
+  int live = o.threads > 0 ? o.threads
+                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  live = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(live), std::max<std::size_t>(1, todo.size())));
+  std::vector<std::thread> pool;
+  for (int k = 0; k < live; ++k)
+    pool.emplace_back([&] {
+      for (;;) {
+        const std::size_t i = next++;
+        if (i >= todo.size()) break;
+        const auto [p, t] = todo[i];
+        Row row{p,
+                t,
+                trial_seed(base.seed, static_cast<std::uint64_t>(p), static_cast<std::uint64_t>(t)),
+                "",
+                "",
+                {},
+                0};
+        try {
+          const TrialResult r = run_trial(worlds[static_cast<std::size_t>(p)], row.seed,
+                                          TrialOptions{.full_logs = false});
+          row.status = to_string(r.status);
+          row.failure = r.failure;
+          row.metrics = {r.time,
+                         r.distance,
+                         static_cast<double>(r.rewards_collected),
+                         static_cast<double>(r.rewards_total),
+                         static_cast<double>(r.visits),
+                         static_cast<double>(r.flights),
+                         r.efficiency};
+          row.wall_time = r.wall_time;
+        } catch (const std::exception& e) {
+          // A trial that throws is recorded with its message; the sweep goes on.
+          row.status = "error";
+          row.failure = e.what();
+          row.metrics.assign(kMetrics.size(), kNaN);
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        ready.push_back(std::move(row));
+        cv.notify_one();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      --live;
+      cv.notify_one();
+    });
+  std::int64_t written = 0;
+  for (;;) {
+    std::vector<Row> batch;
+    {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return !ready.empty() || live == 0; });
+      while (!ready.empty() && batch.size() < 256) {
+        batch.push_back(std::move(ready.front()));
+        ready.pop_front();
+      }
+      if (batch.empty() && live == 0) break;
+    }
+    for (const auto& r : batch)
+      sum.failed += r.status == "error" || r.status == "lost_control" || r.status == "crashed";
+    db.insert(batch);
+    written += static_cast<std::int64_t>(batch.size());
+    if (o.progress) o.progress(sum.skipped + written, sum.total);
+  }
+  for (auto& th : pool) th.join();
+  sum.ran = written;
+
+  // Outputs, from the database (so a resumed sweep writes the same files as an
+  // uninterrupted one), ordered by point and trial.
+  const auto rows = db.all();
+  std::string trials = "point,trial,seed";
+  for (const auto& a : o.axes) trials += "," + a.key;
+  trials += ",status";
+  for (const auto& m : kMetrics) trials += "," + m;
+  trials += "\n";
+  std::map<std::int64_t, std::vector<const Row*>> by_point;
+  for (const auto& r : rows) {
+    trials += fmt::format("{},{},{}", r.point, r.trial, r.seed);
+    for (const auto& kv : points[static_cast<std::size_t>(r.point)]) trials += "," + value_of(kv);
+    trials += "," + r.status;
+    for (double m : r.metrics) trials += "," + num(m);
+    trials += "\n";
+    by_point[r.point].push_back(&r);
+  }
+  write_file_atomic((fs::path(out) / "trials.csv").string(), trials);
+
+  std::string summary = "point";
+  for (const auto& a : o.axes) summary += "," + a.key;
+  summary += ",n";
+  for (const auto& m : kMetrics) summary += fmt::format(",{0}_mean,{0}_sd,{0}_ci95", m);
+  for (const auto& s : kStatuses) summary += ",n_" + s;
+  summary += "\n";
+  for (const auto& [p, rs] : by_point) {
+    summary += fmt::format("{}", p);
+    for (const auto& kv : points[static_cast<std::size_t>(p)]) summary += "," + value_of(kv);
+    summary += fmt::format(",{}", rs.size());
+    for (std::size_t m = 0; m < kMetrics.size(); ++m) {
+      std::vector<double> x;
+      for (const Row* r : rs)
+        if (std::isfinite(r->metrics[m])) x.push_back(r->metrics[m]);
+      const Stats st = describe(x);
+      summary += "," + num(st.mean) + "," + num(st.sd) + "," + num(st.ci95);
+    }
+    for (const auto& s : kStatuses) {
+      std::size_t c = 0;
+      for (const Row* r : rs) c += r->status == s;
+      summary += fmt::format(",{}", c);
+    }
+    summary += "\n";
+  }
+  write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
+  spec["points"] = points.size();
+  spec["world_resolved"] = world_to_json(base);
+  write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
+  sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return sum;
+}
+
+}  // namespace levysim

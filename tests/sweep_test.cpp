@@ -1,0 +1,187 @@
+#include "levysim/sweep.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "levysim/trial.hpp"
+#include "levysim/world_io.hpp"
+
+namespace levysim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string world(const std::string& name) {
+  return std::string(LEVYSIM_SOURCE_DIR) + "/worlds/" + name + ".yaml";
+}
+
+struct TmpDir {
+  fs::path path =
+      fs::temp_directory_path() / fmt::format("levysim_sweep_{}_{}", ::getpid(), counter()++);
+  ~TmpDir() { fs::remove_all(path); }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+};
+
+TEST(Grid, RangesListsAndErrors) {
+  const auto r = parse_grid_axis("search.mu=1.1:3.0:0.1");
+  EXPECT_EQ(r.key, "search.mu");
+  ASSERT_EQ(r.values.size(), 20u);
+  EXPECT_EQ(r.values.front(), "1.1");
+  EXPECT_EQ(r.values[9], "2");
+  EXPECT_EQ(r.values.back(), "3");
+  EXPECT_EQ(parse_grid_axis("wind.mean_speed=0,1,2,4").values,
+            (std::vector<std::string>{"0", "1", "2", "4"}));
+  EXPECT_EQ(parse_grid_axis("search.policy=levy,brownian").values.size(), 2u);
+  for (const char* bad : {"search.mu", "=1,2", "search.mu=", "search.mu=1:2", "search.mu=1:x:0.1",
+                          "search.mu=2:1:0.1", "search.mu=1:2:0", "search.mu=1,,2"})
+    EXPECT_THROW(parse_grid_axis(bad), std::invalid_argument) << bad;
+  const auto pts = grid_points({parse_grid_axis("a=1,2"), parse_grid_axis("b=x,y,z")});
+  ASSERT_EQ(pts.size(), 6u);
+  EXPECT_EQ(pts[0], (std::vector<std::string>{"a=1", "b=x"}));
+  EXPECT_EQ(pts[5], (std::vector<std::string>{"a=2", "b=z"}));
+}
+
+TEST(Stats, ConfidenceIntervalsOnAKnownDistribution) {
+  const Stats s = describe({1, 2, 3, 4, 5});
+  EXPECT_DOUBLE_EQ(s.mean, 3);
+  EXPECT_NEAR(s.sd, std::sqrt(2.5), 1e-12);
+  EXPECT_NEAR(s.ci95, 2.776 * std::sqrt(2.5) / std::sqrt(5.0), 1e-12);
+  EXPECT_TRUE(std::isnan(describe({7}).ci95));
+  // Coverage: the 95% interval of n = 10 normal samples holds the true mean 95% of the
+  // time; over 4000 seeded repeats, within 4 binomial standard errors (1.4%).
+  Rng rng(3);
+  int covered = 0;
+  const int reps = 4000;
+  for (int k = 0; k < reps; ++k) {
+    std::vector<double> x(10);
+    for (auto& v : x) v = 5 + 2 * rng.normal();
+    const Stats st = describe(x);
+    covered += std::abs(st.mean - 5) <= st.ci95;
+  }
+  EXPECT_NEAR(covered / static_cast<double>(reps), 0.95, 4 * std::sqrt(0.95 * 0.05 / reps));
+  // And for large n the t quantile meets the normal one.
+  std::vector<double> big(1000);
+  for (auto& v : big) v = rng.normal();
+  const Stats b = describe(big);
+  EXPECT_NEAR(b.ci95 / (b.sd / std::sqrt(1000.0)), 1.9623, 1e-3);
+}
+
+SweepOptions two_cluster_sweep(const fs::path& out, int threads) {
+  SweepOptions o;
+  o.world = world("paper_two_clusters");
+  o.sets = {"stop.max_time=3000"};
+  o.axes = {parse_grid_axis("search.mu=1.5,2.5"), parse_grid_axis("search.detection_radius=5,10")};
+  o.trials = 6;
+  o.threads = threads;
+  o.out = out.string();
+  return o;
+}
+
+TEST(Sweep, ResultsDoNotDependOnThreadCount) {
+  TmpDir a, b;
+  const auto sa = run_sweep(two_cluster_sweep(a.path, 1));
+  run_sweep(two_cluster_sweep(b.path, 2));
+  EXPECT_EQ(sa.total, 24);
+  EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
+  EXPECT_EQ(slurp(a.path / "summary.csv"), slurp(b.path / "summary.csv"));
+  const std::string text = slurp(a.path / "trials.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 25);  // header + 24 trials
+}
+
+TEST(Sweep, AnyTrialReRunsAloneToTheSameRow) {
+  TmpDir d;
+  run_sweep(two_cluster_sweep(d.path, 2));
+  std::istringstream in(slurp(d.path / "trials.csv"));
+  std::string line;
+  std::getline(in,
+               line);  // header: point,trial,seed,search.mu,search.detection_radius,status,time,...
+  for (int k = 0; k < 7; ++k) std::getline(in, line);
+  std::vector<std::string> f;
+  std::stringstream ls(line);
+  for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+  const World w =
+      load_world(world("paper_two_clusters"),
+                 {"stop.max_time=3000", "search.mu=" + f[3], "search.detection_radius=" + f[4]});
+  const TrialResult r = run_trial(w, std::stoull(f[2]), TrialOptions{.full_logs = false});
+  EXPECT_EQ(f[5], to_string(r.status));
+  EXPECT_EQ(f[6], fmt::format("{}", r.time));
+  EXPECT_EQ(f[7], fmt::format("{}", r.distance));
+}
+
+TEST(Sweep, ResumeAfterAnInterruptLosesAndDuplicatesNothing) {
+  TmpDir whole, cut;
+  run_sweep(two_cluster_sweep(whole.path, 2));
+  run_sweep(two_cluster_sweep(cut.path, 2));
+  // Simulate a sweep killed part way: only some trials made it into the database.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((cut.path / "sweep.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DELETE FROM trials WHERE trial >= 3 OR point = 2", nullptr, nullptr,
+                         nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  // Without --resume, the folder is refused; with it, only the missing trials run.
+  EXPECT_THROW(run_sweep(two_cluster_sweep(cut.path, 2)), std::invalid_argument);
+  auto o = two_cluster_sweep(cut.path, 2);
+  o.resume = true;
+  const auto s = run_sweep(o);
+  EXPECT_EQ(s.skipped, 9);
+  EXPECT_EQ(s.ran, 15);
+  EXPECT_EQ(slurp(cut.path / "trials.csv"), slurp(whole.path / "trials.csv"));
+  // A different sweep may not resume into it.
+  o.trials = 7;
+  EXPECT_THROW(run_sweep(o), std::invalid_argument);
+}
+
+TEST(Sweep, FailedTrialsAreRecordedAndTheSweepGoesOn) {
+  TmpDir d;
+  SweepOptions o;
+  o.world = world("quadrotor_two_clusters");
+  o.sets = {"stop.max_time=30"};
+  o.axes = {parse_grid_axis("agent.lost_distance=0.001,10")};
+  o.trials = 2;
+  o.threads = 2;
+  o.out = d.path.string();
+  const auto s = run_sweep(o);
+  EXPECT_EQ(s.total, 4);
+  EXPECT_EQ(s.failed, 2);
+  const std::string summary = slurp(d.path / "summary.csv");
+  EXPECT_NE(summary.find("n_lost_control"), std::string::npos);
+  const std::string trials = slurp(d.path / "trials.csv");
+  EXPECT_NE(trials.find("lost_control"), std::string::npos);
+  EXPECT_NE(trials.find("max_time"), std::string::npos);
+}
+
+TEST(Sweep, BadGridValuesFailBeforeAnythingRuns) {
+  TmpDir d;
+  SweepOptions o;
+  o.world = world("paper_two_clusters");
+  o.axes = {parse_grid_axis("search.mu=2,0.5")};
+  o.out = d.path.string();
+  try {
+    run_sweep(o);
+    FAIL();
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set search.mu=0.5: search.mu: must be in (1, 3]"),
+              std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(d.path / "sweep.db"));
+}
+
+}  // namespace
+}  // namespace levysim
