@@ -11,6 +11,7 @@
 #include "levysim/output.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
+#include "run_files.hpp"
 
 namespace levysim {
 namespace {
@@ -91,30 +92,10 @@ agent: {type: quadrotor, vehicle: hummingbird}
   EXPECT_NEAR(r.trajectory[r.trajectory.size() / 2].p.z(), 2.0, 0.1);
 }
 
-std::map<std::string, std::string> files_of(const World& w, const fs::path& dir) {
-  const TrialResult r = run_trial(w, 3);
-  write_run(dir.string(), w, r, true);
-  std::map<std::string, std::string> out;
-  for (const auto& f : fs::directory_iterator(dir)) {
-    std::ifstream in(f.path(), std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    if (f.path().filename() == "summary.json") {
-      auto j = nlohmann::ordered_json::parse(text);
-      j.erase("wall_time");
-      j.erase("real_time_factor");
-      text = j.dump();
-    }
-    out[f.path().filename().string()] = text;
-  }
-  return out;
-}
-
 TEST(QuadrotorTrial, ShortFlightIsByteIdenticalForTheSameSeed) {
   const fs::path tmp = fs::temp_directory_path() / fmt::format("levysim_quad_det_{}", ::getpid());
   const World w = paper("paper_two_clusters", {"stop.max_time=120"});
-  const auto a = files_of(w, tmp / "a"), b = files_of(w, tmp / "b");
+  const auto a = test::run_files(w, 3, tmp / "a"), b = test::run_files(w, 3, tmp / "b");
   ASSERT_EQ(a.size(), 5u);
   for (const auto& [name, text] : a) EXPECT_EQ(text, b.at(name)) << name;
   EXPECT_NE(a.at("trajectory.csv").find("qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4"), std::string::npos);

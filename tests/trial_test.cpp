@@ -12,6 +12,7 @@
 #include "levysim/levy.hpp"
 #include "levysim/output.hpp"
 #include "levysim/world_io.hpp"
+#include "run_files.hpp"
 #include "stats.hpp"
 
 namespace levysim {
@@ -227,32 +228,12 @@ stop: {max_time: 5000, when: max_time}
   }
 }
 
-std::map<std::string, std::string> run_files(const World& w, std::uint64_t seed,
-                                             const fs::path& dir) {
-  const TrialResult r = run_trial(w, seed);
-  write_run(dir.string(), w, r, true);
-  std::map<std::string, std::string> files;
-  for (const auto& f : fs::directory_iterator(dir)) {
-    std::ifstream in(f.path(), std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    if (f.path().filename() == "summary.json") {
-      auto j = nlohmann::ordered_json::parse(text);
-      j.erase("wall_time");  // the one timing field
-      text = j.dump();
-    }
-    files[f.path().filename().string()] = text;
-  }
-  return files;
-}
-
 TEST(Trial, SameSeedGivesByteIdenticalFilesOtherSeedsDiffer) {
   const fs::path tmp = fs::temp_directory_path() / fmt::format("levysim_det_{}", ::getpid());
   const World w = paper("paper_two_clusters");
-  const auto a = run_files(w, 5, tmp / "a");
-  const auto b = run_files(w, 5, tmp / "b");
-  const auto c = run_files(w, 6, tmp / "c");
+  const auto a = test::run_files(w, 5, tmp / "a");
+  const auto b = test::run_files(w, 5, tmp / "b");
+  const auto c = test::run_files(w, 6, tmp / "c");
   ASSERT_EQ(a.size(), 5u);
   for (const auto& [name, text] : a) {
     EXPECT_EQ(text, b.at(name)) << name;

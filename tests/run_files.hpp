@@ -1,0 +1,36 @@
+#pragma once
+// Runs a trial, writes its run folder, and reads every file back, with the timing fields
+// of summary.json removed: what the determinism tests compare byte for byte.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "levysim/output.hpp"
+#include "levysim/trial.hpp"
+
+namespace levysim::test {
+
+inline std::map<std::string, std::string> run_files(const World& w, std::uint64_t seed,
+                                                    const std::filesystem::path& dir) {
+  const TrialResult r = run_trial(w, seed);
+  write_run(dir.string(), w, r, true);
+  std::map<std::string, std::string> files;
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    std::ifstream in(f.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    if (f.path().filename() == "summary.json") {
+      auto j = nlohmann::ordered_json::parse(text);
+      j.erase("wall_time");  // the timing fields, the only ones allowed to differ
+      j.erase("real_time_factor");
+      text = j.dump();
+    }
+    files[f.path().filename().string()] = text;
+  }
+  return files;
+}
+
+}  // namespace levysim::test
