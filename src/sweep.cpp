@@ -10,9 +10,11 @@
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -269,6 +271,120 @@ std::string value_of(const std::string& kv) {
 }
 
 }  // namespace
+
+namespace {
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+Table read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  Table t;
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    if (first)
+      t.header = f, first = false;
+    else
+      t.rows.push_back(f);
+  }
+  if (t.column("n") < 0)
+    throw std::runtime_error(fmt::format("{}: not a levysim summary.csv (no n column)", path));
+  return t;
+}
+
+// The grid values of a summary row: the columns between `point` and `n`.
+std::string point_key(const Table& t, const std::vector<std::string>& row) {
+  std::string k;
+  for (int i = 1; i < t.column("n"); ++i) k += (k.empty() ? "" : " ") + t.header[i] + "=" + row[i];
+  return k.empty() ? "(no grid)" : k;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s)
+    o += c == '<'   ? "&lt;"
+         : c == '>' ? "&gt;"
+         : c == '&' ? "&amp;"
+         : c == '"' ? "&quot;"
+                    : std::string(1, c);
+  return o;
+}
+
+}  // namespace
+
+std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
+                                             const std::string& baseline_csv, double tolerance,
+                                             const std::string& junit) {
+  const Table now = read_csv(summary_csv), old = read_csv(baseline_csv);
+  // +1: higher is better; -1: lower is better.
+  const std::vector<std::pair<std::string, int>> gated = {
+      {"efficiency", 1}, {"rewards_collected", 1}, {"time", -1}};
+  std::map<std::string, const std::vector<std::string>*> old_rows;
+  for (const auto& r : old.rows) old_rows[point_key(old, r)] = &r;
+  auto value = [](const Table& t, const std::vector<std::string>& r, const std::string& col) {
+    const int c = t.column(col);
+    return c >= 0 && c < static_cast<int>(r.size()) && !r[c].empty() ? std::stod(r[c]) : kNaN;
+  };
+  std::vector<GateCheck> out;
+  std::set<std::string> seen;
+  for (const auto& r : now.rows) {
+    const std::string key = point_key(now, r);
+    seen.insert(key);
+    const auto it = old_rows.find(key);
+    for (const auto& [m, sign] : gated) {
+      GateCheck g{key, m, kNaN, kNaN, value(now, r, m + "_mean"), value(now, r, m + "_ci95"), true};
+      if (it != old_rows.end()) {
+        g.baseline_mean = value(old, *it->second, m + "_mean");
+        g.baseline_ci = value(old, *it->second, m + "_ci95");
+        const double slack = std::hypot(std::isfinite(g.new_ci) ? g.new_ci : 0.0,
+                                        std::isfinite(g.baseline_ci) ? g.baseline_ci : 0.0) +
+                             tolerance * std::abs(g.baseline_mean);
+        const double worse = sign * (g.baseline_mean - g.new_mean);
+        g.regressed = !(worse <= slack);
+        if (std::isnan(g.new_mean) && std::isnan(g.baseline_mean)) g.regressed = false;
+      }
+      out.push_back(g);
+    }
+  }
+  for (const auto& [key, row] : old_rows)
+    if (!seen.count(key)) out.push_back({key, "(point missing)", kNaN, kNaN, kNaN, kNaN, true});
+  if (!junit.empty()) {
+    std::size_t failures = 0;
+    for (const auto& g : out) failures += g.regressed;
+    std::string x = fmt::format(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"levysim-sweep\" "
+        "tests=\"{}\" failures=\"{}\">\n",
+        out.size(), failures);
+    for (const auto& g : out) {
+      x += fmt::format("  <testcase classname=\"{}\" name=\"{}\"", xml_escape(g.point),
+                       xml_escape(g.metric));
+      if (g.regressed)
+        x += fmt::format(
+            ">\n    <failure message=\"{}\">{} moved from {} (95% CI {}) to {} (95% CI "
+            "{})</failure>\n  </testcase>\n",
+            xml_escape(g.metric + " regressed"), xml_escape(g.metric), g.baseline_mean,
+            g.baseline_ci, g.new_mean, g.new_ci);
+      else
+        x += "/>\n";
+    }
+    x += "</testsuite>\n";
+    write_file_atomic(junit, x);
+  }
+  return out;
+}
 
 SweepSummary run_sweep(const SweepOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();

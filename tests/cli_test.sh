@@ -55,6 +55,14 @@ grep -q "trajectory.csv: missing" "$tmp/err" || { echo "FAIL render of a summary
 check "table" 0 "$bin" table "$tmp/paper_two_clusters" "$tmp/lean"
 grep -q "paper_two_clusters" "$tmp/out" || { echo "FAIL table"; fail=1; }
 check "table of nothing" 2 "$bin" table "$tmp/none"
+check "sweep" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw" --quiet
+for f in sweep.db trials.csv summary.csv sweep.json; do [ -s "$tmp/sw/$f" ] || { echo "FAIL sweep: no $f"; fail=1; }; done
+check "sweep refuses an existing folder" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw" --quiet
+check "sweep gate passes on the same code" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw2" --quiet --baseline "$tmp/sw/summary.csv" --junit "$tmp/gate.xml"
+grep -q 'failures="0"' "$tmp/gate.xml" || { echo "FAIL gate junit"; fail=1; }
+sed 's/^0,1.5,4,[0-9.e+-]*,/0,1.5,4,1,/' "$tmp/sw/summary.csv" > "$tmp/fast.csv"
+check "sweep gate fails on a regression" 1 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw3" --quiet --baseline "$tmp/fast.csv"
+check "sweep bad grid" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1:2 --out "$tmp/sw4" --quiet
 check "bench" 0 "$bin" bench --flights 20000 --repeats 1
 
 [ $fail = 0 ] && echo "cli: all passed"

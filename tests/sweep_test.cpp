@@ -185,3 +185,58 @@ TEST(Sweep, BadGridValuesFailBeforeAnythingRuns) {
 
 }  // namespace
 }  // namespace levysim
+
+namespace levysim {
+namespace {
+
+TEST(Gate, PassesOnTheSameCodeAndFailsOnAnInjectedRegression) {
+  TmpDir base, now;
+  run_sweep(two_cluster_sweep(base.path, 2));
+  run_sweep(two_cluster_sweep(now.path, 1));
+  const std::string junit = (now.path / "gate.xml").string();
+  auto checks = compare_with_baseline((now.path / "summary.csv").string(),
+                                      (base.path / "summary.csv").string(), 0.0, junit);
+  ASSERT_EQ(checks.size(), 12u);  // 4 points x 3 gated metrics
+  for (const auto& g : checks) EXPECT_FALSE(g.regressed) << g.point << " " << g.metric;
+  EXPECT_NE(slurp(junit).find("failures=\"0\""), std::string::npos);
+  // Inject a regression: a baseline whose efficiency was half again better at point 1.
+  std::string text = slurp(base.path / "summary.csv");
+  std::istringstream in(text);
+  std::string header, line, out;
+  std::getline(in, header);
+  out = header + "\n";
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  const auto eff = std::find(cols.begin(), cols.end(), "efficiency_mean") - cols.begin();
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (f[0] == "1")
+      f[static_cast<std::size_t>(eff)] =
+          fmt::format("{}", std::stod(f[static_cast<std::size_t>(eff)]) * 1.5);
+    std::string joined;
+    for (std::size_t i = 0; i < f.size(); ++i) joined += (i ? "," : "") + f[i];
+    out += joined + "\n";
+  }
+  const fs::path injected = base.path / "injected.csv";
+  std::ofstream(injected) << out;
+  checks =
+      compare_with_baseline((now.path / "summary.csv").string(), injected.string(), 0.0, junit);
+  int bad = 0;
+  for (const auto& g : checks) bad += g.regressed;
+  EXPECT_EQ(bad, 1);
+  EXPECT_NE(slurp(junit).find("failures=\"1\""), std::string::npos);
+  EXPECT_NE(slurp(junit).find("efficiency regressed"), std::string::npos);
+  // A large enough tolerance lets it through; a missing point never passes.
+  checks = compare_with_baseline((now.path / "summary.csv").string(), injected.string(), 0.6);
+  for (const auto& g : checks) EXPECT_FALSE(g.regressed);
+  std::ofstream(injected) << header << "\n";
+  EXPECT_THROW(compare_with_baseline((now.path / "summary.csv").string(),
+                                     (base.path / "nope.csv").string(), 0),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace levysim

@@ -200,6 +200,8 @@ struct SweepArgs {
   int trials = 10, threads = 0;
   std::string out;
   bool resume = false, force = false, quiet = false;
+  std::string baseline, junit;
+  double tolerance = 0.0;
 };
 
 int cmd_sweep(const SweepArgs& a) {
@@ -242,7 +244,21 @@ int cmd_sweep(const SweepArgs& a) {
   if (!a.quiet)
     fmt::print("sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s\n", s.total,
                s.ran, s.skipped, s.failed, s.wall_time);
-  return 0;
+  if (a.baseline.empty()) return 0;
+  // The regression gate: exit 1 when any gated metric got significantly worse.
+  const std::string out =
+      a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
+  const auto checks = compare_with_baseline((fs::path(out) / "summary.csv").string(), a.baseline,
+                                            a.tolerance, a.junit);
+  int bad = 0;
+  for (const auto& g : checks)
+    if (g.regressed) {
+      ++bad;
+      fmt::print(stderr, "REGRESSION {} {}: {} -> {} (95% CI {} and {})\n", g.point, g.metric,
+                 g.baseline_mean, g.new_mean, g.baseline_ci, g.new_ci);
+    }
+  fmt::print("gate: {} checks, {} regressions against {}\n", checks.size(), bad, a.baseline);
+  return bad ? 1 : 0;
 }
 
 int cmd_quadrotor_bench(int repeats) {
@@ -353,6 +369,15 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--force", sweep.force,
                       "Start over in a folder that holds a sweep (needs --out)");
   sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "No progress or summary");
+  sweep_cmd->add_option(
+      "--baseline", sweep.baseline,
+      "A previous summary.csv: exit 1 if efficiency, rewards or time got significantly worse");
+  sweep_cmd
+      ->add_option("--tolerance", sweep.tolerance,
+                   "Relative slack beyond the confidence intervals (0.05 = 5%)")
+      ->check(CLI::NonNegativeNumber);
+  sweep_cmd->add_option("--junit", sweep.junit,
+                        "Write the gate's checks as JUnit XML to this file");
 
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");

@@ -53,6 +53,24 @@ struct SweepSummary {
   double wall_time = 0;
 };
 
+/// One gated comparison: a grid point's metric, new against baseline.
+struct GateCheck {
+  std::string point;   ///< the grid values, "search.mu=1.5 search.detection_radius=5"
+  std::string metric;  ///< efficiency, rewards_collected or time
+  double baseline_mean, baseline_ci, new_mean, new_ci;
+  bool regressed;
+};
+
+/// Compares two summary.csv files point by point (matched by their grid values). A
+/// metric regresses when it moved in the worse direction (efficiency and
+/// rewards_collected down, time up) by more than sqrt(ci_new^2 + ci_old^2) +
+/// tolerance |old mean|: beyond both confidence intervals and the allowed slack.
+/// Points missing from either side are reported as regressions. Writes a JUnit XML
+/// report to `junit` when it is not empty. Throws std::runtime_error on unreadable files.
+std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
+                                             const std::string& baseline_csv, double tolerance,
+                                             const std::string& junit = "");
+
 /// Runs the sweep into `out`: sweep.db (SQLite, WAL, a transaction per finished batch),
 /// then trials.csv, summary.csv and sweep.json from the database. Throws on bad input
 /// (WorldError, std::invalid_argument) and on I/O failure (std::runtime_error).
