@@ -7,7 +7,8 @@
 # Turbulence: MIL-F-8785C's "moderate" assumes 30 kt (15 m/s) of wind at 20 ft, which
 # gives sigma_u = 3 m/s at 2 m altitude: beyond a 27 g Crazyflie and out of keeping
 # with a 1.5 m/s mean wind. "light" (15 kt, sigma_u = 1.5 m/s here) is the realistic
-# level for this vehicle; set wind.turbulence: moderate to see it struggle.
+# level for this vehicle. With wind.turbulence: moderate the seed-1 run ends lost_control
+# after 2018 s: at its tilt limit it cannot settle within collect_radius of a reward.
 name: drift_two_clusters
 seed: 1
 dimensions: 2
