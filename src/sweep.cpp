@@ -270,6 +270,12 @@ std::string value_of(const std::string& kv) {
   return kv.substr(kv.find('=') + 1);
 }
 
+// Appends ",v" (separate appends: GCC 12 warns falsely on "," + temporary).
+void field(std::string& s, const std::string& v) {
+  s += ',';
+  s += v;
+}
+
 }  // namespace
 
 namespace {
@@ -308,7 +314,12 @@ Table read_csv(const std::string& path) {
 // The grid values of a summary row: the columns between `point` and `n`.
 std::string point_key(const Table& t, const std::vector<std::string>& row) {
   std::string k;
-  for (int i = 1; i < t.column("n"); ++i) k += (k.empty() ? "" : " ") + t.header[i] + "=" + row[i];
+  for (int i = 1; i < t.column("n"); ++i) {
+    if (!k.empty()) k += ' ';
+    k += t.header[static_cast<std::size_t>(i)];
+    k += '=';
+    k += row[static_cast<std::size_t>(i)];
+  }
   return k.empty() ? "(no grid)" : k;
 }
 
@@ -386,9 +397,109 @@ std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
   return out;
 }
 
+// Outputs, from the database (so a resumed or merged sweep writes the same files as an
+// uninterrupted one), ordered by point and trial.
+static void write_outputs(Db& db, nlohmann::ordered_json spec,
+                          const std::vector<std::vector<std::string>>& points,
+                          const std::vector<GridAxis>& o_axes, const std::string& out,
+                          const nlohmann::ordered_json& world) {
+  const auto rows = db.all();
+  std::string trials = "point,trial,seed";
+  for (const auto& a : o_axes) field(trials, a.key);
+  trials += ",status";
+  for (const auto& m : kMetrics) field(trials, m);
+  trials += "\n";
+  std::map<std::int64_t, std::vector<const Row*>> by_point;
+  for (const auto& r : rows) {
+    trials += fmt::format("{},{},{}", r.point, r.trial, r.seed);
+    for (const auto& kv : points[static_cast<std::size_t>(r.point)]) field(trials, value_of(kv));
+    field(trials, r.status);
+    for (double m : r.metrics) field(trials, num(m));
+    trials += "\n";
+    by_point[r.point].push_back(&r);
+  }
+  write_file_atomic((fs::path(out) / "trials.csv").string(), trials);
+
+  std::string summary = "point";
+  for (const auto& a : o_axes) field(summary, a.key);
+  summary += ",n";
+  for (const auto& m : kMetrics) summary += fmt::format(",{0}_mean,{0}_sd,{0}_ci95", m);
+  for (const auto& s : kStatuses) summary += ",n_" + s;
+  summary += "\n";
+  for (const auto& [p, rs] : by_point) {
+    summary += fmt::format("{}", p);
+    for (const auto& kv : points[static_cast<std::size_t>(p)]) field(summary, value_of(kv));
+    summary += fmt::format(",{}", rs.size());
+    for (std::size_t m = 0; m < kMetrics.size(); ++m) {
+      std::vector<double> x;
+      for (const Row* r : rs)
+        if (std::isfinite(r->metrics[m])) x.push_back(r->metrics[m]);
+      const Stats st = describe(x);
+      field(summary, num(st.mean));
+      field(summary, num(st.sd));
+      field(summary, num(st.ci95));
+    }
+    for (const auto& s : kStatuses) {
+      std::size_t c = 0;
+      for (const Row* r : rs) c += r->status == s;
+      summary += fmt::format(",{}", c);
+    }
+    summary += "\n";
+  }
+  write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
+  spec["points"] = points.size();
+  spec["world_resolved"] = world;
+  write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
+}
+
+SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (shards.empty()) throw std::invalid_argument("merge: no shard folders given");
+  std::string spec_text;
+  std::vector<Row> rows;
+  std::set<std::string> seen_shards;
+  for (const auto& dir : shards) {
+    const std::string path = (fs::path(dir) / "sweep.db").string();
+    if (!fs::exists(path)) throw std::invalid_argument(fmt::format("{}: no sweep.db", dir));
+    Db db(path);
+    const std::string spec = db.meta("spec");
+    if (spec_text.empty())
+      spec_text = spec;
+    else if (spec != spec_text)
+      throw std::invalid_argument(
+          fmt::format("{}: a shard of a different sweep (world, grid, trials or --set)", dir));
+    if (!seen_shards.insert(db.meta("shard")).second)
+      throw std::invalid_argument(fmt::format("{}: shard {} given twice", dir, db.meta("shard")));
+    auto r = db.all();
+    rows.insert(rows.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+  }
+  const auto spec = nlohmann::ordered_json::parse(spec_text);
+  std::vector<GridAxis> axes;
+  for (const auto& a : spec["grid"])
+    axes.push_back({a["key"].get<std::string>(), a["values"].get<std::vector<std::string>>()});
+  fs::create_directories(out);
+  const std::string db_path = (fs::path(out) / "sweep.db").string();
+  if (fs::exists(db_path))
+    throw std::invalid_argument(fmt::format("{} already holds a sweep", out));
+  Db db(db_path);
+  db.set_meta("spec", spec_text);
+  db.set_meta("shard", "merged");
+  db.insert(rows);  // the primary key refuses a trial present in two shards
+  SweepSummary sum;
+  sum.total = sum.ran = static_cast<std::int64_t>(rows.size());
+  const World base =
+      load_world(spec["world"].get<std::string>(), spec["sets"].get<std::vector<std::string>>());
+  write_outputs(db, spec, grid_points(axes), axes, out, world_to_json(base));
+  sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return sum;
+}
+
 SweepSummary run_sweep(const SweepOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   if (o.trials < 1) throw std::invalid_argument("--trials must be at least 1");
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw std::invalid_argument(
+        fmt::format("--shard {}/{}: expected i/n with 0 <= i < n", o.shard_index, o.shard_count));
   const World base = load_world(o.world, o.sets);
   const auto points = grid_points(o.axes);
   // Every point is loaded and validated before anything runs: a bad value in the grid
@@ -423,16 +534,22 @@ SweepSummary run_sweep(const SweepOptions& o) {
           fmt::format("{}: --resume with a different sweep (world, grid, trials or --set)", out));
   }
   db.set_meta("spec", spec.dump());
+  const std::string shard = fmt::format("{}/{}", o.shard_index, o.shard_count);
+  if (existed && !db.meta("shard").empty() && db.meta("shard") != shard)
+    throw std::invalid_argument(fmt::format("{}: --resume with a different --shard", out));
+  db.set_meta("shard", shard);
 
   const auto done = db.done();
   std::vector<std::pair<std::int64_t, std::int64_t>> todo;
   for (std::size_t p = 0; p < points.size(); ++p)
     for (int t = 0; t < o.trials; ++t)
-      if (!done.count({static_cast<std::int64_t>(p), t}))
+      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index &&
+          !done.count({static_cast<std::int64_t>(p), t}))
         todo.emplace_back(static_cast<std::int64_t>(p), t);
 
   SweepSummary sum;
-  sum.total = static_cast<std::int64_t>(points.size()) * o.trials;
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(points.size()) * o.trials; ++i)
+    sum.total += i % o.shard_count == o.shard_index;
   sum.skipped = sum.total - static_cast<std::int64_t>(todo.size());
 
   // Workers run trials; this thread alone writes the database, in batches.
@@ -448,6 +565,7 @@ SweepSummary run_sweep(const SweepOptions& o) {
   for (int k = 0; k < live; ++k)
     pool.emplace_back([&] {
       for (;;) {
+        if (o.cancel && o.cancel->load()) break;  // no new trials after an interrupt
         const std::size_t i = next++;
         if (i >= todo.size()) break;
         const auto [p, t] = todo[i];
@@ -460,7 +578,8 @@ SweepSummary run_sweep(const SweepOptions& o) {
                 0};
         try {
           const TrialResult r = run_trial(worlds[static_cast<std::size_t>(p)], row.seed,
-                                          TrialOptions{.full_logs = false});
+                                          TrialOptions{.full_logs = false, .cancel = o.cancel});
+          if (r.status == Status::Interrupted) continue;  // not finished: not stored
           row.status = to_string(r.status);
           row.failure = r.failure;
           row.metrics = {r.time,
@@ -505,54 +624,9 @@ SweepSummary run_sweep(const SweepOptions& o) {
   }
   for (auto& th : pool) th.join();
   sum.ran = written;
+  sum.interrupted = o.cancel && o.cancel->load();
 
-  // Outputs, from the database (so a resumed sweep writes the same files as an
-  // uninterrupted one), ordered by point and trial.
-  const auto rows = db.all();
-  std::string trials = "point,trial,seed";
-  for (const auto& a : o.axes) trials += "," + a.key;
-  trials += ",status";
-  for (const auto& m : kMetrics) trials += "," + m;
-  trials += "\n";
-  std::map<std::int64_t, std::vector<const Row*>> by_point;
-  for (const auto& r : rows) {
-    trials += fmt::format("{},{},{}", r.point, r.trial, r.seed);
-    for (const auto& kv : points[static_cast<std::size_t>(r.point)]) trials += "," + value_of(kv);
-    trials += "," + r.status;
-    for (double m : r.metrics) trials += "," + num(m);
-    trials += "\n";
-    by_point[r.point].push_back(&r);
-  }
-  write_file_atomic((fs::path(out) / "trials.csv").string(), trials);
-
-  std::string summary = "point";
-  for (const auto& a : o.axes) summary += "," + a.key;
-  summary += ",n";
-  for (const auto& m : kMetrics) summary += fmt::format(",{0}_mean,{0}_sd,{0}_ci95", m);
-  for (const auto& s : kStatuses) summary += ",n_" + s;
-  summary += "\n";
-  for (const auto& [p, rs] : by_point) {
-    summary += fmt::format("{}", p);
-    for (const auto& kv : points[static_cast<std::size_t>(p)]) summary += "," + value_of(kv);
-    summary += fmt::format(",{}", rs.size());
-    for (std::size_t m = 0; m < kMetrics.size(); ++m) {
-      std::vector<double> x;
-      for (const Row* r : rs)
-        if (std::isfinite(r->metrics[m])) x.push_back(r->metrics[m]);
-      const Stats st = describe(x);
-      summary += "," + num(st.mean) + "," + num(st.sd) + "," + num(st.ci95);
-    }
-    for (const auto& s : kStatuses) {
-      std::size_t c = 0;
-      for (const Row* r : rs) c += r->status == s;
-      summary += fmt::format(",{}", c);
-    }
-    summary += "\n";
-  }
-  write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
-  spec["points"] = points.size();
-  spec["world_resolved"] = world_to_json(base);
-  write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
+  write_outputs(db, spec, points, o.axes, out, world_to_json(base));
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }

@@ -62,6 +62,11 @@ check "sweep gate passes on the same code" 0 "$bin" sweep worlds/paper_two_clust
 grep -q 'failures="0"' "$tmp/gate.xml" || { echo "FAIL gate junit"; fail=1; }
 sed 's/^0,1.5,4,[0-9.e+-]*,/0,1.5,4,1,/' "$tmp/sw/summary.csv" > "$tmp/fast.csv"
 check "sweep gate fails on a regression" 1 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw3" --quiet --baseline "$tmp/fast.csv"
+check "sweep shard 0/2" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sh0" --quiet --shard 0/2
+check "sweep shard 1/2" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sh1" --quiet --shard 1/2
+check "merge" 0 "$bin" merge "$tmp/shm" "$tmp/sh0" "$tmp/sh1"
+cmp -s "$tmp/shm/trials.csv" "$tmp/sw/trials.csv" || { echo "FAIL merged shards differ from the whole sweep"; fail=1; }
+check "sweep bad shard" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 4 --out "$tmp/sh9" --quiet --shard 2/2
 check "sweep bad grid" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1:2 --out "$tmp/sw4" --quiet
 check "bench" 0 "$bin" bench --flights 20000 --repeats 1
 

@@ -217,7 +217,10 @@ TEST(Gate, PassesOnTheSameCodeAndFailsOnAnInjectedRegression) {
       f[static_cast<std::size_t>(eff)] =
           fmt::format("{}", std::stod(f[static_cast<std::size_t>(eff)]) * 1.5);
     std::string joined;
-    for (std::size_t i = 0; i < f.size(); ++i) joined += (i ? "," : "") + f[i];
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (i) joined += ',';
+      joined += f[i];
+    }
     out += joined + "\n";
   }
   const fs::path injected = base.path / "injected.csv";
@@ -236,6 +239,62 @@ TEST(Gate, PassesOnTheSameCodeAndFailsOnAnInjectedRegression) {
   EXPECT_THROW(compare_with_baseline((now.path / "summary.csv").string(),
                                      (base.path / "nope.csv").string(), 0),
                std::runtime_error);
+}
+
+}  // namespace
+}  // namespace levysim
+
+namespace levysim {
+namespace {
+
+TEST(Sweep, ShardsMergedEqualTheWhole) {
+  TmpDir whole, s0, s1, s2, merged;
+  run_sweep(two_cluster_sweep(whole.path, 2));
+  int k = 0;
+  for (const TmpDir* d : {&s0, &s1, &s2}) {
+    auto o = two_cluster_sweep(d->path, 1);
+    o.shard_index = k++;
+    o.shard_count = 3;
+    EXPECT_EQ(run_sweep(o).total, 8);
+  }
+  merge_sweeps({s0.path.string(), s1.path.string(), s2.path.string()}, merged.path.string());
+  EXPECT_EQ(slurp(merged.path / "trials.csv"), slurp(whole.path / "trials.csv"));
+  EXPECT_EQ(slurp(merged.path / "summary.csv"), slurp(whole.path / "summary.csv"));
+  // The same shard twice is refused; so is a shard of another sweep.
+  TmpDir again;
+  EXPECT_THROW(merge_sweeps({s0.path.string(), s0.path.string()}, again.path.string()),
+               std::invalid_argument);
+  auto bad = two_cluster_sweep(s0.path, 1);
+  bad.shard_index = 3;
+  EXPECT_THROW(run_sweep(bad), std::invalid_argument);
+}
+
+TEST(Sweep, InterruptKeepsFinishedTrialsAndResumeCompletes) {
+  TmpDir whole, cut;
+  run_sweep(two_cluster_sweep(whole.path, 2));
+  // The signal handler only sets the flag; here the progress callback does it after the
+  // first batch, the same moment a user's Ctrl-C could come.
+  std::atomic<bool> stop{false};
+  auto o = two_cluster_sweep(cut.path, 1);
+  o.cancel = &stop;
+  o.progress = [&](std::int64_t done, std::int64_t) {
+    if (done >= 5) stop = true;
+  };
+  const auto s = run_sweep(o);
+  EXPECT_TRUE(s.interrupted);
+  EXPECT_GE(s.ran, 5);
+  EXPECT_LT(s.ran, 24);
+  // What was kept is a prefix of the whole, row for row.
+  const std::string part = slurp(cut.path / "trials.csv"), full = slurp(whole.path / "trials.csv");
+  std::istringstream lines(part);
+  for (std::string l; std::getline(lines, l);)
+    EXPECT_NE(full.find(l + "\n"), std::string::npos) << l;
+  auto r = two_cluster_sweep(cut.path, 2);
+  r.resume = true;
+  const auto done = run_sweep(r);
+  EXPECT_FALSE(done.interrupted);
+  EXPECT_EQ(done.skipped + done.ran, 24);
+  EXPECT_EQ(slurp(cut.path / "trials.csv"), full);
 }
 
 }  // namespace

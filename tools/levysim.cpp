@@ -19,7 +19,9 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
 
@@ -200,9 +202,15 @@ struct SweepArgs {
   int trials = 10, threads = 0;
   std::string out;
   bool resume = false, force = false, quiet = false;
-  std::string baseline, junit;
+  std::string baseline, junit, shard;
   double tolerance = 0.0;
 };
+
+// Ctrl-C and SIGTERM during a sweep: stop starting trials, keep every finished one.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) {
+  g_interrupted.store(true);
+}
 
 int cmd_sweep(const SweepArgs& a) {
   SweepOptions o;
@@ -212,6 +220,17 @@ int cmd_sweep(const SweepArgs& a) {
   o.threads = a.threads;
   o.out = a.out;
   o.resume = a.resume;
+  o.cancel = &g_interrupted;
+  if (!a.shard.empty()) {
+    int i = -1, n = -1;
+    char slash = 0;
+    std::istringstream in(a.shard);
+    if (!(in >> i >> slash >> n) || slash != '/' || !in.eof())
+      throw std::invalid_argument(fmt::format("--shard {}: expected i/n, e.g. 0/4", a.shard));
+    o.shard_index = i, o.shard_count = n;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   for (const auto& g : a.grid) o.axes.push_back(parse_grid_axis(g));
   if (a.force && !a.out.empty()) {
     std::error_code ec;
@@ -241,6 +260,13 @@ int cmd_sweep(const SweepArgs& a) {
       }
     };
   const SweepSummary s = run_sweep(o);
+  if (s.interrupted) {
+    fmt::print(
+        stderr,
+        "\nsweep: interrupted; {} finished trials are kept; run again with --resume to continue\n",
+        s.skipped + s.ran);
+    return 130;
+  }
   if (!a.quiet)
     fmt::print("sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s\n", s.total,
                s.ran, s.skipped, s.failed, s.wall_time);
@@ -378,6 +404,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   sweep_cmd->add_option("--junit", sweep.junit,
                         "Write the gate's checks as JUnit XML to this file");
+  sweep_cmd->add_option("--shard", sweep.shard,
+                        "Run only shard i of n (i/n, from 0), for job arrays; then levysim merge");
+
+  std::string merge_out;
+  std::vector<std::string> merge_dirs;
+  auto* merge_cmd =
+      app.add_subcommand("merge", "Merge the shard folders of one sweep into one folder");
+  merge_cmd->add_option("out", merge_out, "Output folder")->required();
+  merge_cmd->add_option("shards", merge_dirs, "Shard folders")->required();
 
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
@@ -412,6 +447,12 @@ int main(int argc, char** argv) {
     }
     if (*table_cmd) return cmd_table(table_dirs);
     if (*sweep_cmd) return cmd_sweep(sweep);
+    if (*merge_cmd) {
+      const SweepSummary s = merge_sweeps(merge_dirs, merge_out);
+      fmt::print("merge: {} trials from {} shards into {}/\n", s.total, merge_dirs.size(),
+                 merge_out);
+      return 0;
+    }
     if (*render_cmd) {
       render_to(load_run(render_dir), render_args, false);
       return 0;

@@ -24,6 +24,7 @@ enum class Status {
   MaxFlights,   ///< stop.max_flights reached
   LostControl,  ///< the vehicle lost control (see TrialResult::failure)
   Crashed,      ///< the vehicle hit the ground too fast
+  Interrupted,  ///< cancelled from outside (TrialOptions::cancel)
 };
 const char* to_string(Status s);
 

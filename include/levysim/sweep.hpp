@@ -7,6 +7,7 @@
 /// sweep's results do not depend on thread count or order, and any one trial can be run
 /// alone with `levysim run WORLD --set <its grid values> --seed <its seed>`.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -46,12 +47,22 @@ struct SweepOptions {
   std::string out;
   bool resume = false;
   std::function<void(std::int64_t done, std::int64_t total)> progress;  ///< may be empty
+  /// Set from outside (Ctrl-C): no new trials start, running ones end `interrupted` and
+  /// are not stored; every finished trial is kept and the outputs are written.
+  const std::atomic<bool>* cancel = nullptr;
+  int shard_index = 0, shard_count = 1;  ///< run only trials whose index % count == index
 };
 
 struct SweepSummary {
   std::int64_t total = 0, ran = 0, skipped = 0, failed = 0;
   double wall_time = 0;
+  bool interrupted = false;
 };
+
+/// Merges shard folders (each a `--shard i/n` sweep of the same spec) into `out` and
+/// writes its outputs, equal to those of the unsharded sweep. Throws on mismatched
+/// shards or I/O failure.
+SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out);
 
 /// One gated comparison: a grid point's metric, new against baseline.
 struct GateCheck {

@@ -4,6 +4,8 @@
 /// sensing continuously) and Mode B (collect: while rewards lie within r_d, go to one
 /// picked uniformly, collect it, look again) until the stop rule.
 
+#include <atomic>
+
 #include "levysim/metrics.hpp"
 #include "levysim/world.hpp"
 
@@ -11,6 +13,9 @@ namespace levysim {
 
 struct TrialOptions {
   bool full_logs = true;  ///< keep trajectory, flights, events and reward outcomes
+  /// When set (by a signal handler, say), the trial ends at its next flight with status
+  /// `interrupted`.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Runs one trial of a validated world. Deterministic: the same world and seed give the
