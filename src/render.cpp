@@ -6,8 +6,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 
 namespace levysim {
@@ -765,6 +767,201 @@ Image Renderer::charts(const RunData& r) {
     }
   }
   font_->draw(img, (left + W - right) / 2, H - 14 * s, "time (s)", fs, pal.text, Align::Center);
+  return img;
+}
+
+namespace {
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int col(const std::string& n) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == n) return static_cast<int>(i);
+    throw RenderError(fmt::format("summary.csv has no column '{}'", n));
+  }
+  double num(std::size_t r, const std::string& n) const {
+    const auto& s = rows[r][static_cast<std::size_t>(col(n))];
+    return s.empty() ? kNaN : std::stod(s);
+  }
+};
+
+Csv parse_csv(const std::string& text) {
+  Csv c;
+  std::size_t pos = 0;
+  bool first = true;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::vector<std::string> f;
+    std::size_t s = pos;
+    for (;;) {
+      const std::size_t comma = text.find(',', s);
+      if (comma == std::string::npos || comma > end) {
+        f.push_back(text.substr(s, end - s));
+        break;
+      }
+      f.push_back(text.substr(s, comma - s));
+      s = comma + 1;
+    }
+    if (first)
+      c.header = f, first = false;
+    else if (!(f.size() == 1 && f[0].empty()))
+      c.rows.push_back(f);
+    pos = end + 1;
+  }
+  return c;
+}
+
+}  // namespace
+
+Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& metric,
+                            const std::string& axis, const std::string& series_axis) {
+  const Csv c = parse_csv(summary_csv);
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  // Series: one per value of series_axis (or one), points (x, mean, ci).
+  std::map<std::string, std::vector<std::array<double, 3>>> series;
+  double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
+                 ci = c.num(r, metric + "_ci95");
+    if (!std::isfinite(x) || !std::isfinite(m)) continue;
+    const double e = std::isfinite(ci) ? ci : 0;
+    series[series_axis.empty() ? "" : c.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
+        .push_back({x, m, e});
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, m - e), y1 = std::max(y1, m + e);
+  }
+  if (series.empty()) throw RenderError(fmt::format("no finite {} values to chart", metric));
+  if (x1 <= x0) x0 -= 0.5, x1 += 0.5;
+  const double pad = (y1 - y0) * 0.08 + 1e-12;
+  y0 -= pad, y1 += pad;
+  const double left = 130 * s, right = 300 * s, top = 110 * s, bottom = 100 * s;
+  auto X = [&](double x) { return left + (W - left - right) * (x - x0) / (x1 - x0); };
+  auto Y = [&](double y) { return H - bottom - (H - top - bottom) * (y - y0) / (y1 - y0); };
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  Batch grid, tris;
+  const auto xt = nice_ticks(x0, x1, 8), yt = nice_ticks(y0, y1, 6);
+  for (double v : xt) grid.line(X(v), top, X(v), H - bottom, pal.grid);
+  for (double v : yt) grid.line(left, Y(v), W - right, Y(v), pal.grid);
+  grid.line(left, H - bottom, W - right, H - bottom, pal.frame);
+  grid.line(left, top, left, H - bottom, pal.frame);
+  glLineWidth(1.0f);
+  grid.draw(GL_LINES);
+  std::size_t k = 0;
+  for (auto& [name, pts] : series) {
+    std::sort(pts.begin(), pts.end());
+    const Rgba col = series.size() == 1 ? pal.forage : cluster_color(k++);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const auto& p = pts[i];
+      thick_line(tris, X(p[0]), Y(p[1] - p[2]), X(p[0]), Y(p[1] + p[2]), 2 * s, col);  // 95% CI bar
+      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] - p[2]), X(p[0]) + 6 * s, Y(p[1] - p[2]), 2 * s,
+                 col);
+      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] + p[2]), X(p[0]) + 6 * s, Y(p[1] + p[2]), 2 * s,
+                 col);
+      if (i > 0)
+        thick_line(tris, X(pts[i - 1][0]), Y(pts[i - 1][1]), X(p[0]), Y(p[1]), 2.5 * s, col);
+      disc(tris, X(p[0]), Y(p[1]), 5 * s, col);
+    }
+  }
+  tris.draw(GL_TRIANGLES);
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, left, 50 * s, fmt::format("{} against {}", metric, axis),
+              static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 84 * s, "mean of each grid point with its 95% confidence interval", fs,
+              pal.muted);
+  for (double v : xt)
+    font_->draw(img, X(v), H - bottom + 30 * s, tick_label(v), fs, pal.text, Align::Center);
+  for (double v : yt)
+    font_->draw(img, left - 12 * s, Y(v) + 7 * s, tick_label(v), fs, pal.text, Align::Right);
+  font_->draw(img, (left + W - right) / 2, H - bottom + 66 * s, axis, fs, pal.text, Align::Center);
+  font_->draw(img, left - 90 * s, (top + H - bottom) / 2, metric, fs, pal.text, Align::Center,
+              true);
+  if (series.size() > 1) {
+    k = 0;
+    font_->draw(img, W - right + 30 * s, top + 10 * s, series_axis, fs, pal.text);
+    for (const auto& [name, pts] : series)
+      font_->draw(img, W - right + 30 * s, top + 40 * s + 28 * s * static_cast<double>(k), name, fs,
+                  cluster_color(k)),
+          ++k;
+  }
+  return img;
+}
+
+Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string& metric,
+                              const std::string& xa, const std::string& ya) {
+  const Csv c = parse_csv(summary_csv);
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  std::vector<double> xs, ys;
+  std::map<std::pair<double, double>, double> val;
+  double lo = kInf, hi = -kInf;
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    const double x = c.num(r, xa), y = c.num(r, ya), v = c.num(r, metric + "_mean");
+    xs.push_back(x), ys.push_back(y);
+    val[{x, y}] = v;
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  auto uniq = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  };
+  uniq(xs), uniq(ys);
+  if (xs.empty() || ys.empty()) throw RenderError("no grid points to draw");
+  if (!(hi > lo)) hi = lo + 1e-12;
+  const double left = 150 * s, right = 260 * s, top = 110 * s, bottom = 110 * s;
+  const double cw = (W - left - right) / static_cast<double>(xs.size()),
+               ch = (H - top - bottom) / static_cast<double>(ys.size());
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  Batch tris;
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    for (std::size_t j = 0; j < ys.size(); ++j) {
+      const auto it = val.find({xs[i], ys[j]});
+      const Rgba col = it == val.end() || !std::isfinite(it->second)
+                           ? pal.grid
+                           : viridis((it->second - lo) / (hi - lo));
+      const double cx = left + cw * static_cast<double>(i),
+                   cy = H - bottom - ch * static_cast<double>(j + 1);
+      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col);
+      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col), tris.add(cx, cy + ch, 0, col);
+    }
+  const double bx = W - right + 40 * s, bw = 28 * s;
+  for (int k = 0; k < 64; ++k) {
+    const Rgba col = viridis(1.0 - k / 63.0);
+    const double a = top + (H - top - bottom) * k / 64.0,
+                 b = top + (H - top - bottom) * (k + 1) / 64.0;
+    tris.add(bx, a, 0, col), tris.add(bx + bw, a, 0, col), tris.add(bx + bw, b, 0, col);
+    tris.add(bx, a, 0, col), tris.add(bx + bw, b, 0, col), tris.add(bx, b, 0, col);
+  }
+  tris.draw(GL_TRIANGLES);
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, left, 50 * s, fmt::format("{} over {} and {}", metric, xa, ya),
+              static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 84 * s, "mean of each grid point", fs, pal.muted);
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    if (xs.size() <= 12 || i % ((xs.size() + 11) / 12) == 0)
+      font_->draw(img, left + cw * (static_cast<double>(i) + 0.5), H - bottom + 30 * s,
+                  tick_label(xs[i]), fs, pal.text, Align::Center);
+  for (std::size_t j = 0; j < ys.size(); ++j)
+    font_->draw(img, left - 12 * s, H - bottom - ch * (static_cast<double>(j) + 0.5) + 7 * s,
+                tick_label(ys[j]), fs, pal.text, Align::Right);
+  font_->draw(img, (left + W - right) / 2, H - bottom + 70 * s, xa, fs, pal.text, Align::Center);
+  font_->draw(img, left - 100 * s, (top + H - bottom) / 2, ya, fs, pal.text, Align::Center, true);
+  font_->draw(img, bx + bw + 10 * s, top + 8 * s, fmt::format("{:.4g}", hi), fs, pal.text);
+  font_->draw(img, bx + bw + 10 * s, H - bottom, fmt::format("{:.4g}", lo), fs, pal.text);
   return img;
 }
 

@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <Eigen/Cholesky>
+
 #include "levysim/output.hpp"
 #include "levysim/rng.hpp"
 #include "levysim/trial.hpp"
@@ -450,6 +452,106 @@ static void write_outputs(Db& db, nlohmann::ordered_json spec,
   spec["points"] = points.size();
   spec["world_resolved"] = world;
   write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
+}
+
+PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value,
+                 const std::vector<double>& ci) {
+  if (mu.size() < 3) throw std::invalid_argument("fit_peak needs at least three grid points");
+  const std::size_t best =
+      static_cast<std::size_t>(std::max_element(value.begin(), value.end()) - value.begin());
+  const std::size_t lo = best >= 4 ? best - 4 : 0, hi = std::min(mu.size(), best + 5);
+  auto fit = [&](const std::vector<double>& y) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double w = 1.0 / std::pow(std::max(ci[i], 1e-12), 2);
+      const Eigen::Vector3d p(1, mu[i], mu[i] * mu[i]);
+      A += w * p * p.transpose();
+      b += w * p * y[i];
+    }
+    const Eigen::Vector3d c = A.ldlt().solve(b);
+    // No interior maximum (the parabola opens upwards, or its top lies outside the
+    // fitted points): there is no peak to report.
+    const double top = -c[1] / (2 * c[2]);
+    if (!(c[2] < 0) || top < mu[lo] || top > mu[hi - 1]) return std::pair{kNaN, kNaN};
+    return std::pair{top, c[0] - c[1] * c[1] / (4 * c[2])};
+  };
+  const auto [m, peak] = fit(value);
+  if (std::isnan(m)) return {kNaN, kNaN, *std::max_element(value.begin(), value.end())};
+  Rng rng(1);
+  double s = 0, s2 = 0;
+  const int n = 2000;
+  int used = 0;
+  for (int k = 0; k < n; ++k) {
+    std::vector<double> y = value;
+    for (std::size_t i = lo; i < hi; ++i) y[i] += ci[i] / 1.96 * rng.normal();
+    const double v = fit(y).first;
+    if (std::isnan(v)) continue;
+    s += v, s2 += v * v;
+    ++used;
+  }
+  if (used < n / 2) return {m, kNaN, peak};  // too unstable to quote an error
+  const double mean = s / used;
+  return {m, std::sqrt(std::max(0.0, s2 / used - mean * mean)), peak};
+}
+
+std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<double>& lambdas,
+                                   const GridAxis& mu_axis, int trials, int threads,
+                                   double path_per_lambda, const std::string& out, bool quiet) {
+  std::vector<MuOptRow> rows;
+  std::string csv =
+      "lambda_over_rd,mu_opt,mu_opt_se,peak_lambda_eta,predicted_1_over_ln,predicted_1_over_ln2\n";
+  for (double L : lambdas) {
+    if (!(L > 1)) throw std::invalid_argument(fmt::format("--lambdas: {} must exceed 1", L));
+    const double density = 1.0 / (2 * L);
+    const double half = std::sqrt(5000 / density) / 2;
+    SweepOptions o;
+    o.world = world;
+    o.sets = {fmt::format("rewards.poisson.density={}", density),
+              fmt::format("arena.min=[{0},{0}]", -half),
+              fmt::format("arena.max=[{0},{0}]", half),
+              fmt::format("stop.max_time={}", path_per_lambda * L),
+              "search.speed=1",
+              "search.detection_radius=1",
+              "search.min_flight=1",
+              "search.restart_distance=1"};
+    o.axes = {mu_axis};
+    o.trials = trials;
+    o.threads = threads;
+    o.out = (fs::path(out) / fmt::format("L{}", L)).string();
+    o.resume = fs::exists(fs::path(o.out) / "sweep.db");
+    run_sweep(o);
+    std::ifstream in(fs::path(o.out) / "summary.csv");
+    std::string header, line;
+    std::getline(in, header);
+    std::vector<double> mu, eta, ci;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      // point, search.mu, n, time_*, distance_*, rewards_collected_*, rewards_total_*, visits_*,
+      // flights_*, efficiency_*
+      mu.push_back(std::stod(f[1]));
+      eta.push_back(L * std::stod(f[f.size() - kStatuses.size() - 3]));
+      ci.push_back(L * std::stod(f[f.size() - kStatuses.size() - 1]));
+    }
+    MuOptRow r{L, fit_peak(mu, eta, ci), 2 - 1 / std::log(L), 2 - 1 / std::pow(std::log(L), 2)};
+    rows.push_back(r);
+    csv += fmt::format("{},{},{},{},{},{}\n", L, r.fit.mu_opt, r.fit.standard_error, r.fit.peak,
+                       r.predicted_ln, r.predicted_ln2);
+    if (!quiet && std::isnan(r.fit.mu_opt))
+      fmt::print(
+          "lambda/r_d {:>6g}: no interior maximum in this grid; widen --grid, or add --trials or "
+          "--path\n",
+          L);
+    else if (!quiet)
+      fmt::print(
+          "lambda/r_d {:>6g}: mu_opt {:.3f} +- {:.3f} (peak lambda*eta {:.3f}); 2 - 1/ln L = "
+          "{:.3f}, 2 - 1/ln^2 L = {:.3f}\n",
+          L, r.fit.mu_opt, r.fit.standard_error, r.fit.peak, r.predicted_ln, r.predicted_ln2);
+  }
+  write_file_atomic((fs::path(out) / "study.csv").string(), csv);
+  return rows;
 }
 
 SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out) {

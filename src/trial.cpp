@@ -122,7 +122,8 @@ class Trial {
   // True when the trial must end; sets the status.
   bool finished() {
     if (stopped_) return true;
-    if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed)) return stop(Status::Interrupted);
+    if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed))
+      return stop(Status::Interrupted);
     const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
     bool done = false;
     switch (w_.stop.when) {

@@ -151,3 +151,31 @@ TEST_F(RenderTest, FailuresAreClearErrors) {
 
 }  // namespace
 }  // namespace levysim
+
+namespace levysim {
+namespace {
+
+const char* kSummary =
+    "point,a,b,n,efficiency_mean,efficiency_sd,efficiency_ci95\n"
+    "0,1,10,5,0.1,0.01,0.02\n0,1,20,5,0.3,0.01,0.02\n0,2,10,5,0.2,0.01,0.02\n0,2,20,5,0.4,0.01,0."
+    "02\n";
+
+TEST_F(RenderTest, SweepChartAndHeatmap) {
+  const Image chart = renderer_->sweep_chart(kSummary, "efficiency", "a", "b");
+  EXPECT_EQ(chart.width, 1600);
+  EXPECT_EQ(chart.at(5, 5), (Rgba{255, 255, 255, 255}));
+  const Image heat = renderer_->sweep_heatmap(kSummary, "efficiency", "a", "b");
+  // Four cells in the plot area (left 150, right 260, top 110, bottom 110 at this size):
+  // the lowest value is viridis(0), dark purple; the highest viridis(1), yellow.
+  const int cw = (1600 - 150 - 260) / 2, ch = (1200 - 110 - 110) / 2;
+  const Rgba low = heat.at(150 + cw / 2, 1200 - 110 - ch / 2);  // a = 1, b = 10: 0.1
+  const Rgba high = heat.at(150 + cw + cw / 2, 110 + ch / 2);   // a = 2, b = 20: 0.4
+  EXPECT_LT(low.g, 20);
+  EXPECT_GT(low.b, 60);
+  EXPECT_GT(high.r, 240);
+  EXPECT_GT(high.g, 220);
+  EXPECT_THROW(renderer_->sweep_chart(kSummary, "no_such_metric", "a"), RenderError);
+}
+
+}  // namespace
+}  // namespace levysim

@@ -299,3 +299,41 @@ TEST(Sweep, InterruptKeepsFinishedTrialsAndResumeCompletes) {
 
 }  // namespace
 }  // namespace levysim
+
+namespace levysim {
+namespace {
+
+TEST(Study, PeakFitRecoversAKnownOptimumAndRefusesNone) {
+  std::vector<double> mu, y, ci;
+  for (double m = 1.1; m < 3.01; m += 0.1) {
+    mu.push_back(m);
+    y.push_back(1.2 - 0.5 * (m - 1.93) * (m - 1.93));
+    ci.push_back(0.01);
+  }
+  const PeakFit f = fit_peak(mu, y, ci);
+  EXPECT_NEAR(f.mu_opt, 1.93, 1e-9);
+  EXPECT_NEAR(f.peak, 1.2, 1e-9);
+  // Noise of 0.01 on a curvature of 0.5 over +-0.4 gives an error of a few hundredths.
+  EXPECT_GT(f.standard_error, 0.001);
+  EXPECT_LT(f.standard_error, 0.05);
+  // A monotone curve has no interior maximum: no number is quoted.
+  std::vector<double> up;
+  for (double m : mu) up.push_back(m);
+  EXPECT_TRUE(std::isnan(fit_peak(mu, up, ci).mu_opt));
+}
+
+TEST(Study, MuOptRunsEndToEndOnASmallGrid) {
+  TmpDir d;
+  const auto rows =
+      study_mu_opt(world("viswanathan_nondestructive"), {100},
+                   parse_grid_axis("search.mu=1.2:2.8:0.4"), 3, 2, 500, d.path.string(), true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(rows[0].predicted_ln, 2 - 1 / std::log(100.0), 1e-12);
+  EXPECT_NEAR(rows[0].predicted_ln2, 2 - 1 / std::pow(std::log(100.0), 2), 1e-12);
+  EXPECT_GT(rows[0].fit.peak, 0.5);  // lambda * eta of order one, as in Viswanathan et al.
+  EXPECT_TRUE(fs::exists(d.path / "study.csv"));
+  EXPECT_TRUE(fs::exists(d.path / "L100" / "summary.csv"));
+}
+
+}  // namespace
+}  // namespace levysim

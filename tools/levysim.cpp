@@ -203,6 +203,7 @@ struct SweepArgs {
   std::string out;
   bool resume = false, force = false, quiet = false;
   std::string baseline, junit, shard;
+  bool no_charts = false;
   double tolerance = 0.0;
 };
 
@@ -270,10 +271,44 @@ int cmd_sweep(const SweepArgs& a) {
   if (!a.quiet)
     fmt::print("sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s\n", s.total,
                s.ran, s.skipped, s.failed, s.wall_time);
+  // Charts of efficiency over the numeric axes, through the renderer.
+  const std::string out_dir =
+      a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
+  auto numeric = [](const GridAxis& g) {
+    for (const auto& v : g.values) {
+      std::size_t used = 0;
+      try {
+        std::stod(v, &used);
+      } catch (const std::exception&) {
+        return false;
+      }
+      if (used != v.size()) return false;
+    }
+    return true;
+  };
+  if (!a.no_charts && !o.axes.empty() && numeric(o.axes[0])) {
+    try {
+      std::ifstream in(fs::path(out_dir) / "summary.csv");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      RenderOptions ro;
+      ro.width = 1200, ro.height = 900;
+      Renderer r(ro);
+      const bool two = o.axes.size() == 2;
+      write_png((fs::path(out_dir) / "efficiency.png").string(),
+                r.sweep_chart(ss.str(), "efficiency", o.axes[0].key, two ? o.axes[1].key : ""));
+      if (two && numeric(o.axes[1]))
+        write_png((fs::path(out_dir) / "efficiency_heatmap.png").string(),
+                  r.sweep_heatmap(ss.str(), "efficiency", o.axes[0].key, o.axes[1].key));
+      if (!a.quiet) fmt::print("  charts in {}/\n", out_dir);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "levysim: charts skipped: {}\n",
+                 e.what());  // the sweep itself is complete
+    }
+  }
   if (a.baseline.empty()) return 0;
   // The regression gate: exit 1 when any gated metric got significantly worse.
-  const std::string out =
-      a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
+  const std::string& out = out_dir;
   const auto checks = compare_with_baseline((fs::path(out) / "summary.csv").string(), a.baseline,
                                             a.tolerance, a.junit);
   int bad = 0;
@@ -404,8 +439,32 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   sweep_cmd->add_option("--junit", sweep.junit,
                         "Write the gate's checks as JUnit XML to this file");
+  sweep_cmd->add_flag("--no-charts", sweep.no_charts,
+                      "Do not draw efficiency.png (and the heatmap for two axes)");
   sweep_cmd->add_option("--shard", sweep.shard,
                         "Run only shard i of n (i/n, from 0), for job arrays; then levysim merge");
+
+  auto* study_cmd = app.add_subcommand("study", "Run a packaged study");
+  auto* mu_opt_cmd = study_cmd->add_subcommand(
+      "mu-opt",
+      "mu_opt against lambda/r_d in the non-destructive Viswanathan setup, fitted, beside theory");
+  std::vector<double> study_lambdas{100, 1000};
+  std::string study_mu = "search.mu=1.1:3.0:0.1", study_out = "studies/mu-opt";
+  int study_trials = 10, study_threads = 0;
+  double study_path = 20000;
+  mu_opt_cmd->add_option("--lambdas", study_lambdas, "lambda/r_d values")
+      ->delimiter(',')
+      ->capture_default_str();
+  mu_opt_cmd->add_option("--grid", study_mu, "The mu axis")->capture_default_str();
+  mu_opt_cmd->add_option("--trials", study_trials, "Trials per mu")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  mu_opt_cmd->add_option("--threads", study_threads, "Worker threads (default: all cores)");
+  mu_opt_cmd->add_option("--path", study_path, "Path per trial, in units of lambda")
+      ->capture_default_str();
+  mu_opt_cmd->add_option("--out", study_out, "Output folder (sweeps resume if already there)")
+      ->capture_default_str();
+  study_cmd->require_subcommand(1);
 
   std::string merge_out;
   std::vector<std::string> merge_dirs;
@@ -447,6 +506,16 @@ int main(int argc, char** argv) {
     }
     if (*table_cmd) return cmd_table(table_dirs);
     if (*sweep_cmd) return cmd_sweep(sweep);
+    if (*mu_opt_cmd) {
+      const std::string w =
+          fs::exists("worlds/viswanathan_nondestructive.yaml")
+              ? "worlds/viswanathan_nondestructive.yaml"
+              : std::string(LEVYSIM_SOURCE_DIR) + "/worlds/viswanathan_nondestructive.yaml";
+      study_mu_opt(w, study_lambdas, parse_grid_axis(study_mu), study_trials, study_threads,
+                   study_path, study_out, false);
+      fmt::print("  wrote {}/study.csv\n", study_out);
+      return 0;
+    }
     if (*merge_cmd) {
       const SweepSummary s = merge_sweeps(merge_dirs, merge_out);
       fmt::print("merge: {} trials from {} shards into {}/\n", s.total, merge_dirs.size(),

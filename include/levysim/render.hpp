@@ -62,6 +62,14 @@ class Renderer {
   Image perspective_view(const RunData& run);
   Image charts(const RunData& run);
 
+  /// A sweep's metric against one grid axis: means with 95% confidence bars, one line
+  /// per value of a second axis if given. `summary` is the content of summary.csv.
+  Image sweep_chart(const std::string& summary_csv, const std::string& metric,
+                    const std::string& axis, const std::string& series_axis = "");
+  /// A metric over two numeric axes as a heatmap (viridis) with a colour bar.
+  Image sweep_heatmap(const std::string& summary_csv, const std::string& metric,
+                      const std::string& x_axis, const std::string& y_axis);
+
   /// Renders every scene for the run into out_dir (created if needed), each PNG written
   /// atomically; returns the paths written.
   std::vector<std::string> render_all(const RunData& run, const std::string& out_dir);

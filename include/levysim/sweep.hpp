@@ -82,6 +82,29 @@ std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
                                              const std::string& baseline_csv, double tolerance,
                                              const std::string& junit = "");
 
+/// mu_opt located by a fitted peak: a quadratic in mu fitted to lambda*eta, weighted by
+/// 1/ci95^2, over the nine grid points around the best one; its standard error from
+/// 2000 refits with each mean drawn within its interval (seeded).
+struct PeakFit {
+  double mu_opt, standard_error, peak;
+};
+PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value,
+                 const std::vector<double>& ci95);
+
+struct MuOptRow {
+  double lambda_over_rd;
+  PeakFit fit;
+  double predicted_ln, predicted_ln2;  ///< 2 - 1/ln(L) and 2 - 1/ln(L)^2
+};
+
+/// The mu_opt study (SCIENCE.md section 4): for each lambda/r_d, a non-destructive
+/// uniform field (r_d = 1, density 1/(2 lambda), about 5000 rewards, periodic), a path of
+/// path_per_lambda * lambda metres per trial, a sweep over mu, and the fitted peak.
+/// Sweeps go to out/L<lambda>/; study.csv tabulates the result.
+std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<double>& lambdas,
+                                   const GridAxis& mu_axis, int trials, int threads,
+                                   double path_per_lambda, const std::string& out, bool quiet);
+
 /// Runs the sweep into `out`: sweep.db (SQLite, WAL, a transaction per finished batch),
 /// then trials.csv, summary.csv and sweep.json from the database. Throws on bad input
 /// (WorldError, std::invalid_argument) and on I/O failure (std::runtime_error).
