@@ -197,36 +197,34 @@ Renderer::~Renderer() = default;
 
 namespace {
 
-// Legend panel at (x, y) downwards.
+// Legend panel at (x, y) downwards; s scales it with the image (1 at 1600 px wide).
 void draw_legend_geometry(const std::vector<LegendItem>& items, double x, double y, Batch& lines,
-                          Batch& tris) {
+                          Batch& tris, double s = 1) {
   for (std::size_t i = 0; i < items.size(); ++i) {
-    const double cy = y + 34.0 * i;
+    const double cy = y + 34.0 * s * static_cast<double>(i);
     const auto& it = items[i];
     switch (it.kind) {
       case LegendItem::Line:
-        for (int k = 0; k < 3; ++k) lines.line(x, cy - 1 + k, x + 36, cy - 1 + k, it.color);
+        thick_line(tris, x, cy, x + 36 * s, cy, 3 * s, it.color);
         break;
       case LegendItem::Dot:
-        disc(tris, x + 18, cy, 5, it.color);
+        disc(tris, x + 18 * s, cy, 5 * s, it.color);
         break;
       case LegendItem::Ring:
-        circle(lines, x + 18, cy, 10, it.color);
+        circle(lines, x + 18 * s, cy, 10 * s, it.color);
         break;
       case LegendItem::Square:
-        tris.add(x + 12, cy - 6, 0, it.color), tris.add(x + 24, cy - 6, 0, it.color),
-            tris.add(x + 24, cy + 6, 0, it.color);
-        tris.add(x + 12, cy - 6, 0, it.color), tris.add(x + 24, cy + 6, 0, it.color),
-            tris.add(x + 12, cy + 6, 0, it.color);
+        thick_line(tris, x + 18 * s, cy, x + 18 * s, cy, 12 * s, it.color);  // a 12 px square
         break;
     }
   }
 }
 
 void draw_legend_text(Font& font, Image& img, const std::vector<LegendItem>& items, double x,
-                      double y, Rgba text) {
+                      double y, Rgba text, double s = 1) {
   for (std::size_t i = 0; i < items.size(); ++i)
-    font.draw(img, x + 48, y + 34.0 * i + 7, items[i].label, 20, text);
+    font.draw(img, x + 48 * s, y + 34.0 * s * static_cast<double>(i) + 7 * s, items[i].label,
+              static_cast<int>(std::lround(20 * s)), text);
 }
 
 std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, ColorBy by) {
@@ -396,14 +394,15 @@ Image Renderer::top_view(const RunData& r) {
 
   const auto items = legend_items(r, pal, opt_.color_by);
   const double lgx = W - right + 30 * s, lgy = top + 40 * s;
-  draw_legend_geometry(items, lgx, lgy, lines, tris);
+  draw_legend_geometry(items, lgx, lgy, lines, tris, s);
   glLineWidth(1.0f);
   lines.draw(GL_LINES);
   tris.draw(GL_TRIANGLES);
   if (opt_.color_by == ColorBy::Time) {
     // Colour bar for time.
     Batch bar;
-    const double cx = lgx, cy = lgy + 34.0 * items.size() + 30 * s, cw = 24 * s, ch = 220 * s;
+    const double cx = lgx, cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s,
+                 cw = 24 * s, ch = 220 * s;
     for (int k = 0; k < 64; ++k) {
       const Rgba c = viridis(1.0 - k / 63.0);
       const double ya = cy + ch * k / 64, yb = cy + ch * (k + 1) / 64;
@@ -428,9 +427,9 @@ Image Renderer::top_view(const RunData& r) {
   font_->draw(img, x0 - 66 * s, (y0 + y1) / 2, "y (m)", fs, pal.text, Align::Center, true);
   font_->draw(img, bx + bar_m * scale / 2, by - 14 * s, fmt::format("{:g} m", bar_m), fs, pal.text,
               Align::Center);
-  draw_legend_text(*font_, img, items, lgx, lgy, pal.text);
+  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
   if (opt_.color_by == ColorBy::Time) {
-    const double cy = lgy + 34.0 * items.size() + 30 * s;
+    const double cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s;
     font_->draw(img, lgx, cy - 10 * s, "time (s)", fs, pal.text);
     font_->draw(img, lgx + 34 * s, cy + 8 * s, fmt::format("{:.0f}", t_end), fs, pal.text);
     font_->draw(img, lgx + 34 * s, cy + 226 * s, "0", fs, pal.text);
@@ -561,7 +560,7 @@ Image Renderer::perspective_view(const RunData& r) {
   pixel_projection(W, H);
   lines.clear();
   Batch tris;
-  draw_legend_geometry(items, lgx, lgy, lines, tris);
+  draw_legend_geometry(items, lgx, lgy, lines, tris, s);
   glLineWidth(1.0f);
   lines.draw(GL_LINES);
   tris.draw(GL_TRIANGLES);
@@ -585,7 +584,7 @@ Image Renderer::perspective_view(const RunData& r) {
       img, q.x(), q.y() + 24 * s,
       fmt::format("({:g}, {:g}{})", lo.x(), lo.y(), is3d ? fmt::format(", {:g}", lo.z()) : ""), fs,
       pal.muted, Align::Center);
-  draw_legend_text(*font_, img, items, lgx, lgy, pal.text);
+  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
   font_->draw(img, 40 * s, H - 30 * s,
               fmt::format("camera: azimuth {:g}°, elevation {:g}°, distance {:.0f} m",
                           cam.azimuth_deg, cam.elevation_deg, dist),
