@@ -30,6 +30,7 @@ add_library(levysim
   src/agent_quadrotor.cpp
   src/bench.cpp
   src/controller.cpp
+  src/csv.cpp
   src/gl_context_osmesa.cpp
   src/image.cpp
   src/levy.cpp

@@ -1,5 +1,7 @@
 #include "levysim/render.hpp"
 
+#include "levysim/csv.hpp"
+
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -771,63 +773,41 @@ Image Renderer::charts(const RunData& r) {
 
 namespace {
 
+// summary.csv with missing columns is a rendering error, not an I/O one.
 struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
+  CsvTable t;
   int col(const std::string& n) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == n) return static_cast<int>(i);
-    throw RenderError(fmt::format("summary.csv has no column '{}'", n));
+    const int c = t.column(n);
+    if (c < 0) throw RenderError(fmt::format("summary.csv has no column '{}'", n));
+    return c;
   }
   double num(std::size_t r, const std::string& n) const {
-    const auto& s = rows[r][static_cast<std::size_t>(col(n))];
-    return s.empty() ? kNaN : std::stod(s);
+    col(n);
+    return t.number(r, n);
   }
 };
 
-Csv parse_csv(const std::string& text) {
-  Csv c;
-  std::size_t pos = 0;
-  bool first = true;
-  while (pos < text.size()) {
-    const std::size_t end = std::min(text.find('\n', pos), text.size());
-    std::vector<std::string> f;
-    std::size_t s = pos;
-    for (;;) {
-      const std::size_t comma = text.find(',', s);
-      if (comma == std::string::npos || comma > end) {
-        f.push_back(text.substr(s, end - s));
-        break;
-      }
-      f.push_back(text.substr(s, comma - s));
-      s = comma + 1;
-    }
-    if (first)
-      c.header = f, first = false;
-    else if (!(f.size() == 1 && f[0].empty()))
-      c.rows.push_back(f);
-    pos = end + 1;
-  }
-  return c;
+Csv parse_summary(const std::string& text) {
+  return Csv{parse_csv(text)};
 }
 
 }  // namespace
 
 Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& metric,
                             const std::string& axis, const std::string& series_axis) {
-  const Csv c = parse_csv(summary_csv);
+  const Csv c = parse_summary(summary_csv);
   const int W = opt_.width, H = opt_.height;
   const double s = W / 1600.0;
   const Palette pal = palette(opt_.theme);
   // Series: one per value of series_axis (or one), points (x, mean, ci).
   std::map<std::string, std::vector<std::array<double, 3>>> series;
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
-  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
     const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
                  ci = c.num(r, metric + "_ci95");
     if (!std::isfinite(x) || !std::isfinite(m)) continue;
     const double e = std::isfinite(ci) ? ci : 0;
-    series[series_axis.empty() ? "" : c.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
+    series[series_axis.empty() ? "" : c.t.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
         .push_back({x, m, e});
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, m - e), y1 = std::max(y1, m + e);
   }
@@ -896,14 +876,14 @@ Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& m
 
 Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string& metric,
                               const std::string& xa, const std::string& ya) {
-  const Csv c = parse_csv(summary_csv);
+  const Csv c = parse_summary(summary_csv);
   const int W = opt_.width, H = opt_.height;
   const double s = W / 1600.0;
   const Palette pal = palette(opt_.theme);
   std::vector<double> xs, ys;
   std::map<std::pair<double, double>, double> val;
   double lo = kInf, hi = -kInf;
-  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
     const double x = c.num(r, xa), y = c.num(r, ya), v = c.num(r, metric + "_mean");
     xs.push_back(x), ys.push_back(y);
     val[{x, y}] = v;

@@ -20,6 +20,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "levysim/csv.hpp"
 #include "levysim/output.hpp"
 #include "levysim/rng.hpp"
 #include "levysim/trial.hpp"
@@ -282,39 +283,15 @@ void field(std::string& s, const std::string& v) {
 
 namespace {
 
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    return -1;
-  }
-};
-
-Table read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
-  Table t;
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    if (!line.empty() && line.back() == ',') f.emplace_back();
-    if (first)
-      t.header = f, first = false;
-    else
-      t.rows.push_back(f);
-  }
+CsvTable read_summary(const std::string& path) {
+  CsvTable t = read_csv_file(path);
   if (t.column("n") < 0)
     throw std::runtime_error(fmt::format("{}: not a levysim summary.csv (no n column)", path));
   return t;
 }
 
 // The grid values of a summary row: the columns between `point` and `n`.
-std::string point_key(const Table& t, const std::vector<std::string>& row) {
+std::string point_key(const CsvTable& t, const std::vector<std::string>& row) {
   std::string k;
   for (int i = 1; i < t.column("n"); ++i) {
     if (!k.empty()) k += ' ';
@@ -341,13 +318,13 @@ std::string xml_escape(const std::string& s) {
 std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
                                              const std::string& baseline_csv, double tolerance,
                                              const std::string& junit) {
-  const Table now = read_csv(summary_csv), old = read_csv(baseline_csv);
+  const CsvTable now = read_summary(summary_csv), old = read_summary(baseline_csv);
   // +1: higher is better; -1: lower is better.
   const std::vector<std::pair<std::string, int>> gated = {
       {"efficiency", 1}, {"rewards_collected", 1}, {"time", -1}};
   std::map<std::string, const std::vector<std::string>*> old_rows;
   for (const auto& r : old.rows) old_rows[point_key(old, r)] = &r;
-  auto value = [](const Table& t, const std::vector<std::string>& r, const std::string& col) {
+  auto value = [](const CsvTable& t, const std::vector<std::string>& r, const std::string& col) {
     const int c = t.column(col);
     return c >= 0 && c < static_cast<int>(r.size()) && !r[c].empty() ? std::stod(r[c]) : kNaN;
   };
