@@ -63,8 +63,4 @@ Vec3 body_torque(const Vec3& omega, const Vec3& omega_des, const Vec3& J, const 
   return J.cwiseProduct(alpha) + omega.cross(J.cwiseProduct(omega));
 }
 
-double tilt_angle(const Eigen::Matrix3d& R) {
-  return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
-}
-
 }  // namespace levysim

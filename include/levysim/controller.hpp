@@ -71,7 +71,4 @@ Vec3 desired_body_rates(const Eigen::Matrix3d& R_WB, const Eigen::Matrix3d& R_de
 Vec3 body_torque(const Vec3& omega_B, const Vec3& omega_des_B, const Vec3& inertia,
                  const Vec3& k_rate);
 
-/// Angle between body z and world z, rad.
-double tilt_angle(const Eigen::Matrix3d& R_WB);
-
 }  // namespace levysim

@@ -20,9 +20,8 @@ class LegReference {
   /// The reference tau seconds into the leg (held at the end point after duration()).
   Reference at(double tau, double yaw) const;
   double duration() const { return t3_; }
-  double length() const { return length_; }
+
   const Vec3& start() const { return p0_; }
-  const Vec3& direction() const { return d_; }
 
  private:
   Vec3 p0_ = Vec3::Zero(), d_ = Vec3::UnitX();

@@ -87,8 +87,6 @@ class RewardField {
   /// Displacement from p to reward id's nearest periodic image (plain difference otherwise).
   Vec3 offset_to(const Vec3& p, RewardId id) const;
 
-  double cell_size(int axis) const { return cell_[axis]; }
-
  private:
   template <class Visit>
   void for_cells_near_segment(const Vec3& a, const Vec3& d, double length, double r,

@@ -34,9 +34,6 @@ class SearchPolicy {
   /// A detection interrupted the current flight at p: the lawnmower resumes from there.
   void interrupted(const Vec3& p);
 
-  /// The lawnmower's waypoints (empty for the other policies).
-  const std::vector<Vec3>& waypoints() const { return waypoints_; }
-
  private:
   Vec3 draw_direction(const Vec3& p, Rng& rng) const;
 
