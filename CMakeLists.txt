@@ -22,6 +22,14 @@ find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI sweeps (mpirun -np N levysim sweep): on when an MPI library is found.
+# Only MPI's C API is used, from C++: skip the deprecated C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+option(LEVYSIM_MPI "Build the MPI sweep (needs an MPI library, e.g. libopenmpi-dev)" ${MPI_CXX_FOUND})
+if(LEVYSIM_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "LEVYSIM_MPI is ON but no MPI library was found (apt-get install libopenmpi-dev)")
+endif()
 
 set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -50,6 +58,12 @@ add_library(levysim
   src/world_io.cpp
 )
 target_include_directories(levysim PUBLIC include)
+if(LEVYSIM_MPI)
+  target_sources(levysim PRIVATE src/sweep_mpi.cpp)
+  target_link_libraries(levysim PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(levysim PRIVATE LEVYSIM_HAVE_MPI)
+endif()
+message(STATUS "levysim: MPI sweeps ${LEVYSIM_MPI}")
 target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype SQLite::SQLite3 Threads::Threads)
 target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
 # Where vehicle presets are found when a world file has none beside it.

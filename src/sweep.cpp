@@ -4,10 +4,12 @@
 #include <fmt/ranges.h>
 #include <sqlite3.h>
 
+#include <sched.h>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -25,9 +27,11 @@
 #include "levysim/rng.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
+#include "sweep_internal.hpp"
 
 namespace levysim {
 namespace fs = std::filesystem;
+using namespace detail;
 
 GridAxis parse_grid_axis(const std::string& text) {
   const auto eq = text.find('=');
@@ -128,142 +132,6 @@ Stats describe(const std::vector<double>& x) {
 }
 
 namespace {
-
-// The metrics a sweep stores for every trial, in column order.
-const std::vector<std::string> kMetrics = {
-    "time", "distance", "rewards_collected", "rewards_total", "visits", "flights", "efficiency"};
-const std::vector<std::string> kStatuses = {"completed",    "max_time", "max_flights",
-                                            "lost_control", "crashed",  "error"};
-
-struct Row {
-  std::int64_t point, trial;
-  std::uint64_t seed;
-  std::string status, failure;
-  std::vector<double> metrics;
-  double wall_time;
-};
-
-class Db {
- public:
-  explicit Db(const std::string& path) {
-    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK)
-      throw std::runtime_error(fmt::format("{}: cannot open: {}", path, sqlite3_errmsg(db_)));
-    exec("PRAGMA journal_mode=WAL");
-    exec("PRAGMA synchronous=NORMAL");
-    std::string cols;
-    for (const auto& m : kMetrics) cols += ", " + m + " REAL";
-    exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)");
-    exec(
-        "CREATE TABLE IF NOT EXISTS trials (point INTEGER, trial INTEGER, seed INTEGER, status "
-        "TEXT" +
-        cols + ", failure TEXT, wall_time REAL, PRIMARY KEY (point, trial))");
-  }
-  ~Db() { sqlite3_close(db_); }
-  Db(const Db&) = delete;
-  Db& operator=(const Db&) = delete;
-
-  void exec(const std::string& sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-      const std::string msg = err ? err : "?";
-      sqlite3_free(err);
-      throw std::runtime_error(fmt::format("sweep.db: {} ({})", msg, sql.substr(0, 60)));
-    }
-  }
-
-  std::string meta(const std::string& key) {
-    std::string out;
-    sqlite3_stmt* st = prepare("SELECT value FROM meta WHERE key = ?");
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    if (sqlite3_step(st) == SQLITE_ROW)
-      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    return out;
-  }
-  void set_meta(const std::string& key, const std::string& value) {
-    sqlite3_stmt* st = prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 2, value.c_str(), -1, SQLITE_TRANSIENT);
-    step_done(st);
-  }
-
-  std::set<std::pair<std::int64_t, std::int64_t>> done() {
-    std::set<std::pair<std::int64_t, std::int64_t>> out;
-    sqlite3_stmt* st = prepare("SELECT point, trial FROM trials");
-    while (sqlite3_step(st) == SQLITE_ROW)
-      out.emplace(sqlite3_column_int64(st, 0), sqlite3_column_int64(st, 1));
-    sqlite3_finalize(st);
-    return out;
-  }
-
-  // One transaction for the batch: a crash leaves whole rows or none.
-  void insert(const std::vector<Row>& rows) {
-    exec("BEGIN");
-    std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
-    for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
-    q += ", ?, ?)";
-    sqlite3_stmt* st = prepare(q);
-    for (const auto& r : rows) {
-      int k = 1;
-      sqlite3_bind_int64(st, k++, r.point);
-      sqlite3_bind_int64(st, k++, r.trial);
-      sqlite3_bind_int64(st, k++, static_cast<sqlite3_int64>(r.seed));
-      sqlite3_bind_text(st, k++, r.status.c_str(), -1, SQLITE_TRANSIENT);
-      for (double m : r.metrics)
-        std::isfinite(m) ? sqlite3_bind_double(st, k++, m) : sqlite3_bind_null(st, k++);
-      sqlite3_bind_text(st, k++, r.failure.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_double(st, k++, r.wall_time);
-      if (sqlite3_step(st) != SQLITE_DONE) {
-        sqlite3_finalize(st);
-        exec("ROLLBACK");
-        throw std::runtime_error(fmt::format("sweep.db: insert failed: {}", sqlite3_errmsg(db_)));
-      }
-      sqlite3_reset(st);
-    }
-    sqlite3_finalize(st);
-    exec("COMMIT");
-  }
-
-  std::vector<Row> all() {
-    std::vector<Row> out;
-    std::string q = "SELECT point, trial, seed, status";
-    for (const auto& m : kMetrics) q += ", " + m;
-    q += ", failure, wall_time FROM trials ORDER BY point, trial";
-    sqlite3_stmt* st = prepare(q);
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      Row r;
-      r.point = sqlite3_column_int64(st, 0);
-      r.trial = sqlite3_column_int64(st, 1);
-      r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st, 2));
-      r.status = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
-      for (std::size_t i = 0; i < kMetrics.size(); ++i) {
-        const int c = static_cast<int>(4 + i);
-        r.metrics.push_back(
-            sqlite3_column_type(st, c) == SQLITE_NULL ? kNaN : sqlite3_column_double(st, c));
-      }
-      const unsigned char* f = sqlite3_column_text(st, static_cast<int>(4 + kMetrics.size()));
-      r.failure = f ? reinterpret_cast<const char*>(f) : "";
-      out.push_back(std::move(r));
-    }
-    sqlite3_finalize(st);
-    return out;
-  }
-
- private:
-  sqlite3_stmt* prepare(const std::string& q) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr) != SQLITE_OK)
-      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
-    return st;
-  }
-  void step_done(sqlite3_stmt* st) {
-    const int rc = sqlite3_step(st);
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE)
-      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
-  }
-  sqlite3* db_ = nullptr;
-};
 
 std::string num(double v) {
   return std::isfinite(v) ? fmt::format("{}", v) : std::string();
@@ -378,10 +246,10 @@ std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
 
 // Outputs, from the database (so a resumed or merged sweep writes the same files as an
 // uninterrupted one), ordered by point and trial.
-static void write_outputs(Db& db, nlohmann::ordered_json spec,
-                          const std::vector<std::vector<std::string>>& points,
-                          const std::vector<GridAxis>& o_axes, const std::string& out,
-                          const nlohmann::ordered_json& world) {
+void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
+                           const std::vector<std::vector<std::string>>& points,
+                           const std::vector<GridAxis>& o_axes, const std::string& out,
+                           const nlohmann::ordered_json& world) {
   const auto rows = db.all();
   std::string trials = "point,trial,seed";
   for (const auto& a : o_axes) field(trials, a.key);
@@ -573,139 +441,242 @@ SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::str
   return sum;
 }
 
-SweepSummary run_sweep(const SweepOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
+SweepPlan detail::plan_sweep(const SweepOptions& o) {
   if (o.trials < 1) throw std::invalid_argument("--trials must be at least 1");
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     throw std::invalid_argument(
         fmt::format("--shard {}/{}: expected i/n with 0 <= i < n", o.shard_index, o.shard_count));
-  const World base = load_world(o.world, o.sets);
-  const auto points = grid_points(o.axes);
+  SweepPlan plan{load_world(o.world, o.sets), grid_points(o.axes), {}, {}, {}};
   // Every point is loaded and validated before anything runs: a bad value in the grid
   // fails now, with its key, not halfway through.
-  std::vector<World> worlds;
-  for (const auto& p : points) {
+  for (const auto& p : plan.points) {
     auto sets = o.sets;
     sets.insert(sets.end(), p.begin(), p.end());
-    worlds.push_back(load_world(o.world, sets));
+    plan.worlds.push_back(load_world(o.world, sets));
   }
-  const std::string out = o.out.empty() ? fmt::format("sweeps/{}", base.name) : o.out;
-  fs::create_directories(out);
-  const std::string db_path = (fs::path(out) / "sweep.db").string();
-  nlohmann::ordered_json spec = {
-      {"world", o.world},
-      {"sets", o.sets},
-      {"trials", o.trials},
-      {"seed", base.seed},
-      {"seed_rule", "trial_seed(world seed, point, trial): splitmix64 chain"}};
+  plan.out = o.out.empty() ? fmt::format("sweeps/{}", plan.base.name) : o.out;
+  plan.spec = {{"world", o.world},
+               {"sets", o.sets},
+               {"trials", o.trials},
+               {"seed", plan.base.seed},
+               {"seed_rule", "trial_seed(world seed, point, trial): splitmix64 chain"}};
   nlohmann::ordered_json axes = nlohmann::ordered_json::array();
   for (const auto& a : o.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
-  spec["grid"] = axes;
-  const bool existed = fs::exists(db_path);
-  if (existed && !o.resume)
+  plan.spec["grid"] = axes;
+  return plan;
+}
+
+std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& plan, Db& db,
+                                        SweepSummary& sum) {
+  if (!db.meta("spec").empty() && db.meta("spec") != plan.spec.dump())
     throw std::invalid_argument(fmt::format(
-        "{} already holds a sweep: pass --resume to continue it or --force to start over", out));
-  Db db(db_path);
-  if (existed) {
-    const std::string old = db.meta("spec");
-    if (!old.empty() && old != spec.dump())
-      throw std::invalid_argument(
-          fmt::format("{}: --resume with a different sweep (world, grid, trials or --set)", out));
-  }
-  db.set_meta("spec", spec.dump());
+        "{}: --resume with a different sweep (world, grid, trials or --set)", plan.out));
+  db.set_meta("spec", plan.spec.dump());
   const std::string shard = fmt::format("{}/{}", o.shard_index, o.shard_count);
-  if (existed && !db.meta("shard").empty() && db.meta("shard") != shard)
-    throw std::invalid_argument(fmt::format("{}: --resume with a different --shard", out));
+  if (!db.meta("shard").empty() && db.meta("shard") != shard)
+    throw std::invalid_argument(fmt::format("{}: --resume with a different --shard", plan.out));
   db.set_meta("shard", shard);
-
   const auto done = db.done();
-  std::vector<std::pair<std::int64_t, std::int64_t>> todo;
-  for (std::size_t p = 0; p < points.size(); ++p)
+  std::vector<TrialId> todo;
+  sum.total = 0;
+  for (std::size_t p = 0; p < plan.points.size(); ++p)
     for (int t = 0; t < o.trials; ++t)
-      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index &&
-          !done.count({static_cast<std::int64_t>(p), t}))
-        todo.emplace_back(static_cast<std::int64_t>(p), t);
-
-  SweepSummary sum;
-  for (std::int64_t i = 0; i < static_cast<std::int64_t>(points.size()) * o.trials; ++i)
-    sum.total += i % o.shard_count == o.shard_index;
+      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index) {
+        ++sum.total;
+        if (!done.count({static_cast<std::int64_t>(p), t}))
+          todo.push_back({static_cast<std::int64_t>(p), t});
+      }
   sum.skipped = sum.total - static_cast<std::int64_t>(todo.size());
+  return todo;
+}
 
-  // Workers run trials; this thread alone writes the database, in batches.
-  std::atomic<std::size_t> next{0};
-  std::mutex mu;
-  std::condition_variable cv;
-  std::deque<Row> ready;
-  int live = o.threads > 0 ? o.threads
-                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  live = static_cast<int>(
-      std::min<std::size_t>(static_cast<std::size_t>(live), std::max<std::size_t>(1, todo.size())));
-  std::vector<std::thread> pool;
-  for (int k = 0; k < live; ++k)
-    pool.emplace_back([&] {
-      for (;;) {
-        if (o.cancel && o.cancel->load()) break;  // no new trials after an interrupt
-        const std::size_t i = next++;
-        if (i >= todo.size()) break;
-        const auto [p, t] = todo[i];
-        Row row{p,
-                t,
-                trial_seed(base.seed, static_cast<std::uint64_t>(p), static_cast<std::uint64_t>(t)),
-                "",
-                "",
-                {},
-                0};
-        try {
-          const TrialResult r = run_trial(worlds[static_cast<std::size_t>(p)], row.seed,
-                                          TrialOptions{.full_logs = false, .cancel = o.cancel});
-          if (r.status == Status::Interrupted) continue;  // not finished: not stored
-          row.status = to_string(r.status);
-          row.failure = r.failure;
-          row.metrics = {r.time,
-                         r.distance,
-                         static_cast<double>(r.rewards_collected),
-                         static_cast<double>(r.rewards_total),
-                         static_cast<double>(r.visits),
-                         static_cast<double>(r.flights),
-                         r.efficiency};
-          row.wall_time = r.wall_time;
-        } catch (const std::exception& e) {
-          // A trial that throws is recorded with its message; the sweep goes on.
-          row.status = "error";
-          row.failure = e.what();
-          row.metrics.assign(kMetrics.size(), kNaN);
-        }
-        std::lock_guard<std::mutex> lock(mu);
-        ready.push_back(std::move(row));
-        cv.notify_one();
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      --live;
-      cv.notify_one();
-    });
-  std::int64_t written = 0;
-  for (;;) {
-    std::vector<Row> batch;
-    {
-      std::unique_lock<std::mutex> lock(mu);
-      cv.wait(lock, [&] { return !ready.empty() || live == 0; });
-      while (!ready.empty() && batch.size() < 256) {
-        batch.push_back(std::move(ready.front()));
-        ready.pop_front();
-      }
-      if (batch.empty() && live == 0) break;
-    }
-    for (const auto& r : batch)
-      sum.failed += r.status == "error" || r.status == "lost_control" || r.status == "crashed";
-    db.insert(batch);
-    written += static_cast<std::int64_t>(batch.size());
-    if (o.progress) o.progress(sum.skipped + written, sum.total);
+// The folder and its database, refusing to overwrite a sweep that is not being resumed.
+std::unique_ptr<Db> detail::create_sweep_db(const SweepOptions& o, const SweepPlan& plan) {
+  fs::create_directories(plan.out);
+  const std::string db_path = (fs::path(plan.out) / "sweep.db").string();
+  if (o.force) {
+    std::error_code ec;
+    for (const char* f : {"sweep.db", "sweep.db-wal", "sweep.db-shm"})
+      fs::remove(fs::path(plan.out) / f, ec);
   }
-  for (auto& th : pool) th.join();
+  if (fs::exists(db_path) && !o.resume)
+    throw std::invalid_argument(fmt::format(
+        "{} already holds a sweep: pass --resume to continue it or --force to start over",
+        plan.out));
+  return std::make_unique<Db>(db_path);
+}
+
+bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>* cancel, Row& row) {
+  row = Row{id.point,
+            id.trial,
+            trial_seed(plan.base.seed, static_cast<std::uint64_t>(id.point),
+                       static_cast<std::uint64_t>(id.trial)),
+            "",
+            "",
+            {},
+            0};
+  try {
+    const TrialResult r = run_trial(plan.worlds[static_cast<std::size_t>(id.point)], row.seed,
+                                    TrialOptions{.full_logs = false, .cancel = cancel});
+    if (r.status == Status::Interrupted) return false;
+    row.status = to_string(r.status);
+    row.failure = r.failure;
+    row.metrics = {r.time,
+                   r.distance,
+                   static_cast<double>(r.rewards_collected),
+                   static_cast<double>(r.rewards_total),
+                   static_cast<double>(r.visits),
+                   static_cast<double>(r.flights),
+                   r.efficiency};
+    row.wall_time = r.wall_time;
+  } catch (const std::exception& e) {
+    // A trial that throws is recorded with its message; the sweep goes on.
+    row.status = "error";
+    row.failure = e.what();
+    row.metrics.assign(kMetrics.size(), kNaN);
+  }
+  return true;
+}
+
+TrialPool::TrialPool(const SweepPlan& plan, int threads, const std::atomic<bool>* cancel)
+    : plan_(plan), cancel_(cancel), live_(std::max(1, threads)) {
+  for (int k = 0; k < live_; ++k)
+    threads_.emplace_back([this] {
+      for (;;) {
+        TrialId id;
+        {
+          std::unique_lock<std::mutex> lock(mu_);
+          work_cv_.wait(lock, [&] { return !queue_.empty() || closed_; });
+          if (queue_.empty() || (cancel_ && cancel_->load())) break;
+          id = queue_.front();
+          queue_.pop_front();
+          row_cv_.notify_all();  // the owner may be waiting to refill
+        }
+        Row row;
+        if (!run_one(plan_, id, cancel_, row)) continue;  // interrupted: not stored
+        std::lock_guard<std::mutex> lock(mu_);
+        rows_.push_back(std::move(row));
+        row_cv_.notify_all();
+      }
+      std::lock_guard<std::mutex> lock(mu_);
+      --live_;
+      row_cv_.notify_all();
+    });
+}
+
+TrialPool::~TrialPool() {
+  close();
+  for (auto& t : threads_) t.join();
+}
+
+void TrialPool::add(const std::vector<TrialId>& ids) {
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.insert(queue_.end(), ids.begin(), ids.end());
+  work_cv_.notify_all();
+}
+
+void TrialPool::close() {
+  std::lock_guard<std::mutex> lock(mu_);
+  closed_ = true;
+  work_cv_.notify_all();
+}
+
+std::size_t TrialPool::queued() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queue_.size();
+}
+
+std::vector<Row> TrialPool::take(std::chrono::milliseconds timeout, std::size_t max,
+                                 std::size_t refill_below) {
+  std::unique_lock<std::mutex> lock(mu_);
+  row_cv_.wait_for(lock, timeout, [&] {
+    return !rows_.empty() || live_ == 0 || (!closed_ && queue_.size() < refill_below);
+  });
+  std::vector<Row> out;
+  while (!rows_.empty() && out.size() < max) {
+    out.push_back(std::move(rows_.front()));
+    rows_.pop_front();
+  }
+  return out;
+}
+
+bool TrialPool::finished() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return live_ == 0 && rows_.empty();
+}
+
+void detail::commit(Db& db, const std::vector<Row>& rows, SweepSummary& sum, const SweepOptions& o,
+                    std::int64_t& written) {
+  if (rows.empty()) return;
+  for (const auto& r : rows) {
+    sum.failed += r.status == "error" || r.status == "lost_control" || r.status == "crashed";
+    sum.trial_time += r.wall_time;
+  }
+  db.insert(rows);
+  written += static_cast<std::int64_t>(rows.size());
+  if (o.progress) o.progress(sum.skipped + written, sum.total);
+}
+
+#ifndef LEVYSIM_HAVE_MPI
+bool mpi_built() {
+  return false;
+}
+SweepSummary run_sweep_mpi(const SweepOptions&) {
+  throw std::logic_error("this levysim was built without MPI");
+}
+#endif
+
+bool mpi_launched(int* size) {
+  int n = -1;
+  bool launched = false;
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* e = std::getenv(v)) {
+      launched = true;
+      n = std::atoi(e);
+    }
+  for (const char* v : {"PMI_RANK", "PMIX_RANK"})
+    if (std::getenv(v)) launched = true;
+  if (size) *size = n;
+  return launched;
+}
+
+int detail::default_threads() {
+  // The CPUs this process may run on (taskset, a cgroup, an MPI launcher's binding), which
+  // can be fewer than the machine has.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+bool detail::bound_to_subset() {
+  return default_threads() < static_cast<int>(std::thread::hardware_concurrency());
+}
+
+SweepSummary run_sweep(const SweepOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SweepPlan plan = plan_sweep(o);
+  const auto db = create_sweep_db(o, plan);
+  SweepSummary sum;
+  const auto todo = open_sweep(o, plan, *db, sum);
+  std::int64_t written = 0;
+  const auto t1 = std::chrono::steady_clock::now();
+  {
+    // Workers run trials; this thread alone writes the database, in batches.
+    const int threads = static_cast<int>(std::min<std::size_t>(
+        static_cast<std::size_t>(o.threads > 0 ? o.threads : default_threads()),
+        std::max<std::size_t>(1, todo.size())));
+    TrialPool pool(plan, threads, o.cancel);
+    sum.workers = pool.threads();
+    pool.add(todo);
+    pool.close();
+    while (!pool.finished())
+      commit(*db, pool.take(std::chrono::milliseconds(500), 256), sum, o, written);
+  }
+  sum.run_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   sum.ran = written;
   sum.interrupted = o.cancel && o.cancel->load();
-
-  write_outputs(db, spec, points, o.axes, out, world_to_json(base));
+  write_outputs(*db, plan.spec, plan.points, o.axes, plan.out, world_to_json(plan.base));
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }

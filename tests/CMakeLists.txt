@@ -24,11 +24,17 @@ gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)
 # The CLI itself, end to end: every shipped world, bad input, help.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 
+# The MPI sweep across 2 and 3 ranks on this machine.
+if(LEVYSIM_MPI)
+  add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:levysim_cli> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mpi PROPERTIES TIMEOUT 300)
+endif()
+
 # Formatting is part of the build's contract: every C++ file as clang-format leaves it.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE LEVYSIM_CXX_FILES CONFIGURE_DEPENDS
-    ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp
+    ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp
     ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${LEVYSIM_CXX_FILES})
 endif()

@@ -233,11 +233,15 @@ int cmd_sweep(const SweepArgs& a) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   for (const auto& g : a.grid) o.axes.push_back(parse_grid_axis(g));
-  if (a.force && !a.out.empty()) {
-    std::error_code ec;
-    for (const char* f : {"sweep.db", "sweep.db-wal", "sweep.db-shm"})
-      fs::remove(fs::path(a.out) / f, ec);
-  }
+  o.force = a.force;
+  // Started by mpirun or srun: one sweep across every rank, or a clear refusal (N copies
+  // of a threaded sweep into one folder would fight over it).
+  int ranks = -1;
+  const bool mpi = mpi_launched(&ranks);
+  if (mpi && !mpi_built() && ranks != 1)
+    throw std::invalid_argument(
+        "started by an MPI launcher, but this levysim was built without MPI; install "
+        "libopenmpi-dev and rebuild (cmake -DLEVYSIM_MPI=ON), or run without mpirun");
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
@@ -260,7 +264,13 @@ int cmd_sweep(const SweepArgs& a) {
         last = now;
       }
     };
-  const SweepSummary s = run_sweep(o);
+  SweepSummary s;
+  try {
+    s = mpi && mpi_built() ? run_sweep_mpi(o) : run_sweep(o);
+  } catch (const SweepAborted& e) {
+    return e.exit_code;  // rank 0 says why
+  }
+  if (s.rank != 0) return s.interrupted ? 130 : 0;  // rank 0 reports and writes
   if (s.interrupted) {
     fmt::print(
         stderr,
@@ -269,8 +279,11 @@ int cmd_sweep(const SweepArgs& a) {
     return 130;
   }
   if (!a.quiet)
-    fmt::print("sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s\n", s.total,
-               s.ran, s.skipped, s.failed, s.wall_time);
+    fmt::print(
+        "sweep: {} trials ({} run now, {} already done, {} failed) in {:.1f} s on {} "
+        "thread{}{}; threads busy {:.1f}% of the run\n",
+        s.total, s.ran, s.skipped, s.failed, s.wall_time, s.workers, s.workers == 1 ? "" : "s",
+        s.ranks > 1 ? fmt::format(" over {} MPI ranks", s.ranks) : "", 100 * s.busy());
   // Charts of efficiency over the numeric axes, through the renderer.
   const std::string out_dir =
       a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
@@ -413,7 +426,10 @@ int main(int argc, char** argv) {
 
   SweepArgs sweep;
   auto* sweep_cmd = app.add_subcommand(
-      "sweep", "Run many trials over a grid of world keys into a SQLite database");
+      "sweep",
+      "Run many trials over a grid of world keys into a SQLite database.\nUnder mpirun or srun "
+      "the sweep spans every rank: rank 0 hands out trials and writes;\nthe outputs equal those "
+      "of a single-process sweep.");
   sweep_cmd->add_option("world", sweep.world, "World file")->required();
   sweep_cmd->add_option(
       "--grid", sweep.grid,
@@ -422,13 +438,15 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--trials", sweep.trials, "Trials per grid point")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sweep_cmd->add_option("--threads", sweep.threads, "Worker threads (default: all cores)")
+  sweep_cmd
+      ->add_option(
+          "--threads", sweep.threads,
+          "Trial threads (default: all cores; under MPI, the host's cores shared among its ranks)")
       ->check(CLI::NonNegativeNumber);
   sweep_cmd->add_option("--out", sweep.out, "Output folder (default: sweeps/<name>)");
   sweep_cmd->add_flag("--resume", sweep.resume,
                       "Continue a sweep: skip the trials already in sweep.db");
-  sweep_cmd->add_flag("--force", sweep.force,
-                      "Start over in a folder that holds a sweep (needs --out)");
+  sweep_cmd->add_flag("--force", sweep.force, "Start over in a folder that holds a sweep");
   sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "No progress or summary");
   sweep_cmd->add_option(
       "--baseline", sweep.baseline,
@@ -459,7 +477,9 @@ int main(int argc, char** argv) {
   mu_opt_cmd->add_option("--trials", study_trials, "Trials per mu")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  mu_opt_cmd->add_option("--threads", study_threads, "Worker threads (default: all cores)");
+  mu_opt_cmd->add_option(
+      "--threads", study_threads,
+      "Trial threads (default: all cores; under MPI, the host's cores shared among its ranks)");
   mu_opt_cmd->add_option("--path", study_path, "Path per trial, in units of lambda")
       ->capture_default_str();
   mu_opt_cmd->add_option("--out", study_out, "Output folder (sweeps resume if already there)")

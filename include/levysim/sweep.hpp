@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -51,12 +52,24 @@ struct SweepOptions {
   /// are not stored; every finished trial is kept and the outputs are written.
   const std::atomic<bool>* cancel = nullptr;
   int shard_index = 0, shard_count = 1;  ///< run only trials whose index % count == index
+  bool force = false;  ///< start over: delete an existing sweep.db in the output folder
 };
 
 struct SweepSummary {
   std::int64_t total = 0, ran = 0, skipped = 0, failed = 0;
-  double wall_time = 0;
+  double wall_time = 0;  ///< all of it (s): loading, MPI start-up, trials, outputs
+  double run_time = 0;   ///< from the first trial handed out to the last row committed (s)
   bool interrupted = false;
+  int workers = 0;        ///< trial threads, summed over every MPI rank
+  double trial_time = 0;  ///< wall time of the trials run now, summed (s)
+  int rank = 0;           ///< this process's MPI rank: only rank 0 writes and reports
+  int ranks = 1;
+  /// Fraction of the workers' time spent in trials while the sweep ran them,
+  /// trial_time / (run_time * workers): 1 minus the cost of scheduling, committing and
+  /// the idle tail.
+  double busy() const {
+    return run_time > 0 && workers > 0 ? trial_time / (run_time * workers) : 0;
+  }
 };
 
 /// Merges shard folders (each a `--shard i/n` sweep of the same spec) into `out` and
@@ -104,6 +117,29 @@ struct MuOptRow {
 std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<double>& lambdas,
                                    const GridAxis& mu_axis, int trials, int threads,
                                    double path_per_lambda, const std::string& out, bool quiet);
+
+/// True when this build has MPI (CMake option LEVYSIM_MPI, on when MPI is found).
+bool mpi_built();
+
+/// Whether this process was started by an MPI launcher (mpirun, mpiexec, srun), read from
+/// the launcher's environment (OMPI_COMM_WORLD_SIZE, PMI_SIZE, PMI_RANK, PMIX_RANK);
+/// `size` gets the rank count when the launcher tells it, else -1.
+bool mpi_launched(int* size = nullptr);
+
+/// Thrown on every rank but 0 when the sweep could not start (rank 0 reports why).
+struct SweepAborted : std::runtime_error {
+  int exit_code;
+  explicit SweepAborted(int code) : std::runtime_error("sweep aborted"), exit_code(code) {}
+};
+
+/// The sweep across the ranks of MPI_COMM_WORLD (collective: every rank calls it with the
+/// same options; it initialises and finalises MPI). Rank 0 opens the database, hands out
+/// trials in chunks as ranks ask for them (guided: about remaining / (2 x workers), at
+/// least 1, at most what the rank asked for), runs trials on its own threads too, and
+/// commits every row as it arrives; the outputs are those of run_sweep. Each rank runs
+/// `threads` trial threads (0: the cores of its host divided among the ranks there).
+/// Throws std::logic_error when built without MPI.
+SweepSummary run_sweep_mpi(const SweepOptions& options);
 
 /// Runs the sweep into `out`: sweep.db (SQLite, WAL, a transaction per finished batch),
 /// then trials.csv, summary.csv and sweep.json from the database. Throws on bad input

@@ -1,0 +1,239 @@
+#pragma once
+// Internal to the sweep: the database, the plan of a sweep and the pool of trial
+// threads, shared by the threaded sweep (sweep.cpp) and the MPI one (sweep_mpi.cpp).
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "levysim/metrics.hpp"
+#include "levysim/sweep.hpp"
+#include "levysim/types.hpp"
+#include "levysim/world.hpp"
+
+namespace levysim::detail {
+
+// The metrics a sweep stores for every trial, in column order.
+const std::vector<std::string> kMetrics = {
+    "time", "distance", "rewards_collected", "rewards_total", "visits", "flights", "efficiency"};
+const std::vector<std::string> kStatuses = {"completed",    "max_time", "max_flights",
+                                            "lost_control", "crashed",  "error"};
+
+struct Row {
+  std::int64_t point, trial;
+  std::uint64_t seed;
+  std::string status, failure;
+  std::vector<double> metrics;
+  double wall_time;
+};
+
+class Db {
+ public:
+  explicit Db(const std::string& path) {
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK)
+      throw std::runtime_error(fmt::format("{}: cannot open: {}", path, sqlite3_errmsg(db_)));
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=NORMAL");
+    std::string cols;
+    for (const auto& m : kMetrics) cols += ", " + m + " REAL";
+    exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)");
+    exec(
+        "CREATE TABLE IF NOT EXISTS trials (point INTEGER, trial INTEGER, seed INTEGER, status "
+        "TEXT" +
+        cols + ", failure TEXT, wall_time REAL, PRIMARY KEY (point, trial))");
+  }
+  ~Db() { sqlite3_close(db_); }
+  Db(const Db&) = delete;
+  Db& operator=(const Db&) = delete;
+
+  void exec(const std::string& sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string msg = err ? err : "?";
+      sqlite3_free(err);
+      throw std::runtime_error(fmt::format("sweep.db: {} ({})", msg, sql.substr(0, 60)));
+    }
+  }
+
+  std::string meta(const std::string& key) {
+    std::string out;
+    sqlite3_stmt* st = prepare("SELECT value FROM meta WHERE key = ?");
+    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(st) == SQLITE_ROW)
+      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    return out;
+  }
+  void set_meta(const std::string& key, const std::string& value) {
+    sqlite3_stmt* st = prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st, 2, value.c_str(), -1, SQLITE_TRANSIENT);
+    step_done(st);
+  }
+
+  std::set<std::pair<std::int64_t, std::int64_t>> done() {
+    std::set<std::pair<std::int64_t, std::int64_t>> out;
+    sqlite3_stmt* st = prepare("SELECT point, trial FROM trials");
+    while (sqlite3_step(st) == SQLITE_ROW)
+      out.emplace(sqlite3_column_int64(st, 0), sqlite3_column_int64(st, 1));
+    sqlite3_finalize(st);
+    return out;
+  }
+
+  // One transaction for the batch: a crash leaves whole rows or none.
+  void insert(const std::vector<Row>& rows) {
+    exec("BEGIN");
+    std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
+    for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
+    q += ", ?, ?)";
+    sqlite3_stmt* st = prepare(q);
+    for (const auto& r : rows) {
+      int k = 1;
+      sqlite3_bind_int64(st, k++, r.point);
+      sqlite3_bind_int64(st, k++, r.trial);
+      sqlite3_bind_int64(st, k++, static_cast<sqlite3_int64>(r.seed));
+      sqlite3_bind_text(st, k++, r.status.c_str(), -1, SQLITE_TRANSIENT);
+      for (double m : r.metrics)
+        std::isfinite(m) ? sqlite3_bind_double(st, k++, m) : sqlite3_bind_null(st, k++);
+      sqlite3_bind_text(st, k++, r.failure.c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_double(st, k++, r.wall_time);
+      if (sqlite3_step(st) != SQLITE_DONE) {
+        sqlite3_finalize(st);
+        exec("ROLLBACK");
+        throw std::runtime_error(fmt::format("sweep.db: insert failed: {}", sqlite3_errmsg(db_)));
+      }
+      sqlite3_reset(st);
+    }
+    sqlite3_finalize(st);
+    exec("COMMIT");
+  }
+
+  std::vector<Row> all() {
+    std::vector<Row> out;
+    std::string q = "SELECT point, trial, seed, status";
+    for (const auto& m : kMetrics) q += ", " + m;
+    q += ", failure, wall_time FROM trials ORDER BY point, trial";
+    sqlite3_stmt* st = prepare(q);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      Row r;
+      r.point = sqlite3_column_int64(st, 0);
+      r.trial = sqlite3_column_int64(st, 1);
+      r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st, 2));
+      r.status = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+      for (std::size_t i = 0; i < kMetrics.size(); ++i) {
+        const int c = static_cast<int>(4 + i);
+        r.metrics.push_back(
+            sqlite3_column_type(st, c) == SQLITE_NULL ? kNaN : sqlite3_column_double(st, c));
+      }
+      const unsigned char* f = sqlite3_column_text(st, static_cast<int>(4 + kMetrics.size()));
+      r.failure = f ? reinterpret_cast<const char*>(f) : "";
+      out.push_back(std::move(r));
+    }
+    sqlite3_finalize(st);
+    return out;
+  }
+
+ private:
+  sqlite3_stmt* prepare(const std::string& q) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr) != SQLITE_OK)
+      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
+    return st;
+  }
+  void step_done(sqlite3_stmt* st) {
+    const int rc = sqlite3_step(st);
+    sqlite3_finalize(st);
+    if (rc != SQLITE_DONE)
+      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
+  }
+  sqlite3* db_ = nullptr;
+};
+
+struct TrialId {
+  std::int64_t point, trial;
+};
+
+/// Everything a sweep needs before it touches a file: the worlds of every grid point
+/// (loaded and validated), the spec stored in sweep.db, and the output folder.
+struct SweepPlan {
+  World base;
+  std::vector<std::vector<std::string>> points;
+  std::vector<World> worlds;
+  std::string out;
+  nlohmann::ordered_json spec;
+};
+SweepPlan plan_sweep(const SweepOptions& o);
+
+/// Creates the folder and opens sweep.db, refusing a foreign or unresumable one; returns
+/// the trials still to run (this shard's, in point-then-trial order) and fills the
+/// summary's total and skipped counts.
+std::vector<TrialId> open_sweep(const SweepOptions& o, const SweepPlan& plan, Db& db,
+                                SweepSummary& sum);
+
+/// The output folder and its sweep.db (after --force deleted an old one), refusing an
+/// existing sweep unless resuming.
+std::unique_ptr<Db> create_sweep_db(const SweepOptions& o, const SweepPlan& plan);
+
+/// Runs one trial to its row. Returns false when it was interrupted (not to be stored).
+bool run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>* cancel, Row& row);
+
+/// trials.csv, summary.csv and sweep.json from the database.
+void write_outputs(Db& db, nlohmann::ordered_json spec,
+                   const std::vector<std::vector<std::string>>& points,
+                   const std::vector<GridAxis>& axes, const std::string& out,
+                   const nlohmann::ordered_json& world);
+
+/// Worker threads taking trials from a queue the owner fills, handing back rows.
+/// After cancel is set no new trial starts; running ones end interrupted, unstored.
+class TrialPool {
+ public:
+  TrialPool(const SweepPlan& plan, int threads, const std::atomic<bool>* cancel);
+  ~TrialPool();
+  TrialPool(const TrialPool&) = delete;
+  TrialPool& operator=(const TrialPool&) = delete;
+
+  void add(const std::vector<TrialId>& ids);
+  void close();  ///< no more trials will be added; threads exit when the queue is empty
+  std::size_t queued() const;
+  int threads() const { return static_cast<int>(threads_.size()); }
+  /// Waits up to `timeout` for a finished row, the end of every thread, or the queue
+  /// falling below `refill_below` (when open); returns up to `max` rows.
+  std::vector<Row> take(std::chrono::milliseconds timeout, std::size_t max,
+                        std::size_t refill_below = 0);
+  bool finished() const;  ///< every thread has exited and every row has been taken
+
+ private:
+  const SweepPlan& plan_;
+  const std::atomic<bool>* cancel_;
+  mutable std::mutex mu_;
+  std::condition_variable work_cv_, row_cv_;
+  std::deque<TrialId> queue_;
+  std::deque<Row> rows_;
+  bool closed_ = false;
+  int live_ = 0;
+  std::vector<std::thread> threads_;
+};
+
+/// Counts failures, commits a batch and reports progress.
+void commit(Db& db, const std::vector<Row>& rows, SweepSummary& sum, const SweepOptions& o,
+            std::int64_t& written);
+
+/// The default thread count: every CPU this process may run on.
+int default_threads();
+/// True when that is fewer than the machine has (bound by a launcher or taskset).
+bool bound_to_subset();
+
+}  // namespace levysim::detail
