@@ -141,7 +141,11 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     yaw_ = std::atan2(d.y(), d.x());
   const double t0 = sim_.time();
   for (;;) {
-    if (s.t >= t_limit) return LegOutcome::Stopped;
+    // An interrupt (Ctrl-C) ends the leg within about a simulated second; the trial
+    // then reports `interrupted`.
+    if (s.t >= t_limit ||
+        (cancel_ && sim_.steps() % 1024 == 0 && cancel_->load(std::memory_order_relaxed)))
+      return LegOutcome::Stopped;
     const double tau = sim_.time() - t0;
     const Reference ref = leg.at(tau, yaw_);
     const Vec3 prev = s.p;

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -14,25 +16,53 @@
 namespace levysim {
 namespace fs = std::filesystem;
 
-void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(fmt::format("{}: write failed (disk full?)", tmp));
-    }
+AtomicFile::AtomicFile(std::string path)
+    : path_(std::move(path)), tmp_(fmt::format("{}.tmp.{}", path_, ::getpid())) {
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_)
+    throw std::runtime_error(
+        fmt::format("{}: cannot open for writing: {}", tmp_, std::strerror(errno)));
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(tmp_.c_str());
+  }
+}
+
+void AtomicFile::write(std::string_view text) {
+  if (!file_) throw std::logic_error(fmt::format("{}: write after commit", path_));
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
+    throw std::runtime_error(
+        fmt::format("{}: write failed (disk full?): {}", tmp_, std::strerror(errno)));
+}
+
+void AtomicFile::commit() {
+  if (!file_) throw std::logic_error(fmt::format("{}: committed twice", path_));
+  // Flushed and on disk before the rename, so a crash never leaves a short file under
+  // the final name.
+  const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  const int err = errno;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok || !closed) {
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(
+        fmt::format("{}: write failed (disk full?): {}", tmp_, std::strerror(err)));
   }
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  fs::rename(tmp_, path_, ec);
   if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
   }
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  AtomicFile f(path);
+  f.write(content);
+  f.commit();
 }
 
 namespace {
@@ -53,11 +83,15 @@ void xyz(Buf& b, const Vec3& p) {
   num(b, p.z());
 }
 
-std::string to_string(const Buf& b) {
-  return std::string(b.data(), b.size());
+// The logs stream to their file in blocks of about 1 MB, so a long run's CSV never
+// needs a second copy in memory.
+void spill(Buf& b, AtomicFile& f, std::size_t at = std::size_t{1} << 20) {
+  if (b.size() < at) return;
+  f.write(std::string_view(b.data(), b.size()));
+  b.clear();
 }
 
-std::string trajectory_csv(const TrialResult& r) {
+void trajectory_csv(const TrialResult& r, AtomicFile& out) {
   Buf b;
   // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds.
   const bool vehicle = r.vehicle_log.size() == r.trajectory.size() && !r.vehicle_log.empty();
@@ -81,11 +115,12 @@ std::string trajectory_csv(const TrialResult& r) {
       xyz(b, s.believed_W);
     }
     b.push_back('\n');
+    spill(b, out);
   }
-  return to_string(b);
+  spill(b, out, 0);
 }
 
-std::string flights_csv(const TrialResult& r) {
+void flights_csv(const TrialResult& r, AtomicFile& out) {
   Buf b;
   fmt::format_to(std::back_inserter(b),
                  "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
@@ -104,11 +139,12 @@ std::string flights_csv(const TrialResult& r) {
     b.push_back(',');
     xyz(b, f.ground);
     b.push_back('\n');
+    spill(b, out);
   }
-  return to_string(b);
+  spill(b, out, 0);
 }
 
-std::string events_csv(const TrialResult& r) {
+void events_csv(const TrialResult& r, AtomicFile& out) {
   Buf b;
   fmt::format_to(std::back_inserter(b), "t,kind,reward,cluster,x,y,z\n");
   for (const auto& e : r.events) {
@@ -120,11 +156,12 @@ std::string events_csv(const TrialResult& r) {
     b.push_back(',');
     xyz(b, e.p);
     b.push_back('\n');
+    spill(b, out);
   }
-  return to_string(b);
+  spill(b, out, 0);
 }
 
-std::string rewards_csv(const TrialResult& r) {
+void rewards_csv(const TrialResult& r, AtomicFile& out) {
   Buf b;
   fmt::format_to(std::back_inserter(b), "index,cluster,x,y,z,collected_time\n");
   for (std::size_t i = 0; i < r.rewards.size(); ++i) {
@@ -136,8 +173,9 @@ std::string rewards_csv(const TrialResult& r) {
     b.push_back(',');
     num(b, r.first_collected[i]);
     b.push_back('\n');
+    spill(b, out);
   }
-  return to_string(b);
+  spill(b, out, 0);
 }
 
 }  // namespace
@@ -209,10 +247,16 @@ void write_run(const std::string& dir, const World& w, const TrialResult& r, boo
     throw std::runtime_error(fmt::format("{}: cannot create output folder: {}", dir, ec.message()));
   const fs::path d(dir);
   if (full_logs) {
-    write_file_atomic((d / "trajectory.csv").string(), trajectory_csv(r));
-    write_file_atomic((d / "flights.csv").string(), flights_csv(r));
-    write_file_atomic((d / "events.csv").string(), events_csv(r));
-    write_file_atomic((d / "rewards.csv").string(), rewards_csv(r));
+    const std::pair<const char*, void (*)(const TrialResult&, AtomicFile&)> logs[] = {
+        {"trajectory.csv", trajectory_csv},
+        {"flights.csv", flights_csv},
+        {"events.csv", events_csv},
+        {"rewards.csv", rewards_csv}};
+    for (const auto& [name, writer] : logs) {
+      AtomicFile f((d / name).string());
+      writer(r, f);
+      f.commit();
+    }
   }
   // Last, so a folder with a summary.json holds a finished run.
   write_file_atomic((d / "summary.json").string(), summary_json(w, r).dump(2) + "\n");

@@ -257,6 +257,7 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
   for (const auto& m : kMetrics) field(trials, m);
   trials += "\n";
   std::map<std::int64_t, std::vector<const Row*>> by_point;
+  AtomicFile trials_file((fs::path(out) / "trials.csv").string());
   for (const auto& r : rows) {
     trials += fmt::format("{},{},{}", r.point, r.trial, r.seed);
     for (const auto& kv : points[static_cast<std::size_t>(r.point)]) field(trials, value_of(kv));
@@ -264,8 +265,13 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
     for (double m : r.metrics) field(trials, num(m));
     trials += "\n";
     by_point[r.point].push_back(&r);
+    if (trials.size() >= (std::size_t{1} << 20)) {  // streamed in blocks of about 1 MB
+      trials_file.write(trials);
+      trials.clear();
+    }
   }
-  write_file_atomic((fs::path(out) / "trials.csv").string(), trials);
+  trials_file.write(trials);
+  trials_file.commit();
 
   std::string summary = "point";
   for (const auto& a : o_axes) field(summary, a.key);
@@ -659,6 +665,7 @@ SweepSummary run_sweep(const SweepOptions& o) {
   const auto db = create_sweep_db(o, plan);
   SweepSummary sum;
   const auto todo = open_sweep(o, plan, *db, sum);
+  if (o.progress) o.progress(sum.skipped, sum.total);
   std::int64_t written = 0;
   const auto t1 = std::chrono::steady_clock::now();
   {

@@ -166,6 +166,7 @@ void schedule(const SweepOptions& o, const SweepPlan& plan, Db& db,
     return c;
   };
   std::int64_t written = 0;
+  if (o.progress) o.progress(sum.skipped, sum.total);
   int remote = ranks - 1;
   bool local_open = true;
   const auto local = static_cast<std::size_t>(local_threads);

@@ -75,6 +75,7 @@ class Trial {
       auto q = std::make_unique<QuadrotorAgent>(w, seed);
       quad_ = q.get();
       if (opt.full_logs) quad_->set_vehicle_log(&r_.vehicle_log);
+      quad_->set_cancel(opt.cancel);
       agent_ = std::move(q);
       r_.quadrotor = true;
     } else {

@@ -6,6 +6,7 @@ add_executable(levysim_tests
   agent_quadrotor_test.cpp
   controller_test.cpp
   levy_test.cpp
+  output_test.cpp
   physics_test.cpp
   render_test.cpp
   rewards_test.cpp
@@ -23,6 +24,10 @@ gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI itself, end to end: every shipped world, bad input, help.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+
+# Signals sent to a running run, quadrotor run and sweep.
+add_test(NAME interrupts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(interrupts PROPERTIES TIMEOUT 300)
 
 # The MPI sweep across 2 and 3 ranks on this machine.
 if(LEVYSIM_MPI)

@@ -98,6 +98,20 @@ void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_hel
                   "Folder for the PNGs (default: renders/<name>/seed-<N>)");
 }
 
+// Ctrl-C and SIGTERM: the first asks the run or sweep to stop and keep what it has;
+// a second one ends the process at once.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int sig) {
+  if (g_interrupted.exchange(true)) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
+void catch_interrupts() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
 struct RunArgs {
   std::string world;
   std::int64_t seed = -1;
@@ -119,8 +133,18 @@ int cmd_run(const RunArgs& a) {
     return kBadInput;
   }
   const bool full = a.logs == "full";
-  const TrialResult r = run_trial(w, seed, TrialOptions{.full_logs = full});
+  catch_interrupts();
+  if (!a.quiet)
+    fmt::print(stderr, "run: {}, seed {}, into {}/ (Ctrl-C stops it and keeps the outputs)\n",
+               w.name, seed, out);
+  const TrialResult r =
+      run_trial(w, seed, TrialOptions{.full_logs = full, .cancel = &g_interrupted});
   write_run(out, w, r, full);
+  if (r.status == Status::Interrupted) {
+    fmt::print(stderr, "run: interrupted at t = {:.1f} s; the outputs so far are in {}/\n", r.time,
+               out);
+    return 130;
+  }
   if (!a.quiet) fmt::print("{}  wrote {}/\n", format_summary(w, r), out);
   if (a.render) {
     if (!full) throw std::runtime_error("--render needs --logs full");
@@ -207,12 +231,6 @@ struct SweepArgs {
   double tolerance = 0.0;
 };
 
-// Ctrl-C and SIGTERM during a sweep: stop starting trials, keep every finished one.
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int) {
-  g_interrupted.store(true);
-}
-
 int cmd_sweep(const SweepArgs& a) {
   SweepOptions o;
   o.world = a.world;
@@ -230,8 +248,7 @@ int cmd_sweep(const SweepArgs& a) {
       throw std::invalid_argument(fmt::format("--shard {}: expected i/n, e.g. 0/4", a.shard));
     o.shard_index = i, o.shard_count = n;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  catch_interrupts();
   for (const auto& g : a.grid) o.axes.push_back(parse_grid_axis(g));
   o.force = a.force;
   // Started by mpirun or srun: one sweep across every rank, or a clear refusal (N copies
@@ -242,6 +259,8 @@ int cmd_sweep(const SweepArgs& a) {
     throw std::invalid_argument(
         "started by an MPI launcher, but this levysim was built without MPI; install "
         "libopenmpi-dev and rebuild (cmake -DLEVYSIM_MPI=ON), or run without mpirun");
+  const std::string out_dir =
+      a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
@@ -249,7 +268,14 @@ int cmd_sweep(const SweepArgs& a) {
   if (!a.quiet)
     o.progress = [&](std::int64_t done, std::int64_t total) {
       const auto now = std::chrono::steady_clock::now();
-      if (first_done < 0) first_done = done - 1;
+      if (first_done < 0) {  // the first call, before any trial runs
+        first_done = done;
+        fmt::print(stderr,
+                   "sweep: {} trials to run ({} already done) into {}/ (Ctrl-C stops it; "
+                   "--resume continues)\n",
+                   total - done, done, out_dir);
+        return;
+      }
       const double el = std::chrono::duration<double>(now - t0).count();
       const double rate = el > 0 ? static_cast<double>(done - first_done) / el : 0;
       const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
@@ -285,8 +311,6 @@ int cmd_sweep(const SweepArgs& a) {
         s.total, s.ran, s.skipped, s.failed, s.wall_time, s.workers, s.workers == 1 ? "" : "s",
         s.ranks > 1 ? fmt::format(" over {} MPI ranks", s.ranks) : "", 100 * s.busy());
   // Charts of efficiency over the numeric axes, through the renderer.
-  const std::string out_dir =
-      a.out.empty() ? fmt::format("sweeps/{}", load_world(a.world, a.sets).name) : a.out;
   auto numeric = [](const GridAxis& g) {
     for (const auto& v : g.values) {
       std::size_t used = 0;

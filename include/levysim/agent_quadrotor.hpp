@@ -10,6 +10,8 @@
 /// use the full arena. Walls: truncate ends the leg at the wall, reflect turns there;
 /// periodic arenas are refused (a vehicle cannot wrap around).
 
+#include <atomic>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +19,6 @@
 #include "levysim/quadrotor.hpp"
 #include "levysim/reference.hpp"
 #include "levysim/wind.hpp"
-
-#include <optional>
 
 namespace levysim {
 
@@ -53,6 +53,8 @@ class QuadrotorAgent final : public Agent {
 
   /// Where to keep one VehicleSample per trajectory row (null: none).
   void set_vehicle_log(std::vector<VehicleSample>* log) { samples_ = log; }
+  /// When set, a leg ends early once the flag is raised (the trial's TrialOptions::cancel).
+  void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
   /// Logs the start row.
   void begin(std::vector<TrajectoryPoint>* trajectory);
   QuadrotorMetrics metrics() const;
@@ -80,6 +82,7 @@ class QuadrotorAgent final : public Agent {
   double yaw_ = 0;
   std::string failure_;
   std::vector<VehicleSample>* samples_ = nullptr;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::vector<Hidden> hidden_;
   std::vector<RewardId> candidates_;  // rewards near the current leg
   std::optional<WindField> wind_;

@@ -4,16 +4,35 @@
 /// Every file is written to a temporary name and renamed into place, so a reader never
 /// sees half a file.
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 #include "levysim/metrics.hpp"
 #include "levysim/world.hpp"
 
 namespace levysim {
 
-/// Writes `content` to `path` atomically (temporary file in the same folder, then
-/// rename). Throws std::runtime_error naming the path on failure.
+/// A file that appears complete or not at all: written, buffered, to `path.tmp.<pid>` in
+/// the same folder, then flushed, fsync'ed and renamed over `path` by commit(). Destroyed
+/// without commit (an exception on the way), it removes the temporary file. Errors
+/// (cannot open, disk full, cannot rename) throw std::runtime_error naming the path.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void write(std::string_view text);
+  void commit();
+
+ private:
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+/// Writes `content` to `path` atomically (an AtomicFile).
 void write_file_atomic(const std::string& path, const std::string& content);
 
 /// summary.json's content.

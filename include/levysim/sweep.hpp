@@ -47,7 +47,8 @@ struct SweepOptions {
   int threads = 0;  ///< 0: all cores
   std::string out;
   bool resume = false;
-  std::function<void(std::int64_t done, std::int64_t total)> progress;  ///< may be empty
+  /// Called once before the first trial, then after every commit; may be empty.
+  std::function<void(std::int64_t done, std::int64_t total)> progress;
   /// Set from outside (Ctrl-C): no new trials start, running ones end `interrupted` and
   /// are not stored; every finished trial is kept and the outputs are written.
   const std::atomic<bool>* cancel = nullptr;
