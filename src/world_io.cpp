@@ -492,6 +492,11 @@ void apply_override(YAML::Node root, const Override& o) {
   }
   YAML::Node parent = chain.back();
   if (auto* name = std::get_if<std::string>(&parts.back())) {
+    // The parent may be a scalar or a list in the file ("search: fast"): found by the
+    // fuzzer, where yaml-cpp threw BadSubscript past every handler.
+    if (parent.IsDefined() && !parent.IsNull() && !parent.IsMap())
+      throw WorldError(fmt::format("--set {}: the value at '{}' is not a map", o.text,
+                                   o.key.substr(0, o.key.size() - name->size() - 1)));
     parent[*name] = value;
   } else {
     const auto idx = std::get<std::size_t>(parts.back());
@@ -552,7 +557,11 @@ World load_world_text(const std::string& text, const std::string& source,
     if (eq == std::string::npos || eq == 0)
       throw WorldError(fmt::format("--set {}: expected key.path=value", t));
     overrides.push_back({t.substr(0, eq), t.substr(eq + 1), t});
-    if (root.IsMap() || root.IsNull()) apply_override(root, overrides.back());
+    try {
+      if (root.IsMap() || root.IsNull()) apply_override(root, overrides.back());
+    } catch (const YAML::Exception& e) {  // whatever else yaml-cpp finds in the walk
+      throw WorldError(fmt::format("--set {}: {}", t, e.msg));
+    }
   }
 
   Reader reader;

@@ -123,6 +123,11 @@ TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
   msg =
       error_of("rewards:\n  clusters:\n    - {center: [0, 0]}\n", {"rewards.clusters[4].radius=3"});
   EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+  // Found by the fuzzer: a key set under a scalar escaped as yaml-cpp's BadSubscript.
+  EXPECT_EQ(error_of("search: fast\n", {"search.mu=2"}),
+            "--set search.mu=2: the value at 'search' is not a map");
+  EXPECT_EQ(error_of("search: [1, 2]\n", {"search.mu=2"}),
+            "--set search.mu=2: the value at 'search' is not a map");
 }
 
 TEST(WorldIo, JsonRoundTripKeepsTheContract) {
