@@ -83,6 +83,10 @@ void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s
 bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   const BodyState& b = sim_.state();
   const auto& a = world_.agent;
+  if (sim_.diverged()) {
+    failure_ = "lost_control: the controller asked for a non-finite force or torque";
+    return false;
+  }
   if (!b.p_W.allFinite() || !b.v_W.allFinite() || !b.omega_B.allFinite() ||
       !b.q_WB.coeffs().allFinite()) {
     failure_ = "lost_control: the state is not finite";

@@ -40,7 +40,12 @@ void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W, const BodyStat
   // Wind acts only through the air-relative velocity: body drag and rotor drag.
   const Vec3 v_air_B = R.transpose() * (state_.v_W - wind_W);
   const Vec3 drag_W = R * (body_drag(v_air_B, v) + rotor_drag_force(w_, v_air_B, v));
-  physics_.apply(body_, R.col(2) * got.thrust + drag_W, got.torque_B);
+  const Vec3 force_W = R.col(2) * got.thrust + drag_W;
+  if (diverged_ || !force_W.allFinite() || !got.torque_B.allFinite()) {
+    diverged_ = true;  // NaN or inf must never reach Bullet
+    return;
+  }
+  physics_.apply(body_, force_W, got.torque_B);
   physics_.step(dt_);
   energy_ += rotor_power(w_, v) * dt_;
   ++steps_;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "levysim/quadrotor.hpp"
 #include "levysim/reference.hpp"
 
@@ -109,6 +111,25 @@ TEST(Reference, TrapezoidHitsItsEndsAndSpeeds) {
   const LegReference moving(Vec3::Zero(), Vec3::UnitX(), 10.0, 2.0, 2.0, 1.0);  // already at speed
   EXPECT_NEAR(moving.at(0.0, 0).v.x(), 2.0, 1e-12);
   EXPECT_NEAR(moving.at(moving.duration(), 0).p.x(), 10.0, 1e-12);
+}
+
+TEST(Controller, NonFiniteCommandsNeverReachBullet) {
+  // A NaN reference makes every command NaN: the step is refused, the state stays the
+  // last finite one, and diverged() says so (the agent then ends lost_control).
+  QuadrotorSim q(config(crazyflie()), Vec3(0, 0, 2));
+  Reference ref;
+  ref.p = Vec3(0, 0, 2);
+  for (int i = 0; i < 10; ++i) q.step(ref);
+  EXPECT_FALSE(q.diverged());
+  ref.p.x() = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 20 && !q.diverged(); ++i) q.step(ref);  // at the next outer-loop step
+  ASSERT_TRUE(q.diverged());
+  const BodyState before = q.state();
+  const auto steps = q.steps();
+  for (int i = 0; i < 10; ++i) q.step(ref);
+  EXPECT_EQ(q.steps(), steps);
+  EXPECT_TRUE(q.state().p_W.allFinite() && q.state().q_WB.coeffs().allFinite());
+  EXPECT_EQ(q.state().p_W, before.p_W);
 }
 
 }  // namespace

@@ -183,5 +183,18 @@ TEST(Wind, BadWindAndNavigationSettingsAreClearErrors) {
   EXPECT_NEAR(ok.wind.mean.x(), 0.0, 1e-12);
 }
 
+TEST(Wind, WindBeyondThrustAuthorityEndsInLostControlWithOutputs) {
+  // 30 m/s of mean wind is more than a Crazyflie's tilt and thrust can hold against
+  // (about 10 m/s): the trial ends lost_control, with its logs, and does not throw.
+  const World w =
+      load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/quadrotor_two_clusters.yaml",
+                 {"wind.mean_speed=30", "stop.max_time=120"});
+  const TrialResult r = run_trial(w, 1);
+  EXPECT_EQ(r.status, Status::LostControl) << r.failure;
+  EXPECT_NE(r.failure.find("lost_control"), std::string::npos) << r.failure;
+  EXPECT_LT(r.time, 120.0);
+  EXPECT_FALSE(r.trajectory.empty());
+}
+
 }  // namespace
 }  // namespace levysim

@@ -31,8 +31,11 @@ class QuadrotorSim {
   /// step. wind_W is the air's velocity (drag acts on the air-relative velocity).
   /// `nav`, when given, is what the controller believes (position and velocity; attitude
   /// and rates come from the true state, as from an IMU).
+  /// A non-finite force or torque (a diverged controller, a NaN reference) is never
+  /// handed to Bullet: the step is refused and diverged() turns true.
   void step(const Reference& ref, const Vec3& wind_W = Vec3::Zero(),
             const BodyState* nav = nullptr);
+  bool diverged() const { return diverged_; }
 
   const BodyState& state() const { return state_; }
   const Vec4& rotor_speeds() const { return w_; }
@@ -56,6 +59,7 @@ class QuadrotorSim {
   AttitudeTarget target_;
   Vec4 w_;
   double energy_ = 0;
+  bool diverged_ = false;
   double motor_factor_ = 1;
   Vec3 drag_ff_ = Vec3::Zero();
 };
