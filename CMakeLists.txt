@@ -33,6 +33,22 @@ endif()
 
 set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
 
+# Sanitizers for every target (tools/test runs the suite under them in build-asan/):
+# no recovery, so any report fails the test that triggered it.
+option(LEVYSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer target levysim_fuzz over the world loader (clang only; tools/fuzz).
+option(LEVYSIM_FUZZ "Build the libFuzzer target levysim_fuzz (needs clang++)" OFF)
+if(LEVYSIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "LEVYSIM_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DLEVYSIM_FUZZ=ON")
+endif()
+if(LEVYSIM_SANITIZE OR LEVYSIM_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(LEVYSIM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_library(levysim
   src/agent_kinematic.cpp
   src/agent_quadrotor.cpp
@@ -74,6 +90,16 @@ set_target_properties(levysim_cli PROPERTIES OUTPUT_NAME levysim)
 target_link_libraries(levysim_cli PRIVATE levysim CLI11::CLI11)
 target_compile_options(levysim_cli PRIVATE ${LEVYSIM_WARNINGS})
 target_compile_definitions(levysim_cli PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The fuzz target without libFuzzer: replays the regression corpus as an ordinary test.
+add_executable(levysim_fuzz_replay fuzz/world_fuzz.cpp fuzz/replay.cpp)
+target_link_libraries(levysim_fuzz_replay PRIVATE levysim)
+target_compile_options(levysim_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
+if(LEVYSIM_FUZZ)
+  add_executable(levysim_fuzz fuzz/world_fuzz.cpp)
+  target_link_libraries(levysim_fuzz PRIVATE levysim)
+  target_link_options(levysim_fuzz PRIVATE -fsanitize=fuzzer)
+endif()
 
 option(LEVYSIM_TESTS "Build the tests" ON)
 if(LEVYSIM_TESTS)

@@ -29,6 +29,9 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_test(NAME interrupts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(interrupts PROPERTIES TIMEOUT 300)
 
+# Every input the fuzzer ever broke (fuzz/corpus/) and the shipped worlds, replayed.
+add_test(NAME fuzz_regression COMMAND levysim_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/worlds)
+
 # The MPI sweep across 2 and 3 ranks on this machine.
 if(LEVYSIM_MPI)
   add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:levysim_cli> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
@@ -40,6 +43,6 @@ find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE LEVYSIM_CXX_FILES CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp
-    ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+    ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${LEVYSIM_CXX_FILES})
 endif()

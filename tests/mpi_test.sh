@@ -15,6 +15,12 @@ cd "$tmp"
 # needs --oversubscribe for more ranks than cores.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi=("$mpiexec" --oversubscribe)
+# Under AddressSanitizer (tools/test's second run), leak checking is off for MPI ranks
+# only: OpenMPI's plugins leak at MPI_Finalize and are unloaded before LeakSanitizer
+# reports, so their frames cannot be named in a suppression. ASan and UBSan stay on.
+if [ -n "${ASAN_OPTIONS:-}" ]; then
+  mpi=(env "ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0" "${mpi[@]}")
+fi
 world=$root/worlds/paper_two_clusters.yaml
 spec=(--grid search.mu=1.5:2.5:0.5 --trials 40 --no-charts -q)
 failures=0
