@@ -96,8 +96,12 @@ add_executable(levysim_fuzz_replay fuzz/world_fuzz.cpp fuzz/replay.cpp)
 target_link_libraries(levysim_fuzz_replay PRIVATE levysim)
 target_compile_options(levysim_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
 if(LEVYSIM_FUZZ)
-  add_executable(levysim_fuzz fuzz/world_fuzz.cpp)
-  target_link_libraries(levysim_fuzz PRIVATE levysim)
+  # Only the loader and what it needs, so the instrumented build stays small and fast.
+  add_executable(levysim_fuzz fuzz/world_fuzz.cpp src/world_io.cpp src/world.cpp src/vehicle.cpp
+    src/wind.cpp src/controller.cpp)
+  target_include_directories(levysim_fuzz PRIVATE include)
+  target_link_libraries(levysim_fuzz PRIVATE Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json yaml-cpp)
+  target_compile_definitions(levysim_fuzz PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
   target_link_options(levysim_fuzz PRIVATE -fsanitize=fuzzer)
 endif()
 

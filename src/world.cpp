@@ -19,10 +19,12 @@ std::int64_t World::poisson_count() const {
 }
 
 std::int64_t World::total_rewards() const {
-  std::int64_t n = static_cast<std::int64_t>(rewards.points.size());
-  for (const auto& c : rewards.clusters) n += std::max<std::int64_t>(0, c.count);
-  const std::int64_t p = poisson_count();
-  return p > kMaxRewards ? p : n + p;
+  // Summed in double and saturated, so absurd counts (two clusters of 5e18) cannot
+  // overflow.
+  double n = static_cast<double>(rewards.points.size()) + static_cast<double>(poisson_count());
+  for (const auto& c : rewards.clusters)
+    n += static_cast<double>(std::max<std::int64_t>(0, c.count));
+  return n < 9e18 ? static_cast<std::int64_t>(n) : INT64_MAX;
 }
 
 double mean_free_path(double density, double r, int dimensions) {
@@ -142,8 +144,11 @@ std::vector<Problem> validate(World& w) {
     c.fail("rewards.poisson.density",
            fmt::format("must be >= 0, got {}", w.rewards.poisson_density));
   if (arena_ok && w.total_rewards() > kMaxRewards)
-    c.fail("rewards", fmt::format("places {} rewards, more than the limit of {}", w.total_rewards(),
-                                  kMaxRewards));
+    c.fail("rewards",
+           fmt::format("places {} rewards, more than the limit of {}",
+                       w.total_rewards() == INT64_MAX ? std::string("over 9e18")
+                                                      : std::to_string(w.total_rewards()),
+                       kMaxRewards));
 
   c.positive("stop.max_time", w.stop.max_time);
   if (w.stop.max_flights <= 0)

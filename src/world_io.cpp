@@ -120,8 +120,10 @@ class Reader {
 
   std::int64_t integer(const YAML::Node& n, const std::string& key) {
     const double v = number(n, key);
-    if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9.0e15)
+    if (!std::isfinite(v) || v != std::floor(v))
       fail(key, n, fmt::format("must be a whole number, got '{}'", n.Scalar()));
+    if (std::abs(v) > 9.0e15)  // beyond this, doubles no longer hold every whole number
+      fail(key, n, fmt::format("must be at most 9e15 in size, got '{}'", n.Scalar()));
     return static_cast<std::int64_t>(v);
   }
 

@@ -265,6 +265,24 @@ TEST(Trial, SummaryLogsMatchFullLogs) {
   EXPECT_TRUE(lean.trajectory.empty() && lean.events.empty());
 }
 
+TEST(Trial, MuAHairAboveOneWithUnboundedFlightsEndsCleanlyInEveryBoundaryMode) {
+  // Flights of up to 1e300 m and more: each ends at a wall, a detection or the time limit,
+  // and every logged position is finite and inside the arena.
+  for (const char* b : {"truncate", "reflect", "periodic"}) {
+    const World w =
+        paper("paper_single_cluster", {"search.mu=1.000001", "search.max_flight=.inf",
+                                       fmt::format("arena.boundary={}", b), "stop.max_time=20000"});
+    const TrialResult r = run_trial(w, 2);
+    EXPECT_TRUE(r.status == Status::MaxTime || r.status == Status::Completed) << b;
+    EXPECT_LE(r.time, 20000.0) << b;
+    EXPECT_TRUE(std::isfinite(r.distance)) << b;
+    for (const auto& p : r.trajectory)
+      for (int i = 0; i < 2; ++i)
+        ASSERT_TRUE(p.p[i] >= w.arena.min[i] - 1e-6 && p.p[i] <= w.arena.max[i] + 1e-6)
+            << b << " at t = " << p.t;
+  }
+}
+
 TEST(Trial, StopsAtMaxFlights) {
   const TrialResult r = run_trial(paper("paper_two_clusters", {"stop.max_flights=10"}), 1);
   EXPECT_EQ(r.status, Status::MaxFlights);

@@ -90,6 +90,17 @@ TEST(WorldIo, OutOfRangeValues) {
   EXPECT_ERROR("search: {detection_radius: 500}\n", "w.yaml:1:", "covers the whole arena");
   EXPECT_ERROR("name: ../../etc\n", "w.yaml:1:7", "name: must be 1 to 100 characters");
   EXPECT_ERROR("rewards: {poisson: {density: 1e6}}\n", "w.yaml:1:", "more than the limit");
+  // A billion rewards, and counts whose sum would overflow 64 bits: refused, not allocated.
+  EXPECT_ERROR("rewards: {clusters: [{center: [0, 0], count: 1000000000}]}\n",
+               "w.yaml:1:", "places 1000000000 rewards, more than the limit of 50000000");
+  EXPECT_ERROR("rewards: {clusters: [{center: [0, 0], count: 5000000000000000000}]}\n",
+               "w.yaml:1:", "must be at most 9e15 in size");
+  {
+    std::string many = "rewards:\n  clusters:\n";
+    for (int i = 0; i < 1100; ++i) many += "    - {center: [0, 0], count: 9000000000000000}\n";
+    EXPECT_ERROR(many, "w.yaml:", "places over 9e18 rewards");  // 9.9e18: past int64
+  }
+  EXPECT_ERROR("rewards: {poisson: {density: 1e300}}\n", "w.yaml:1:", "places over 9e18 rewards");
   EXPECT_ERROR("stop: {when: all_clusters_found}\n", "w.yaml:1:", "no clusters");
 }
 
