@@ -305,8 +305,14 @@ void RewardField::within(const Vec3& p, double r, std::vector<Sighting>& out) co
       if (d2 <= r2) out.push_back({ids_[s], off, d2});
     }
   });
-  // Sorted by id (nearest image first among duplicates), so a uniform pick does not
-  // depend on the grid layout.
+  // Two images of one reward are a whole arena apart, so both can lie within r only when
+  // 2r reaches across a periodic axis; only then is there anything to merge (keeping the
+  // nearest image). Otherwise the list stays in grid order: sorting it cost a quarter of
+  // a clustered run's time, and the callers need the order of only a few entries.
+  bool duplicates = false;
+  if (periodic_)
+    for (int j = 0; j < dims_; ++j) duplicates = duplicates || 2 * r >= size_[j];
+  if (!duplicates) return;
   std::sort(out.begin(), out.end(), [](const Sighting& x, const Sighting& y) {
     return x.id != y.id ? x.id < y.id : x.distance2 < y.distance2;
   });

@@ -100,8 +100,8 @@ class Trial {
     // Rewards already within r_d at the entry: Mode B from the start.
     field_.within(s_.p, w_.search.detection_radius, seen_);
     if (!seen_.empty()) {
-      for (const auto& v : seen_) sight(v.id);
-      collect_from(seen_[rng_.below(seen_.size())].id);
+      sight_all(seen_);
+      collect_from(pick(seen_));
     }
     while (!finished()) forage();
     event(EventKind::End, kNone);
@@ -237,12 +237,13 @@ class Trial {
       if (!approach(target)) return;  // out of time; finished() reports it
       take(target);
       field_.within(s_.p, w_.search.collect_radius, seen_);
+      by_id(seen_);  // collected in id order (a few at most)
       for (const auto& v : seen_) take(v.id);
       if (finished()) return;
       field_.within(s_.p, w_.search.detection_radius, seen_);
       if (seen_.empty()) break;
-      for (const auto& v : seen_) sight(v.id);
-      target = seen_[rng_.below(seen_.size())].id;
+      sight_all(seen_);
+      target = pick(seen_);
     }
     event(EventKind::ModeForage, kNone);
   }
@@ -271,6 +272,33 @@ class Trial {
     }
   }
 
+  static void by_id(std::vector<Sighting>& v) {
+    std::sort(v.begin(), v.end(), [](const Sighting& a, const Sighting& b) { return a.id < b.id; });
+  }
+
+  // A uniform pick among the sighted rewards, by rank of id: the same reward whatever the
+  // grid layout or list order (nth_element, not a full sort).
+  RewardId pick(std::vector<Sighting>& v) {
+    const auto k = static_cast<std::ptrdiff_t>(rng_.below(v.size()));
+    std::nth_element(v.begin(), v.begin() + k, v.end(),
+                     [](const Sighting& a, const Sighting& b) { return a.id < b.id; });
+    return v[static_cast<std::size_t>(k)].id;
+  }
+
+  // sight() for each, in id order, but only the rewards of clusters not yet found can
+  // change anything: just those are sorted (usually none).
+  void sight_all(const std::vector<Sighting>& v) {
+    if (static_cast<std::size_t>(found_clusters_) == r_.clusters.size()) return;
+    fresh_.clear();
+    for (const auto& s : v) {
+      const int c = field_.reward(s.id).cluster;
+      if (c >= 0 && std::isnan(r_.clusters[static_cast<std::size_t>(c)].first_detection_time))
+        fresh_.push_back(s.id);
+    }
+    std::sort(fresh_.begin(), fresh_.end());
+    for (RewardId id : fresh_) sight(id);
+  }
+
   // A reward is within r_d: the first of its cluster marks the cluster's arrival.
   void sight(RewardId id) {
     const int c = field_.reward(id).cluster;
@@ -279,6 +307,7 @@ class Trial {
     if (!std::isnan(cs.first_detection_time)) return;
     cs.first_detection_time = s_.t;
     cs.first_detection_distance = s_.distance;
+    ++found_clusters_;
     r_.arrival_order.push_back(c);
     event(EventKind::ClusterFound, id);
   }
@@ -295,6 +324,8 @@ class Trial {
   SearchPolicy policy_;
   std::unique_ptr<Agent> agent_;
   QuadrotorAgent* quad_ = nullptr;
+  int found_clusters_ = 0;
+  std::vector<RewardId> fresh_;  // sight_all's scratch
   KinematicAgent* kinematic_ = nullptr;
   bool drift_ = false;
   Rng drift_rng_{0};

@@ -81,7 +81,8 @@ class RewardField {
   Hit first_entry_among(std::span<const RewardId> ids, const Vec3& p0, const Vec3& d, double length,
                         double r, std::span<const Hidden> hidden = {}) const;
 
-  /// Every alive reward within r of p (nearest images), sorted by id.
+  /// Every alive reward within r of p (nearest images), each once, in no set order (grid
+  /// order): sort, or select by id, where the order matters.
   void within(const Vec3& p, double r, std::vector<Sighting>& out) const;
 
   /// Displacement from p to reward id's nearest periodic image (plain difference otherwise).
