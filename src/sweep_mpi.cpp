@@ -201,7 +201,7 @@ void schedule(const SweepOptions& o, const SweepPlan& plan, Db& db,
       }
     }
     // Also the idle wait: at most 2 ms before the next look at the network (ranks ask
-    // for more while they still have about 25 ms of work queued).
+    // for more while they still have about 10 ms of work queued).
     commit(db, pool.take(milliseconds(worked ? 0 : 2), 256, local_open ? local : 0), sum, o,
            written);
     if (remote == 0 && !local_open && pool.finished()) break;
@@ -229,12 +229,12 @@ void work(const SweepOptions& o, const SweepPlan& plan, int rank, int threads) {
     return !rows.empty();
   };
   for (;;) {
-    // Keep about 50 ms of work queued per thread (at least two trials), and ask for more
+    // Keep about 20 ms of work queued per thread (at least two trials), and ask for more
     // at half of that, so the round trip to rank 0 hides behind running trials even when
     // trials are short.
     const double mean = trials ? trial_time / static_cast<double>(trials) : 0;
     const std::size_t per_thread =
-        mean > 0 ? std::clamp<std::size_t>(static_cast<std::size_t>(0.05 / mean), 2, 4096) : 2;
+        mean > 0 ? std::clamp<std::size_t>(static_cast<std::size_t>(0.02 / mean), 2, 4096) : 2;
     const std::size_t ahead = n * per_thread;
     const std::size_t queued = pool.queued();
     const std::int64_t want =
