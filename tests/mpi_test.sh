@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The MPI sweep, end to end on one machine: 2 and 3 ranks give the threaded sweep's
-# files byte for byte; a worker rank killed mid-sweep loses nothing that --resume does
+# The MPI sweep, end to end on one machine: 2 and 3 ranks, and 2 ranks of 2 threads,
+# give the threaded sweep's files byte for byte; a worker rank killed mid-sweep loses nothing that --resume does
 # not finish, and duplicates nothing; an MPI shard merged with a threaded one equals the
 # whole; bad input is reported once, with exit code 2.
 # Usage: mpi_test.sh LEVYSIM MPIEXEC SOURCE_DIR
@@ -44,6 +44,10 @@ total=$(rows ref)
 same ref np2
 "${mpi[@]}" -np 3 "$bin" sweep "$world" "${spec[@]}" --threads 1 --out np3 || fail "3 ranks: exit $?"
 same ref np3
+# One rank per "host" with a thread pool each.
+"${mpi[@]}" -np 2 --bind-to none "$bin" sweep "$world" "${spec[@]}" --threads 2 --out pools ||
+  fail "2 ranks x 2 threads: exit $?"
+same ref pools
 
 # A worker rank dies (SIGKILL, as a lost host would) after reporting 3 rows; mpirun
 # ends the job. The trials handed to it were never committed, so some are missing.
