@@ -23,7 +23,12 @@ target_compile_definitions(levysim_tests PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI itself, end to end: every shipped world, bad input, help.
-add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+if(LEVYSIM_MPI)
+  set(LEVYSIM_MPI_WORD ON)
+else()
+  set(LEVYSIM_MPI_WORD OFF)
+endif()
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR} ${LEVYSIM_MPI_WORD})
 
 # Signals sent to a running run, quadrotor run and sweep.
 add_test(NAME interrupts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})

@@ -4,6 +4,7 @@
 set -u
 bin=$1
 src=$2
+mpi=${3:-ON}  # whether this build has MPI (LEVYSIM_MPI)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -69,6 +70,13 @@ cmp -s "$tmp/shm/trials.csv" "$tmp/sw/trials.csv" || { echo "FAIL merged shards 
 check "sweep bad shard" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 4 --out "$tmp/sh9" --quiet --shard 2/2
 check "sweep bad grid" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1:2 --out "$tmp/sw4" --quiet
 check "bench" 0 "$bin" bench --flights 20000 --repeats 1
+if [ "$mpi" = OFF ]; then
+  # Without MPI, the threaded sweep works, and a launcher's environment is refused: N
+  # copies of one sweep would fight over its folder.
+  check "sweep without MPI" 0 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --out "$tmp/nompi" --quiet
+  check "no MPI, under mpirun" 2 env OMPI_COMM_WORLD_SIZE=2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --out "$tmp/nompi2" --quiet
+  grep -q "built without MPI" "$tmp/err" || { echo "FAIL no message for a launcher without MPI"; fail=1; }
+fi
 
 [ $fail = 0 ] && echo "cli: all passed"
 exit $fail
