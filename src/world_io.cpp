@@ -454,6 +454,9 @@ std::vector<std::variant<std::string, std::size_t>> split_key(const Override& o)
       if (close == std::string::npos || idx.empty() ||
           idx.find_first_not_of("0123456789") != std::string::npos)
         throw WorldError(fmt::format("--set {}: bad list index in key '{}'", o.text, k));
+      // Found by the fuzzer: stoull threw out_of_range past every handler on 20 digits.
+      if (idx.size() > 9)
+        throw WorldError(fmt::format("--set {}: list index {} is out of range", o.text, idx));
       parts.emplace_back(static_cast<std::size_t>(std::stoull(idx)));
       i = close;
     } else {

@@ -139,6 +139,9 @@ TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
             "--set search.mu=2: the value at 'search' is not a map");
   EXPECT_EQ(error_of("search: [1, 2]\n", {"search.mu=2"}),
             "--set search.mu=2: the value at 'search' is not a map");
+  msg = error_of("", {"rewards.clusters[99999999999999999999999].count=1"});
+  EXPECT_NE(msg.find("list index 99999999999999999999999 is out of range"), std::string::npos)
+      << msg;
 }
 
 TEST(WorldIo, JsonRoundTripKeepsTheContract) {
