@@ -24,6 +24,25 @@ const char* to_string(LegEnd e) {
   return "?";
 }
 
+void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
+                          double t0, double dist0, double speed) {
+  if (!(length >= 0) || !std::isfinite(length)) return;
+  const double r = pickup_radius_, r2 = r * r;
+  field.near_segment(p0, d, length, r, near_);
+  order_.clear();
+  for (RewardId id : near_) {
+    const Vec3 w = field.offset_to(p0, id);
+    const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
+    if (perp2 > r2) continue;
+    const double half = std::sqrt(r2 - perp2);
+    if (along + half < 0 || along - half > length) continue;
+    order_.push_back({std::max(0.0, along - half), id});
+  }
+  std::sort(order_.begin(), order_.end());
+  for (const auto& [u, id] : order_)
+    if (field.alive(id)) pickup_({id, t0 + u / speed, p0 + u * d, dist0 + u});
+}
+
 MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double radius,
                                     const RewardField& field, double t_limit,
                                     std::vector<TrajectoryPoint>* traj) {
@@ -67,6 +86,11 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       });
       const Hit hit = field.first_entry(s.p, d, leg, sense.radius, hidden_);
       if (hit) {
+        // Rewards left beyond r_o before the detection are released too: the next leg
+        // starts from the detection (or from Mode B), perhaps back inside their ball.
+        for (const auto& h : hidden_)
+          if (hit.t > h.until) std::erase(sense.hidden, h.id);
+        if (picking_up()) pick_up_along(field, s.p, d, hit.t, s.t, s.distance, speed);
         s.p += hit.t * d;
         s.t += hit.t / speed;
         s.distance += hit.t;
@@ -81,6 +105,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         if (leg > h.until) std::erase(sense.hidden, h.id);
     }
 
+    if (picking_up()) pick_up_along(field, s.p, d, leg, s.t, s.distance, speed);
     s.p += leg * d;
     s.t += leg / speed;
     s.distance += leg;

@@ -121,8 +121,11 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
       failure_ = "lost_control: left the arena";
       return false;
     }
-  if (sim_.touching_ground() && b.v_W.norm() > a.crash_speed) {
-    failure_ = fmt::format("crashed: hit the ground at {:.2f} m/s", b.v_W.norm());
+  // An impact is judged by the speed into the ground before contact (the contact step
+  // has already removed it from the state); sliding along the ground is no crash.
+  if (sim_.touching_ground() && sim_.descent_before_step() > a.crash_speed) {
+    failure_ =
+        fmt::format("crashed: hit the ground descending at {:.2f} m/s", sim_.descent_before_step());
     return false;
   }
   return true;
@@ -159,7 +162,11 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     nav_error_sum_ += (nav_.p_W - sim_.state().p_W).norm();
     s.t = sim_.time();
     s.p = search_position(sim_.state().p_W);
-    s.distance += (s.p - prev).norm();
+    const double step_len = (s.p - prev).norm();
+    s.distance += step_len;
+    if (picking_up() && field_ && step_len > 0)
+      pick_up_along(*field_, prev, (s.p - prev) / step_len, step_len, s.t - sim_.dt(),
+                    s.distance - step_len, step_len / sim_.dt());
     if (!healthy(ref, believed)) {
       log(traj, s, mode);
       return LegOutcome::Failed;
@@ -177,6 +184,7 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
 MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
                                 Sensing& sense, double t_limit, Mode mode,
                                 std::vector<TrajectoryPoint>* traj) {
+  field_ = &field;
   MoveResult res;
   const double start_distance = s.distance;
   const Vec3 true_start = s.p, believed_start = believed_search_position();
@@ -284,9 +292,13 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
 }
 
 MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double radius,
-                                    const RewardField&, double t_limit,
+                                    const RewardField& field, double t_limit,
                                     std::vector<TrajectoryPoint>* traj) {
+  field_ = &field;
   MoveResult res;
+  // A flown vehicle cannot stop on a point: it is there within collect_radius (the
+  // non-destructive visit asks for 0).
+  radius = std::max(radius, world_.search.collect_radius);
   const Vec3 target = s.p + offset;
   const double start_distance = s.distance;
   const double t_start = s.t;

@@ -190,6 +190,8 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
                         {"collected", c.collected},
                         {"first_detection_time", c.first_detection_time},
                         {"first_detection_distance", c.first_detection_distance},
+                        {"first_collection_time", c.first_collection_time},
+                        {"first_collection_distance", c.first_collection_distance},
                         {"depleted_time", c.depleted_time}});
   }
   J flights = {{"count", r.flights},

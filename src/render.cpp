@@ -712,12 +712,17 @@ Image Renderer::charts(const RunData& r) {
     lines.draw(GL_LINES);
     lines.clear();
     lines.line(p.x0, p.y1, p.x1, p.y1, pal.frame), lines.line(p.x0, p.y0, p.x0, p.y1, pal.frame);
-    // First arrival at each cluster, dashed.
+    // Each cluster's first collection, dashed, and its first detection, dotted (the two
+    // differ when a cluster is sighted while collecting a neighbour).
     for (std::size_t c = 0; c < r.clusters.size(); ++c) {
-      const double ta = r.clusters[c].first_detection_time;
-      if (std::isnan(ta)) continue;
-      for (double y = p.y0; y < p.y1; y += 12 * s)
-        lines.line(p.X(ta), y, p.X(ta), std::min(p.y1, y + 6 * s), cluster_color(c));
+      const double tc = r.clusters[c].first_collection_time;
+      const double td = r.clusters[c].first_detection_time;
+      if (!std::isnan(tc))
+        for (double y = p.y0; y < p.y1; y += 12 * s)
+          lines.line(p.X(tc), y, p.X(tc), std::min(p.y1, y + 6 * s), cluster_color(c));
+      if (!std::isnan(td) && td != tc)
+        for (double y = p.y0; y < p.y1; y += 8 * s)
+          lines.line(p.X(td), y, p.X(td), std::min(p.y1, y + 2 * s), cluster_color(c));
     }
     glLineWidth(static_cast<float>(1.5 * s));
     lines.draw(GL_LINES);
@@ -758,8 +763,13 @@ Image Renderer::charts(const RunData& r) {
     // First-arrival labels once, in the first panel, stacked in arrival order.
     for (std::size_t rank = 0; rank < r.arrival_order.size(); ++rank) {
       const auto c = static_cast<std::size_t>(r.arrival_order[rank]);
-      const double ta = r.clusters[c].first_detection_time;
-      const std::string label = fmt::format("cluster {} reached at {:.0f} s", c, ta);
+      const double td = r.clusters[c].first_detection_time;
+      const double tc = r.clusters[c].first_collection_time;
+      const double ta = std::isnan(tc) ? td : tc;
+      const std::string label =
+          std::isnan(tc) ? fmt::format("cluster {} detected at {:.0f} s, none collected", c, td)
+                         : fmt::format("cluster {} first collected at {:.0f} s (detected {:.0f} s)",
+                                       c, tc, td);
       // Near the right edge the label goes to the left of its marker.
       const bool left = p.X(ta) + font_->width(label, fs) + 10 * s > p.x1;
       font_->draw(img, p.X(ta) + (left ? -5 : 5) * s,

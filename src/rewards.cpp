@@ -14,6 +14,17 @@ bool inside(const World& w, const Vec3& p) {
   return true;
 }
 
+// p brought into the periodic arena [min, max) per axis.
+Vec3 wrap(const World& w, Vec3 p) {
+  for (int i = 0; i < w.dimensions; ++i) {
+    const double lo = w.arena.min[i], size = w.arena.max[i] - lo;
+    double x = std::fmod(p[i] - lo, size);
+    if (x < 0) x += size;
+    p[i] = x < size ? lo + x : lo;  // x + size can round up to size
+  }
+  return p;
+}
+
 // Uniform in the unit disc (2D) or ball (3D), by radius transform (no rejection).
 Vec3 in_unit_ball(Rng& rng, int dims) {
   const Vec3 dir = random_direction(rng, dims);
@@ -32,11 +43,13 @@ std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
   std::vector<Reward> out;
   out.reserve(static_cast<std::size_t>(w.total_rewards()));
   const int dims = w.dimensions;
+  const bool periodic = w.arena.boundary == Boundary::Periodic;
   for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
     const auto& c = w.rewards.clusters[k];
     for (std::int64_t i = 0; i < c.count; ++i) {
-      // Points that would fall outside the arena are drawn again, so the count holds;
-      // the centre is inside, so at least 1/2^dims of every draw is accepted.
+      // On a torus a cluster near an edge continues across it: its points wrap. Behind
+      // walls, points that would fall outside the arena are drawn again, so the count
+      // holds; the centre is inside, so at least 1/2^dims of every draw is accepted.
       Vec3 p;
       do {
         if (c.distribution == ClusterShape::Uniform) {
@@ -45,6 +58,7 @@ std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
           p = c.center;
           for (int j = 0; j < dims; ++j) p[j] += c.radius * rng.normal();
         }
+        if (periodic) p = wrap(w, p);
       } while (!inside(w, p));
       out.push_back({p, static_cast<std::int32_t>(k)});
     }

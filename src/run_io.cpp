@@ -122,6 +122,11 @@ RunData load_run(const std::string& dir_text) {
       cs.collected = c.at("collected").get<std::int64_t>();
       cs.first_detection_time = num_or_nan(c.at("first_detection_time"));
       cs.first_detection_distance = num_or_nan(c.at("first_detection_distance"));
+      // Runs written before first_collection_* existed still load (without them).
+      if (c.contains("first_collection_time"))
+        cs.first_collection_time = num_or_nan(c.at("first_collection_time"));
+      if (c.contains("first_collection_distance"))
+        cs.first_collection_distance = num_or_nan(c.at("first_collection_distance"));
       cs.depleted_time = num_or_nan(c.at("depleted_time"));
       d.clusters.push_back(cs);
     }

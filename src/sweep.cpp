@@ -255,6 +255,12 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
   for (const auto& a : o_axes) field(trials, a.key);
   trials += ",status";
   for (const auto& m : kMetrics) field(trials, m);
+  // Per cluster (the number is fixed by the world: a grid cannot add clusters).
+  std::size_t n_clusters = 0;
+  if (world.contains("rewards") && world["rewards"].contains("clusters"))
+    n_clusters = world["rewards"]["clusters"].size();
+  for (std::size_t k = 0; k < n_clusters; ++k)
+    trials += fmt::format(",first_detection_time_{0},first_collection_time_{0}", k);
   trials += "\n";
   std::map<std::int64_t, std::vector<const Row*>> by_point;
   AtomicFile trials_file((fs::path(out) / "trials.csv").string());
@@ -263,6 +269,8 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
     for (const auto& kv : points[static_cast<std::size_t>(r.point)]) field(trials, value_of(kv));
     field(trials, r.status);
     for (double m : r.metrics) field(trials, num(m));
+    for (std::size_t k = 0; k < 2 * n_clusters; ++k)
+      field(trials, num(k < r.clusters.size() ? r.clusters[k] : kNaN));
     trials += "\n";
     by_point[r.point].push_back(&r);
     if (trials.size() >= (std::size_t{1} << 20)) {  // streamed in blocks of about 1 MB
@@ -534,6 +542,10 @@ bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>*
                    static_cast<double>(r.visits),
                    static_cast<double>(r.flights),
                    r.efficiency};
+    for (const auto& c : r.clusters) {
+      row.clusters.push_back(c.first_detection_time);
+      row.clusters.push_back(c.first_collection_time);
+    }
     row.wall_time = r.wall_time;
   } catch (const std::exception& e) {
     // A trial that throws is recorded with its message; the sweep goes on.

@@ -38,7 +38,32 @@ struct Row {
   std::string status, failure;
   std::vector<double> metrics;
   double wall_time;
+  /// Per cluster, in file order: first_detection_time, first_collection_time (s; NaN:
+  /// never), flattened.
+  std::vector<double> clusters = {};
 };
+
+// Row::clusters as stored in sweep.db: numbers separated by spaces, "nan" for none.
+inline std::string encode_clusters(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) {
+    if (!s.empty()) s += ' ';
+    s += std::isfinite(x) ? fmt::format("{}", x) : std::string("nan");
+  }
+  return s;
+}
+inline std::vector<double> decode_clusters(const std::string& s) {
+  std::vector<double> v;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    std::size_t j = s.find(' ', i);
+    if (j == std::string::npos) j = s.size();
+    const std::string tok = s.substr(i, j - i);
+    v.push_back(tok == "nan" ? kNaN : std::stod(tok));
+    i = j + 1;
+  }
+  return v;
+}
 
 class Db {
  public:
@@ -53,7 +78,19 @@ class Db {
     exec(
         "CREATE TABLE IF NOT EXISTS trials (point INTEGER, trial INTEGER, seed INTEGER, status "
         "TEXT" +
-        cols + ", failure TEXT, wall_time REAL, PRIMARY KEY (point, trial))");
+        cols + ", failure TEXT, wall_time REAL, clusters TEXT, PRIMARY KEY (point, trial))");
+    // A sweep.db from before per-cluster times cannot take new rows.
+    bool has_clusters = false;
+    sqlite3_stmt* st = prepare("SELECT name FROM pragma_table_info('trials')");
+    while (sqlite3_step(st) == SQLITE_ROW)
+      has_clusters |=
+          std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 0))) == "clusters";
+    sqlite3_finalize(st);
+    if (!has_clusters)
+      throw std::runtime_error(fmt::format(
+          "{}: written by an older levysim (no per-cluster times); run the sweep again into a "
+          "new folder",
+          path));
   }
   ~Db() { sqlite3_close(db_); }
   Db(const Db&) = delete;
@@ -98,7 +135,7 @@ class Db {
     exec("BEGIN");
     std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
     for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
-    q += ", ?, ?)";
+    q += ", ?, ?, ?)";
     sqlite3_stmt* st = prepare(q);
     for (const auto& r : rows) {
       int k = 1;
@@ -110,6 +147,7 @@ class Db {
         std::isfinite(m) ? sqlite3_bind_double(st, k++, m) : sqlite3_bind_null(st, k++);
       sqlite3_bind_text(st, k++, r.failure.c_str(), -1, SQLITE_TRANSIENT);
       sqlite3_bind_double(st, k++, r.wall_time);
+      sqlite3_bind_text(st, k++, encode_clusters(r.clusters).c_str(), -1, SQLITE_TRANSIENT);
       if (sqlite3_step(st) != SQLITE_DONE) {
         sqlite3_finalize(st);
         exec("ROLLBACK");
@@ -125,7 +163,7 @@ class Db {
     std::vector<Row> out;
     std::string q = "SELECT point, trial, seed, status";
     for (const auto& m : kMetrics) q += ", " + m;
-    q += ", failure, wall_time FROM trials ORDER BY point, trial";
+    q += ", failure, wall_time, clusters FROM trials ORDER BY point, trial";
     sqlite3_stmt* st = prepare(q);
     while (sqlite3_step(st) == SQLITE_ROW) {
       Row r;
@@ -140,6 +178,8 @@ class Db {
       }
       const unsigned char* f = sqlite3_column_text(st, static_cast<int>(4 + kMetrics.size()));
       r.failure = f ? reinterpret_cast<const char*>(f) : "";
+      const unsigned char* cl = sqlite3_column_text(st, static_cast<int>(6 + kMetrics.size()));
+      r.clusters = decode_clusters(cl ? reinterpret_cast<const char*>(cl) : "");
       out.push_back(std::move(r));
     }
     sqlite3_finalize(st);

@@ -84,6 +84,8 @@ std::string encode_report(std::int64_t want, const std::vector<Row>& rows) {
     put_str(b, r.failure);
     put(b, static_cast<std::uint32_t>(r.metrics.size()));
     for (double m : r.metrics) put(b, m);
+    put(b, static_cast<std::uint32_t>(r.clusters.size()));
+    for (double m : r.clusters) put(b, m);
   }
   return b;
 }
@@ -101,6 +103,8 @@ std::vector<Row> decode_report(const std::string& b, std::int64_t& want) {
     r.failure = in.get_str();
     r.metrics.resize(in.get<std::uint32_t>());
     for (double& m : r.metrics) m = in.get<double>();
+    r.clusters.resize(in.get<std::uint32_t>());
+    for (double& m : r.clusters) m = in.get<double>();
   }
   return rows;
 }

@@ -87,6 +87,9 @@ class Trial {
     drift_ = w.search.drift_velocity != Vec3::Zero() || w.search.drift_noise > 0;
     drift_rng_ = Rng(seed, Stream::Wind);
     sense_.restart_distance = w.search.restart_distance;
+    if (destructive_ && w.search.collect == CollectRule::Path)
+      agent_->set_pickup(w.search.collect_radius,
+                         [this](const Pickup& k) { take(k.id, k.t, k.p, k.distance); });
   }
 
   TrialResult run() {
@@ -202,12 +205,12 @@ class Trial {
     }
   }
 
-  // Goes to reward id until it is within collect_radius. False if the time ran out or the
+  // Goes to reward id until it is within `radius` of it. False if the time ran out or the
   // vehicle failed (finished() or the status then says which).
-  bool approach(RewardId id) {
+  bool approach(RewardId id, double radius) {
     event(EventKind::Approach, id);
-    const MoveResult m = agent_->approach(s_, field_.offset_to(s_.p, id), w_.search.collect_radius,
-                                          field_, w_.stop.max_time, traj_);
+    const MoveResult m =
+        agent_->approach(s_, field_.offset_to(s_.p, id), radius, field_, w_.stop.max_time, traj_);
     if (m.end == LegEnd::Failed) fail();
     return m.end == LegEnd::Completed;
   }
@@ -221,11 +224,11 @@ class Trial {
   void collect_from(RewardId target) {
     event(EventKind::ModeCollect, target);
     if (!destructive_) {
-      // Non-destructive (Viswanathan et al.): visit the detected reward; the next flight
-      // starts there, blind to it until the searcher is r_o away. Every visited reward
-      // keeps that rule, not only the last: two rewards within r_d of each other would
-      // otherwise hold the searcher in an endless back-and-forth of visits.
-      if (approach(target)) {
+      // Non-destructive (Viswanathan et al.): fly to the detected reward itself and visit
+      // it; the next flight starts there, blind to it until the searcher is r_o away.
+      // Every visited reward keeps that rule, not only the last: two rewards within r_d
+      // of each other would otherwise hold the searcher in an endless back-and-forth.
+      if (approach(target, 0.0)) {
         take(target);
         if (std::find(sense_.hidden.begin(), sense_.hidden.end(), target) == sense_.hidden.end())
           sense_.hidden.push_back(target);
@@ -234,11 +237,16 @@ class Trial {
       return;
     }
     for (;;) {
-      if (!approach(target)) return;  // out of time; finished() reports it
-      take(target);
-      field_.within(s_.p, w_.search.collect_radius, seen_);
-      by_id(seen_);  // collected in id order (a few at most)
-      for (const auto& v : seen_) take(v.id);
+      // Under `path` the target may have been picked up on the way already.
+      if (field_.alive(target)) {
+        if (!approach(target, w_.search.collect_radius)) return;  // finished() reports it
+        if (field_.alive(target)) take(target);
+        if (w_.search.collect == CollectRule::Arrival) {
+          field_.within(s_.p, w_.search.collect_radius, seen_);
+          by_id(seen_);  // collected in id order (a few at most)
+          for (const auto& v : seen_) take(v.id);
+        }
+      }
       if (finished()) return;
       field_.within(s_.p, w_.search.detection_radius, seen_);
       if (seen_.empty()) break;
@@ -248,8 +256,11 @@ class Trial {
     event(EventKind::ModeForage, kNone);
   }
 
-  // Collects (DF) or visits (NDF) a reward.
-  void take(RewardId id) {
+  // Collects (DF) or visits (NDF) a reward where the searcher is now.
+  void take(RewardId id) { take(id, s_.t, s_.p, s_.distance); }
+
+  // The same at a given time, position and distance travelled (a pick-up on the way).
+  void take(RewardId id, double t, const Vec3& p, double distance) {
     const auto i = static_cast<std::size_t>(id);
     bool first = true;
     if (destructive_) {
@@ -259,16 +270,20 @@ class Trial {
       visited_[i] = 1;
     }
     ++r_.visits;
-    event(destructive_ ? EventKind::Collect : EventKind::Visit, id);
+    event(destructive_ ? EventKind::Collect : EventKind::Visit, id, t, p);
     if (!first) return;
     ++r_.rewards_collected;
-    if (opt_.full_logs) r_.first_collected[i] = s_.t;
+    if (opt_.full_logs) r_.first_collected[i] = t;
     const int c = field_.reward(id).cluster;
     if (c < 0) return;
     auto& cs = r_.clusters[static_cast<std::size_t>(c)];
+    if (cs.collected == 0) {
+      cs.first_collection_time = t;
+      cs.first_collection_distance = distance;
+    }
     if (++cs.collected == cs.count) {
-      cs.depleted_time = s_.t;
-      event(EventKind::ClusterDepleted, id);
+      cs.depleted_time = t;
+      event(EventKind::ClusterDepleted, id, t, p);
     }
   }
 
@@ -312,10 +327,11 @@ class Trial {
     event(EventKind::ClusterFound, id);
   }
 
-  void event(EventKind k, RewardId id) {
+  void event(EventKind k, RewardId id) { event(k, id, s_.t, s_.p); }
+  void event(EventKind k, RewardId id, double t, const Vec3& p) {
     if (!opt_.full_logs) return;
     const int c = id == kNone ? -1 : field_.reward(id).cluster;
-    r_.events.push_back({s_.t, k, id, c, s_.p});
+    r_.events.push_back({t, k, id, c, p});
   }
 
   const World& w_;

@@ -245,6 +245,9 @@ std::vector<Problem> validate(World& w) {
   }
   if (w.search.policy == Policy::Lawnmower && w.search.foraging == Foraging::NonDestructive)
     c.fail("search.policy", "lawnmower supports destructive foraging only");
+  if (w.search.collect != CollectRule::Picked && w.search.foraging == Foraging::NonDestructive)
+    c.fail("search.collect",
+           "applies to destructive foraging only (non-destructive visits take the picked reward)");
   return problems;
 }
 
@@ -274,6 +277,17 @@ const char* to_string(Policy p) {
 }
 const char* to_string(Foraging f) {
   return f == Foraging::Destructive ? "destructive" : "non_destructive";
+}
+const char* to_string(CollectRule c) {
+  switch (c) {
+    case CollectRule::Picked:
+      return "picked";
+    case CollectRule::Arrival:
+      return "arrival";
+    case CollectRule::Path:
+      return "path";
+  }
+  return "?";
 }
 const char* to_string(StopWhen s) {
   switch (s) {

@@ -33,7 +33,8 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"rewards.poisson", {"density"}},
       {"search",
        {"policy", "mu", "min_flight", "max_flight", "detection_radius", "collect_radius",
-        "restart_distance", "foraging", "speed", "step_length", "step_distribution", "drift"}},
+        "restart_distance", "foraging", "collect", "speed", "step_length", "step_distribution",
+        "drift"}},
       {"agent",
        {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
         "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance"}},
@@ -311,6 +312,9 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = s["foraging"])
       d.foraging =
           r.choice(n, "search.foraging", {Foraging::Destructive, Foraging::NonDestructive});
+    if (auto n = s["collect"])
+      d.collect = r.choice(n, "search.collect",
+                           {CollectRule::Picked, CollectRule::Arrival, CollectRule::Path});
     if (auto n = s["speed"]) d.speed = r.number(n, "search.speed");
     if (auto n = s["step_length"]) d.step_length = r.number(n, "search.step_length");
     if (auto n = s["step_distribution"])
@@ -704,6 +708,7 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {"collect_radius", s.collect_radius},
         {"restart_distance", s.restart_distance},
         {"foraging", to_string(s.foraging)},
+        {"collect", to_string(s.collect)},
         {"speed", s.speed},
         {"step_length", s.step_length},
         {"step_distribution", to_string(s.step_distribution)},

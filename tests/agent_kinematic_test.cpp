@@ -138,5 +138,46 @@ TEST(KinematicAgent, VisitedRewardHiddenUntilLeftBehind) {
   EXPECT_EQ(near.hidden.size(), 1u);
 }
 
+TEST(KinematicAgent, HiddenRewardLeftBehindIsReleasedOnALegCutByADetection) {
+  // r_d = r_o = 1. Reward 0 (just visited, hidden) sits at the start; the leg leaves its
+  // restart ball at x = 1 and is then cut by reward 1 at x = 5 - sqrt(0.75). The next leg
+  // starts from there, so reward 0 must already be released: it is 4.1 m away, and a
+  // later flight back past it must detect it.
+  Fixture f("truncate", {{0, 0, 0}, {5, 0.5, 0}});
+  AgentState s;
+  Sensing sense{1.0, {0}, 1.0};
+  const auto m = f.agent.move(s, Vec3::UnitX(), 9, f.field, sense, 100, Mode::Forage, nullptr);
+  ASSERT_EQ(m.end, LegEnd::Detection);
+  EXPECT_EQ(m.hit.id, 1);
+  EXPECT_NEAR(s.p.x(), 5 - std::sqrt(0.75), 1e-12);
+  EXPECT_TRUE(sense.hidden.empty());
+  // Still inside its ball when the leg is cut: it stays hidden.
+  Fixture g("truncate", {{0, 0, 0}, {1.2, 0.5, 0}});
+  AgentState t;
+  Sensing near{1.0, {0}, 1.0};
+  const auto n = g.agent.move(t, Vec3::UnitX(), 9, g.field, near, 100, Mode::Forage, nullptr);
+  ASSERT_EQ(n.end, LegEnd::Detection);
+  EXPECT_LT(t.p.x(), 1.0);
+  EXPECT_EQ(near.hidden.size(), 1u);
+}
+
+TEST(KinematicAgent, PickUpsAlongTheWayComeInPathOrder) {
+  // Three rewards near the x axis; one 0.3 m off it (inside a 0.5 m pick-up radius), one
+  // 0.6 m off (outside), one on it; and one behind the start.
+  Fixture f("truncate", {{4, 0.3, 0}, {2, 0.6, 0}, {6, 0, 0}, {-3, 0, 0}});
+  std::vector<Pickup> got;
+  f.agent.set_pickup(0.5, [&](const Pickup& k) { got.push_back(k); });
+  AgentState s;
+  Sensing none;
+  f.agent.move(s, Vec3::UnitX(), 8, f.field, none, 100, Mode::Collect, nullptr);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].id, 0);
+  EXPECT_NEAR(got[0].p.x(), 4 - std::sqrt(0.25 - 0.09), 1e-12);
+  EXPECT_NEAR(got[0].t, got[0].p.x() / 2, 1e-12);  // speed 2
+  EXPECT_NEAR(got[0].distance, got[0].p.x(), 1e-12);
+  EXPECT_EQ(got[1].id, 2);
+  EXPECT_NEAR(got[1].p.x(), 5.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace levysim

@@ -186,5 +186,33 @@ search: {detection_radius: 1}
   EXPECT_NE(place_rewards(w, 4)[77].position, r[77].position);
 }
 
+TEST(PlaceRewards, PeriodicClustersWrapAcrossTheEdge) {
+  // A uniform disc of radius 10 centred on the periodic edge x = 100: on a torus it
+  // continues across, so half its points lie near x = -100 (binomial SE), and every point
+  // is within 10 m of the centre in the periodic metric. Behind a wall they are redrawn.
+  const std::string text = R"(
+dimensions: 2
+arena: {min: [-100, -100], max: [100, 100], boundary: BOUNDARY}
+rewards: {clusters: [{center: [100, 0], radius: 10, count: 4000}]}
+search: {detection_radius: 1}
+)";
+  auto load = [&](const std::string& b) {
+    std::string t = text;
+    t.replace(t.find("BOUNDARY"), 8, b);
+    return load_world_text(t, "test");
+  };
+  const World w = load("periodic");
+  const RewardField field(w, place_rewards(w, 5));
+  int across = 0;
+  for (std::size_t i = 0; i < field.size(); ++i) {
+    const Vec3 p = field.reward(static_cast<RewardId>(i)).position;
+    ASSERT_TRUE(p.x() >= -100 && p.x() < 100) << p.x();
+    ASSERT_LE(field.offset_to(Vec3(100, 0, 0), static_cast<RewardId>(i)).norm(), 10 + 1e-9);
+    across += p.x() < 0;
+  }
+  EXPECT_NEAR(across / 4000.0, 0.5, 4 * std::sqrt(0.25 / 4000));
+  for (const auto& r : place_rewards(load("truncate"), 5)) ASSERT_GE(r.position.x(), 90.0);
+}
+
 }  // namespace
 }  // namespace levysim

@@ -228,6 +228,113 @@ stop: {max_time: 5000, when: max_time}
   }
 }
 
+TEST(Trial, NonDestructiveVisitsEndAtTheReward) {
+  // Viswanathan's searcher flies to the target itself: every visit is made at distance 0
+  // (not collect_radius short), and the next flight starts there.
+  const World w = paper("viswanathan_nondestructive", {"search.collect_radius=0.6"});
+  const TrialResult r = run_trial(w, 3);
+  const RewardField field(w, r.rewards);
+  int visits = 0;
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    const auto& e = r.events[k];
+    if (e.kind != EventKind::Visit) continue;
+    ++visits;
+    ASSERT_LT(field.offset_to(e.p, e.reward).norm(), 1e-9) << "visit " << visits;
+  }
+  EXPECT_GT(visits, 100);
+}
+
+TEST(Trial, PickedRuleCollectsOnlyThePickedReward) {
+  // The paper's Mode B: one collection per approach, of the approached reward; `arrival`
+  // collects more per approach in a dense cluster; `path` collects what it passes.
+  const World w = paper("paper_two_clusters", {"stop.max_time=3000"});
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const TrialResult r = run_trial(w, seed);
+    RewardId target = kNone;
+    int approaches = 0, collects = 0;
+    for (const auto& e : r.events) {
+      if (e.kind == EventKind::Approach) target = e.reward, ++approaches;
+      if (e.kind == EventKind::Collect) {
+        ++collects;
+        ASSERT_EQ(e.reward, target) << "seed " << seed << " at t = " << e.t;
+        target = kNone;  // one collection per approach
+      }
+    }
+    // The last approach may be cut by the time limit.
+    EXPECT_EQ(collects, approaches - (r.status == Status::MaxTime ? 1 : 0));
+    EXPECT_GT(collects, 300);
+    check_destructive_invariants(w, r);
+  }
+  World arrival = w, path = w;
+  arrival.search.collect = CollectRule::Arrival;
+  path.search.collect = CollectRule::Path;
+  auto per_approach = [](const TrialResult& r) {
+    double a = 0, c = 0;
+    for (const auto& e : r.events) {
+      a += e.kind == EventKind::Approach;
+      c += e.kind == EventKind::Collect;
+    }
+    return c / a;
+  };
+  EXPECT_GT(per_approach(run_trial(arrival, 1)), 1.2);
+  const TrialResult rp = run_trial(path, 1);
+  EXPECT_GT(per_approach(rp), 1.2);
+  check_destructive_invariants(path, rp);
+  // `path`: no reward alive at the time comes within collect_radius of a segment.
+  for (std::size_t k = 1; k < rp.trajectory.size(); ++k) {
+    const auto& a = rp.trajectory[k - 1];
+    const auto& b = rp.trajectory[k];
+    for (std::size_t i = 0; i < rp.rewards.size(); ++i) {
+      const double tc = rp.first_collected[i];
+      if (!std::isnan(tc) && tc <= b.t) continue;
+      ASSERT_GT(segment_distance(rp.rewards[i].position, a.p, b.p), w.search.collect_radius - 1e-9)
+          << "reward " << i << " passed on segment " << k;
+    }
+  }
+}
+
+TEST(Trial, PickedRuleAgreesWithAnIndependentImplementationOfThePaper) {
+  // An independent implementation of the paper's rule (pick one reward in range, go to
+  // it, collect only it) completes paper_two_clusters in 7048 +- 118 s (mean and standard
+  // error over 200 seeds). levysim's default must agree within 4 combined standard errors.
+  const World w = paper("paper_two_clusters");
+  std::vector<double> t;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const TrialResult r = run_trial(w, seed, TrialOptions{.full_logs = false});
+    ASSERT_EQ(r.status, Status::Completed);
+    t.push_back(r.time);
+  }
+  const double m = test::mean(t), se = std::sqrt(test::variance(t) / static_cast<double>(t.size()));
+  EXPECT_NEAR(m, 7048, 4 * std::hypot(se, 118.0)) << "levysim: " << m << " +- " << se;
+}
+
+TEST(Trial, FirstCollectionTimeIsTheClustersFirstCollection) {
+  // In the 3D world clusters 1 and 2 lie closer than r_d: cluster 2 is often "detected"
+  // from inside cluster 1. Its first collection comes only when one of its rewards is
+  // collected, at or after the detection.
+  const World w = paper("paper_four_clusters_3d", {"stop.max_time=20000"});
+  int early = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const TrialResult r = run_trial(w, seed);
+    std::vector<double> first(r.clusters.size(), kNaN);
+    std::vector<double> dist(r.clusters.size(), kNaN);
+    for (const auto& e : r.events)
+      if (e.kind == EventKind::Collect && std::isnan(first[e.cluster])) first[e.cluster] = e.t;
+    for (std::size_t c = 0; c < r.clusters.size(); ++c) {
+      const auto& cs = r.clusters[c];
+      if (std::isnan(first[c])) {
+        EXPECT_TRUE(std::isnan(cs.first_collection_time));
+        continue;
+      }
+      EXPECT_EQ(cs.first_collection_time, first[c]) << "seed " << seed << " cluster " << c;
+      EXPECT_GE(cs.first_collection_time, cs.first_detection_time);
+      EXPECT_GE(cs.first_collection_distance, cs.first_detection_distance);
+      early += cs.first_collection_time > cs.first_detection_time + 100;
+    }
+  }
+  EXPECT_GT(early, 0);  // the two definitions do differ
+}
+
 TEST(Trial, SameSeedGivesByteIdenticalFilesOtherSeedsDiffer) {
   const fs::path tmp = fs::temp_directory_path() / fmt::format("levysim_det_{}", ::getpid());
   const World w = paper("paper_two_clusters");
@@ -246,6 +353,20 @@ TEST(Trial, GoldenSummaryPinsAShortRun) {
   // A change that moves any number here changes what users get for the same seed: if it
   // is meant, update the pins and say so in the commit.
   const World w = paper("paper_two_clusters", {"stop.max_time=2000"});
+  const TrialResult r = run_trial(w, 1, TrialOptions{.full_logs = false});
+  EXPECT_EQ(r.status, Status::MaxTime);
+  EXPECT_EQ(r.flights, 32);
+  EXPECT_EQ(r.rewards_collected, 523);
+  EXPECT_NEAR(r.clusters[1].first_detection_time, 544.2283678635403, 1e-9);
+  EXPECT_NEAR(r.clusters[1].first_collection_time, 548.9783678635403, 1e-9);
+  EXPECT_TRUE(std::isnan(r.clusters[0].first_detection_time));
+  EXPECT_TRUE(std::isnan(r.clusters[0].first_collection_time));
+}
+
+TEST(Trial, ArrivalRuleReproducesTheRunsOfBeforeTheCollectKey) {
+  // `search.collect: arrival` is what levysim did before the key existed (and before the
+  // default became the paper's `picked`): these are the pins of that version.
+  const World w = paper("paper_two_clusters", {"stop.max_time=2000", "search.collect=arrival"});
   const TrialResult r = run_trial(w, 1, TrialOptions{.full_logs = false});
   EXPECT_EQ(r.status, Status::MaxTime);
   EXPECT_EQ(r.flights, 41);

@@ -5,6 +5,7 @@
 /// rule; sensing is continuous along every segment.
 
 #include <algorithm>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,15 @@ inline double distance_to_boundary(const World& w, const Vec3& p, const Vec3& d,
   return best;
 }
 
+/// A reward that came within the pick-up radius on the way (`search.collect: path`): where
+/// and when the searcher first came within that radius of it.
+struct Pickup {
+  RewardId id;
+  double t;         ///< s
+  Vec3 p;           ///< searcher position, m
+  double distance;  ///< m travelled by then
+};
+
 /// What carries the searcher: the exact point (KinematicAgent) or a flown vehicle
 /// (QuadrotorAgent, agent_quadrotor.hpp). The trial drives either through this.
 class Agent {
@@ -101,6 +111,28 @@ class Agent {
 
   /// Why the last Failed move failed ("crashed: ...", "lost_control: ...").
   virtual std::string failure() const { return {}; }
+
+  /// Every move and approach from now on reports, through `sink` and in the order they
+  /// are met, the alive rewards whose ball of `radius` its path enters (the sink may
+  /// remove them from the field; removed ones are not reported). radius <= 0: none.
+  void set_pickup(double radius, std::function<void(const Pickup&)> sink) {
+    pickup_radius_ = radius;
+    pickup_ = std::move(sink);
+  }
+
+ protected:
+  /// Reports the pick-ups along the straight segment p0 + u d, u in [0, length], flown
+  /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
+  /// u_in = max(0, along - sqrt(r^2 - perp^2)), ties by id.
+  void pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
+                     double t0, double dist0, double speed);
+  bool picking_up() const { return pickup_radius_ > 0; }
+
+ private:
+  double pickup_radius_ = 0;
+  std::function<void(const Pickup&)> pickup_;
+  std::vector<RewardId> near_;
+  std::vector<std::pair<double, RewardId>> order_;
 };
 
 class KinematicAgent final : public Agent {

@@ -84,7 +84,8 @@ class QuadrotorAgent final : public Agent {
   std::vector<VehicleSample>* samples_ = nullptr;
   const std::atomic<bool>* cancel_ = nullptr;
   std::vector<Hidden> hidden_;
-  std::vector<RewardId> candidates_;  // rewards near the current leg
+  const RewardField* field_ = nullptr;  // the trial's, for pick-ups on every step
+  std::vector<RewardId> candidates_;    // rewards near the current leg
   std::optional<WindField> wind_;
   BodyState nav_;             // the believed state (position, velocity)
   Vec3 bias_ = Vec3::Zero();  // odometry velocity bias, m/s

@@ -59,7 +59,11 @@ struct ClusterStats {
   std::int64_t collected = 0;              ///< unique rewards collected (visited, in NDF)
   double first_detection_time = kNaN;      ///< s; first reward of it within r_d; NaN: never
   double first_detection_distance = kNaN;  ///< m travelled by then
-  double depleted_time = kNaN;             ///< s; last reward collected; NaN: never
+  /// s; its first reward collected (DF) or visited (NDF); NaN: never. Unlike the detection
+  /// time, this cannot be set from a neighbouring cluster while collecting there.
+  double first_collection_time = kNaN;
+  double first_collection_distance = kNaN;  ///< m travelled by then
+  double depleted_time = kNaN;              ///< s; last reward collected; NaN: never
 };
 
 struct FlightRecord {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@ namespace levysim {
 enum class Boundary { Truncate, Reflect, Periodic };
 enum class Policy { Levy, Brownian, Ballistic, Lawnmower };
 enum class Foraging { Destructive, NonDestructive };
+/// Which rewards Mode B collects (destructive foraging).
+enum class CollectRule {
+  Picked,   ///< only the picked target (the paper's rule; the default)
+  Arrival,  ///< the target and every alive reward within collect_radius where the searcher arrives
+  Path,     ///< every alive reward that comes within collect_radius anywhere on the flown path
+};
 enum class StopWhen { AllCollected, AllClustersFound, MaxTime };
 enum class ClusterShape { Uniform, Gaussian };
 enum class StepDistribution { Exponential, Gaussian };
@@ -54,7 +61,8 @@ struct SearchDef {
   double collect_radius = 0.5;   ///< m
   double restart_distance = -1;  ///< m (r_o); resolved to detection_radius when not set
   Foraging foraging = Foraging::Destructive;
-  double speed = 2.0;       ///< m/s, cruise speed
+  CollectRule collect = CollectRule::Picked;  ///< destructive foraging only
+  double speed = 2.0;                         ///< m/s, cruise speed
   double step_length = -1;  ///< m; brownian mean step; resolved to detection_radius
   StepDistribution step_distribution = StepDistribution::Exponential;
   /// The idealized searcher's drift: each flight's ground velocity is speed * d plus
@@ -84,10 +92,11 @@ struct AgentDef {
   double log_rate = 50;        ///< Hz: trajectory.csv rows
   double acceleration = 2.0;   ///< m/s^2: reference acceleration at leg start and stop
   YawMode yaw = YawMode::Hold;
-  double crash_speed = 1.0;   ///< m/s: touching the ground faster is a crash
-  double lost_tilt = 1.4;     ///< rad (80 degrees): more is lost control
-  double lost_rate = 35;      ///< rad/s: spinning faster is lost control
-  double lost_distance = 10;  ///< m from the reference or outside the arena: lost control
+  double crash_speed = 1.0;  ///< m/s: touching the ground faster is a crash
+  double lost_tilt =
+      80 * std::numbers::pi / 180;  ///< rad (80 degrees exactly): more is lost control
+  double lost_rate = 35;            ///< rad/s: spinning faster is lost control
+  double lost_distance = 10;        ///< m from the reference or outside the arena: lost control
 };
 
 struct StopDef {
@@ -135,6 +144,7 @@ std::vector<Problem> validate(World& world);
 const char* to_string(Boundary b);
 const char* to_string(Policy p);
 const char* to_string(Foraging f);
+const char* to_string(CollectRule c);
 const char* to_string(StopWhen s);
 const char* to_string(ClusterShape c);
 const char* to_string(StepDistribution s);
