@@ -46,6 +46,7 @@ void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W, const BodyStat
     return;
   }
   physics_.apply(body_, force_W, got.torque_B);
+  descent_before_ = -state_.v_W.z();
   physics_.step(dt_);
   energy_ += rotor_power(w_, v) * dt_;
   ++steps_;

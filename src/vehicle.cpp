@@ -90,24 +90,25 @@ Vec4 Mixer::rotor_speeds(const Wrench& want) const {
   const double F = std::clamp(want.thrust, 4 * t_min_, 4 * t_max_);
   Vec4 t = thrusts(F, want.torque_B);
   if (!feasible(t)) {
-    // Largest k in [0, 1] for which the scaled part stays feasible (bisection on a
-    // convex set: feasibility is monotone in k once k = 0 is feasible).
-    auto largest = [&](auto make) {
-      if (!feasible(make(0.0))) return 0.0;
-      double lo = 0, hi = 1;
-      for (int i = 0; i < 30; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (feasible(make(mid)) ? lo : hi) = mid;
+    // Thrusts are affine in a scale k of a torque part: t(k) = t(0) + k dt. The largest
+    // feasible k in [0, 1] is exact, rotor by rotor (t(0) is feasible: the collective
+    // thrust alone is split evenly and clamped above).
+    auto largest = [&](const Vec4& t0, const Vec4& t1) {
+      double k = 1;
+      for (int i = 0; i < 4; ++i) {
+        const double dt = t1[i] - t0[i];
+        if (dt > 0) k = std::min(k, (t_max_ - t0[i]) / dt);
+        if (dt < 0) k = std::min(k, (t_min_ - t0[i]) / dt);
       }
-      return lo;
+      return std::max(0.0, k);
     };
     const Vec3 rp(want.torque_B.x(), want.torque_B.y(), 0);
-    const double k_rp = largest([&](double k) { return thrusts(F, k * rp); });
+    const Vec4 t_f = thrusts(F, Vec3::Zero()), t_rp = thrusts(F, rp);
+    const double k_rp = largest(t_f, t_rp);
     if (k_rp < 1) {
       t = thrusts(F, k_rp * rp);  // roll/pitch scaled, no yaw
     } else {
-      const double k_yaw =
-          largest([&](double k) { return thrusts(F, rp + Vec3(0, 0, k * want.torque_B.z())); });
+      const double k_yaw = largest(t_rp, t);
       t = thrusts(F, rp + Vec3(0, 0, k_yaw * want.torque_B.z()));
     }
   }

@@ -102,6 +102,22 @@ TEST(QuadrotorTrial, ShortFlightIsByteIdenticalForTheSameSeed) {
   fs::remove_all(tmp);
 }
 
+TEST(QuadrotorTrial, SkimmingTheGroundFastIsNoCrash) {
+  // Flown 2 cm above its collision radius over a ground plane, the vehicle touches the
+  // ground while cruising at 2 m/s, with no speed to speak of into it: no crash (the old
+  // rule took |v| on touching and crashed it).
+  const std::vector<std::string> skim = {"arena.ground_z=0", "arena.altitude=0.065",
+                                         "stop.max_time=60"};
+  const TrialResult r = run_trial(paper("paper_two_clusters", skim), 1, {.full_logs = false});
+  EXPECT_NE(r.status, Status::Crashed) << r.failure;
+  EXPECT_DOUBLE_EQ(r.time, 60.0) << r.failure;
+  // It does touch: with a crash speed of almost nothing the same flight is a crash.
+  auto touchy = skim;
+  touchy.push_back("agent.crash_speed=0.0001");
+  const TrialResult t = run_trial(paper("paper_two_clusters", touchy), 1, {.full_logs = false});
+  EXPECT_EQ(t.status, Status::Crashed) << t.failure;
+}
+
 TEST(QuadrotorTrial, LosingControlEndsWithAStatusNotACrash) {
   const TrialResult lost =
       run_trial(paper("paper_two_clusters", {"agent.lost_distance=0.001", "stop.max_time=60"}), 1);

@@ -6,6 +6,7 @@
 
 #include "levysim/quadrotor.hpp"
 #include "levysim/reference.hpp"
+#include "levysim/world.hpp"
 
 namespace levysim {
 namespace {
@@ -14,6 +15,27 @@ QuadrotorConfig config(const VehicleParams& v) {
   QuadrotorConfig c;
   c.vehicle = v;
   return c;
+}
+
+TEST(Controller, TiltLimitsDefaultToExactDegrees) {
+  EXPECT_DOUBLE_EQ(ControllerGains{}.max_tilt, 35 * M_PI / 180);
+  EXPECT_DOUBLE_EQ(AgentDef{}.lost_tilt, 80 * M_PI / 180);
+}
+
+TEST(Controller, ImpactSpeedIsTheDescentBeforeContact) {
+  // Pulled down from 5 m towards a reference deep below the ground: at the first step
+  // that touches, Bullet's contact solve has already taken the downward speed out of the
+  // state, so the impact is read from the step before.
+  QuadrotorConfig c = config(crazyflie());
+  c.ground_z = 0.0;
+  QuadrotorSim q(c, Vec3(0, 0, 5));
+  Reference down;
+  down.p = Vec3(0, 0, -50);
+  int i = 0;
+  while (!q.touching_ground() && i++ < 5000) q.step(down);
+  ASSERT_TRUE(q.touching_ground());
+  EXPECT_GT(q.descent_before_step(), 4.5);  // at least a 1.05 m free fall's speed
+  EXPECT_LT(std::abs(q.state().v_W.z()), 0.5 * q.descent_before_step());
 }
 
 TEST(Controller, HoverHoldsAtTheAnalyticRotorSpeed) {

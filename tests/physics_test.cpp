@@ -49,6 +49,26 @@ TEST(Physics, SpinKeepsItsRateAndTorqueAcceleratesAboutTheRightAxis) {
   EXPECT_NEAR(w.state(b).omega_B.z(), 3.0, 1e-6);
 }
 
+TEST(Physics, AttitudeIntegrationIsExactOnlyBelowAQuarterPiPerStep) {
+  // Bullet clamps |omega| to (pi/2) / dt, but integrates the attitude exactly only while
+  // |omega| dt stays below pi/4 (btTransformUtil's ANGULAR_MOTION_THRESHOLD): 785 rad/s
+  // at 1 kHz. Above it the angle is clamped inside the quaternion update: a body at
+  // 1000 rad/s (1 rad a step) turns 0.971 rad, and its rate is left at 1000.
+  auto turn = [](double rate) {
+    PhysicsWorld w(0.0);
+    BodyState s0;
+    s0.omega_B = Vec3(0, 0, rate);
+    const int b = w.add_body(1.0, Vec3(0.01, 0.01, 0.02), 0.1, s0);
+    w.step(dt);
+    EXPECT_NEAR(w.state(b).omega_B.z(), rate, 1e-9);
+    return w.state(b).q_WB.angularDistance(Eigen::Quaterniond::Identity());
+  };
+  EXPECT_NEAR(turn(700.0), 0.7, 1e-9);
+  EXPECT_NEAR(turn(780.0), 0.78, 1e-9);
+  EXPECT_GT(std::abs(turn(800.0) - 0.8), 1e-3);
+  EXPECT_NEAR(turn(1000.0), 0.9706, 1e-4);
+}
+
 TEST(Physics, ForcesLastOneStep) {
   PhysicsWorld w(0.0);
   const int b = w.add_body(2.0, Vec3(0.1, 0.1, 0.1), 0.1, BodyState{});

@@ -38,11 +38,42 @@ TEST(Mixer, SaturationKeepsThrustAndRollPitchBeforeYaw) {
   EXPECT_NEAR(got.thrust, hover, 1e-9);
   EXPECT_NEAR(got.torque_B.x(), 2e-4, 1e-9);
   EXPECT_GT(got.torque_B.z(), 0);
-  EXPECT_LT(got.torque_B.z(), 1e-3);
   // Speeds always within limits.
   const Vec4 w = m.rotor_speeds({10 * hover, Vec3(1, 1, 1)});
   EXPECT_LE(w.maxCoeff(), v.rotor_speed_max + 1e-9);
   EXPECT_GE(w.minCoeff(), v.rotor_speed_min - 1e-9);
+}
+
+TEST(Mixer, SaturatedYawIsTheFeasibleMaximumNotZero) {
+  // For the X layout, rotor i's thrust is t_i = F/4 + tau_x / (4 y_i) - tau_y / (4 x_i)
+  // + s_i tau_z / (4 c), with c = km / kf and yaw signs s_i. With F and the roll/pitch
+  // torque kept, the largest deliverable |tau_z| is 4 c times the smallest headroom:
+  // t_max - t_i(0) on the rotors whose thrust the yaw raises, t_i(0) - t_min on the others.
+  for (const auto& v : {crazyflie(), hummingbird()}) {
+    const Mixer m(v);
+    const double c = v.km / v.kf, F = v.mass * 9.81;
+    const double t_max = v.kf * v.rotor_speed_max * v.rotor_speed_max;
+    const double t_min = v.kf * v.rotor_speed_min * v.rotor_speed_min;
+    const auto r = v.rotor_positions();
+    const double s[4] = {-1, 1, -1, 1};
+    for (const Vec3& rp : {Vec3(0, 0, 0), Vec3(0.05, -0.02, 0), Vec3(-0.03, 0.04, 0)}) {
+      const Vec3 tau_rp = rp * F * v.arm;  // well inside the roll/pitch authority
+      for (double sign : {1.0, -1.0}) {
+        double headroom = 1e300;
+        for (std::size_t i = 0; i < 4; ++i) {
+          const double t0 = F / 4 + tau_rp.x() / (4 * r[i].y()) - tau_rp.y() / (4 * r[i].x());
+          headroom = std::min(headroom, s[i] * sign > 0 ? t_max - t0 : t0 - t_min);
+        }
+        const double expected = sign * 4 * c * headroom;
+        const Wrench got = m.wrench_from_speeds(
+            m.rotor_speeds({F, Vec3(tau_rp.x(), tau_rp.y(), sign * 100 * std::abs(expected))}));
+        EXPECT_NEAR(got.thrust, F, 1e-9 * F) << v.name;
+        EXPECT_NEAR(got.torque_B.x(), tau_rp.x(), 1e-9 * F * v.arm) << v.name;
+        EXPECT_NEAR(got.torque_B.y(), tau_rp.y(), 1e-9 * F * v.arm) << v.name;
+        EXPECT_NEAR(got.torque_B.z(), expected, 1e-9 * std::abs(expected)) << v.name;
+      }
+    }
+  }
 }
 
 TEST(Mixer, PositiveYawTorqueComesFromTheCounterClockwiseReaction) {

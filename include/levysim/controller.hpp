@@ -12,6 +12,8 @@
 /// e_R = 1/2 vee(R_d^T R - R^T R_d). Gains are normalised by mass and inertia, so one
 /// set serves vehicles of any size whose motors are fast enough.
 
+#include <numbers>
+
 #include <Eigen/Geometry>
 
 #include "levysim/physics.hpp"
@@ -20,15 +22,15 @@
 namespace levysim {
 
 struct ControllerGains {
-  Vec3 kp{4.0, 4.0, 6.0};         ///< position, 1/s^2
-  Vec3 kd{3.2, 3.2, 4.0};         ///< velocity, 1/s
-  Vec3 ki{0.5, 0.5, 1.0};         ///< integral, 1/s^3
-  double integral_limit = 2.0;    ///< m/s^2, cap on the integral term
-  double integral_band = 0.5;     ///< m: integrate only while |e_p| is below this
-  Vec3 k_att{9.0, 9.0, 3.0};      ///< attitude error to body rate, 1/s
-  Vec3 k_rate{22.0, 22.0, 8.0};   ///< rate error to angular acceleration, 1/s
-  double max_tilt = 0.61;         ///< rad (35 degrees)
-  double max_acceleration = 6.0;  ///< m/s^2, horizontal and vertical command limit
+  Vec3 kp{4.0, 4.0, 6.0};                         ///< position, 1/s^2
+  Vec3 kd{3.2, 3.2, 4.0};                         ///< velocity, 1/s
+  Vec3 ki{0.5, 0.5, 1.0};                         ///< integral, 1/s^3
+  double integral_limit = 2.0;                    ///< m/s^2, cap on the integral term
+  double integral_band = 0.5;                     ///< m: integrate only while |e_p| is below this
+  Vec3 k_att{9.0, 9.0, 3.0};                      ///< attitude error to body rate, 1/s
+  Vec3 k_rate{22.0, 22.0, 8.0};                   ///< rate error to angular acceleration, 1/s
+  double max_tilt = 35 * std::numbers::pi / 180;  ///< rad (35 degrees exactly)
+  double max_acceleration = 6.0;                  ///< m/s^2, horizontal and vertical command limit
 };
 
 /// What the vehicle should do now, in the world frame.

@@ -12,8 +12,11 @@
 /// - forces are cleared after every step: they are applied again before each step;
 /// - applyForce's offset is in world axes: levysim applies central forces and world
 ///   torques only;
-/// - Bullet clamps |omega| dt to pi/2 per step (1571 rad/s at 1 kHz), far above any
-///   rate a vehicle in control reaches; the quadrotor declares lost control long before.
+/// - Bullet clamps |omega| dt to pi/2 per step (1571 rad/s at 1 kHz), and integrates the
+///   attitude exactly only while |omega| dt < pi/4 (785 rad/s at 1 kHz): above that it
+///   clamps the angle inside the quaternion update (1000 rad/s turns 0.971 rad in a 1 ms
+///   step, not 1). Both lie far above any rate a vehicle in control reaches; the
+///   quadrotor declares lost control at 35 rad/s.
 
 #include <memory>
 #include <optional>

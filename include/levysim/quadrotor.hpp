@@ -44,6 +44,10 @@ class QuadrotorSim {
   std::int64_t steps() const { return steps_; }
   double energy() const { return energy_; }  ///< J of rotor mechanical work
   bool touching_ground() const { return physics_.touching_ground(body_); }
+  /// m/s: the speed into the ground (downward, -v_z) just before the last step. Bullet's
+  /// contact step removes that component, so after a touch the state no longer shows it:
+  /// an impact is judged by this.
+  double descent_before_step() const { return descent_before_; }
   const QuadrotorConfig& config() const { return cfg_; }
 
  private:
@@ -59,6 +63,7 @@ class QuadrotorSim {
   AttitudeTarget target_;
   Vec4 w_;
   double energy_ = 0;
+  double descent_before_ = 0;
   bool diverged_ = false;
   double motor_factor_ = 1;
   Vec3 drag_ff_ = Vec3::Zero();
