@@ -31,7 +31,13 @@ VehicleParams crazyflie() {
   v.name = "crazyflie";
   const double rpm2 = std::pow(60.0 / (2 * std::numbers::pi), 2);
   v.kf = 3.16e-10 * rpm2;
-  v.km = 7.94e-12 * rpm2;
+  // Yaw torque: Bitcraze's firmware and Foerster's system identification (ETH Zurich,
+  // 2015) give Q = 0.005964552 m x T. gym-pybullet-drones' km = 7.94e-12 N m/rpm^2 is 4.2
+  // times that and made the hover power 10.1 W, above the ~7.9 W a Crazyflie draws from
+  // its battery (250 mAh at 3.7 V for about 7 minutes); with this ratio it is 2.4 W.
+  v.km = 0.005964552 * v.kf;
+  // Motor time constant: RotorPy's Crazyflie (after Foerster 2015), 72 ms.
+  v.motor_time_constant = 0.072;
   v.rotor_speed_max = std::sqrt(2.25 * v.mass * 9.81 / (4 * v.kf));
   // gym-pybullet-drones' DRAG_COEFF, which multiplies the sum of rotor speeds in rad/s.
   v.rotor_drag = {9.1785e-7, 9.1785e-7, 10.311e-7};

@@ -11,6 +11,15 @@ TEST(Vehicle, PresetsMatchThePublishedFacts) {
   EXPECT_NEAR(cf.max_thrust() / (cf.mass * 9.81), 2.25, 1e-9);
   // Hover: sqrt(m g / (4 kf)) = sqrt(0.027 * 9.81 / (4 * 3.16e-10)) = 14476 rpm.
   EXPECT_NEAR(cf.hover_speed(9.81) * 60 / (2 * M_PI), 14476, 1);
+  // Yaw torque per thrust 0.005964552 m (Bitcraze firmware, Foerster 2015), so the hover
+  // shaft power is 0.005964552 m g w_hover = 2.40 W: below the ~7.9 W a Crazyflie draws
+  // electrically (250 mAh at 3.7 V in about 7 minutes), as it must be.
+  EXPECT_NEAR(cf.km / cf.kf, 0.005964552, 1e-15);
+  const double p_hover = rotor_power(Vec4::Constant(cf.hover_speed(9.81)), cf);
+  EXPECT_NEAR(p_hover, 0.005964552 * cf.mass * 9.81 * cf.hover_speed(9.81), 1e-12);
+  EXPECT_NEAR(p_hover, 2.40, 0.01);
+  EXPECT_LT(p_hover, 0.925 * 3600 / 420);
+  EXPECT_DOUBLE_EQ(cf.motor_time_constant, 0.072);
   const VehicleParams hb = hummingbird();
   EXPECT_NEAR(hb.hover_speed(9.81), std::sqrt(0.5 * 9.81 / (4 * 5.57e-6)), 1e-9);
 }

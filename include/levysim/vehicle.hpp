@@ -23,8 +23,8 @@ struct VehicleParams {
   Vec3 inertia{1.4e-5, 1.4e-5, 2.17e-5};  ///< principal moments, kg m^2
   double arm = 0.0397;                    ///< centre to rotor, m
   double kf = 2.88e-8;                    ///< thrust, N / (rad/s)^2
-  double km = 7.24e-10;                   ///< yaw torque, N m / (rad/s)^2
-  double motor_time_constant = 0.015;     ///< first-order lag, s
+  double km = 1.71873e-10;                ///< yaw torque, N m / (rad/s)^2 (0.005964552 m x kf)
+  double motor_time_constant = 0.072;     ///< first-order lag, s
   double rotor_speed_min = 0;             ///< rad/s
   double rotor_speed_max = 2274;          ///< rad/s
   Vec3 drag{3e-4, 3e-4, 6e-4};            ///< quadratic body drag, N / (m/s)^2, body axes
@@ -89,7 +89,8 @@ Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
 /// Rotor drag for rotor speeds w and air-relative velocity v_B (body axes), N.
 Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v);
 
-/// Rotor mechanical power sum(Q_i w_i) = km sum(w_i^3), W.
+/// Rotor mechanical (shaft) power sum(Q_i w_i) = km sum(w_i^3), W. A battery supplies more:
+/// this is before motor, driver and electronics losses, which levysim does not model.
 double rotor_power(const Vec4& w, const VehicleParams& v);
 
 }  // namespace levysim
