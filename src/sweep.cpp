@@ -313,29 +313,37 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
   write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
 }
 
+namespace {
+
+// The weighted quadratic fit over the 2 half + 1 points around the best value: the top of
+// the parabola and its height, or NaN when it has no interior maximum.
+std::pair<double, double> fit_window(const std::vector<double>& mu, const std::vector<double>& y,
+                                     const std::vector<double>& err, std::size_t half) {
+  const std::size_t best =
+      static_cast<std::size_t>(std::max_element(y.begin(), y.end()) - y.begin());
+  const std::size_t lo = best >= half ? best - half : 0, hi = std::min(mu.size(), best + half + 1);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double w = 1.0 / std::pow(std::max(err[i], 1e-12), 2);
+    const Eigen::Vector3d p(1, mu[i], mu[i] * mu[i]);
+    A += w * p * p.transpose();
+    b += w * p * y[i];
+  }
+  const Eigen::Vector3d c = A.ldlt().solve(b);
+  // No interior maximum (the parabola opens upwards, or its top lies outside the fitted
+  // points): there is no peak to report.
+  const double top = -c[1] / (2 * c[2]);
+  if (!(c[2] < 0) || top < mu[lo] || top > mu[hi - 1]) return {kNaN, kNaN};
+  return {top, c[0] - c[1] * c[1] / (4 * c[2])};
+}
+
+}  // namespace
+
 PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value,
                  const std::vector<double>& ci) {
   if (mu.size() < 3) throw std::invalid_argument("fit_peak needs at least three grid points");
-  const std::size_t best =
-      static_cast<std::size_t>(std::max_element(value.begin(), value.end()) - value.begin());
-  const std::size_t lo = best >= 4 ? best - 4 : 0, hi = std::min(mu.size(), best + 5);
-  auto fit = [&](const std::vector<double>& y) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double w = 1.0 / std::pow(std::max(ci[i], 1e-12), 2);
-      const Eigen::Vector3d p(1, mu[i], mu[i] * mu[i]);
-      A += w * p * p.transpose();
-      b += w * p * y[i];
-    }
-    const Eigen::Vector3d c = A.ldlt().solve(b);
-    // No interior maximum (the parabola opens upwards, or its top lies outside the
-    // fitted points): there is no peak to report.
-    const double top = -c[1] / (2 * c[2]);
-    if (!(c[2] < 0) || top < mu[lo] || top > mu[hi - 1]) return std::pair{kNaN, kNaN};
-    return std::pair{top, c[0] - c[1] * c[1] / (4 * c[2])};
-  };
-  const auto [m, peak] = fit(value);
+  const auto [m, peak] = fit_window(mu, value, ci, 4);
   if (std::isnan(m)) return {kNaN, kNaN, *std::max_element(value.begin(), value.end())};
   Rng rng(1);
   double s = 0, s2 = 0;
@@ -343,8 +351,8 @@ PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value
   int used = 0;
   for (int k = 0; k < n; ++k) {
     std::vector<double> y = value;
-    for (std::size_t i = lo; i < hi; ++i) y[i] += ci[i] / 1.96 * rng.normal();
-    const double v = fit(y).first;
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += ci[i] / 1.96 * rng.normal();
+    const double v = fit_window(mu, y, ci, 4).first;
     if (std::isnan(v)) continue;
     s += v, s2 += v * v;
     ++used;
@@ -354,14 +362,76 @@ PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value
   return {m, std::sqrt(std::max(0.0, s2 / used - mean * mean)), peak};
 }
 
+PeakFit bootstrap_mu_opt(const std::vector<double>& mu,
+                         const std::vector<std::vector<double>>& samples, int replicates,
+                         std::uint64_t seed) {
+  if (mu.size() < 3 || samples.size() != mu.size())
+    throw std::invalid_argument("bootstrap_mu_opt needs at least three grid points");
+  auto mean_se = [](const std::vector<double>& x, double& m, double& se) {
+    const double n = static_cast<double>(x.size());
+    m = 0;
+    for (double v : x) m += v;
+    m /= n;
+    double ss = 0;
+    for (double v : x) ss += (v - m) * (v - m);
+    se = x.size() > 1 ? std::sqrt(ss / (n - 1) / n) : 0;
+  };
+  std::vector<double> y(mu.size()), se(mu.size());
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    if (samples[i].empty()) throw std::invalid_argument("bootstrap_mu_opt: a point has no trials");
+    mean_se(samples[i], y[i], se[i]);
+  }
+  PeakFit f{kNaN, kNaN, *std::max_element(y.begin(), y.end())};
+  const auto [m, peak] = fit_window(mu, y, se, 4);
+  if (std::isnan(m)) return f;
+  f.mu_opt = m, f.peak = peak;
+  for (std::size_t half : {3, 4, 5}) {
+    const double v = fit_window(mu, y, se, half).first;
+    if (std::isnan(v)) continue;
+    f.window_min = std::isnan(f.window_min) ? v : std::min(f.window_min, v);
+    f.window_max = std::isnan(f.window_max) ? v : std::max(f.window_max, v);
+  }
+  Rng rng(seed);
+  std::vector<double> tops, yb(mu.size()), sb(mu.size()), x;
+  for (int b = 0; b < replicates; ++b) {
+    for (std::size_t i = 0; i < mu.size(); ++i) {
+      const auto& s = samples[i];
+      x.resize(s.size());
+      for (auto& v : x) v = s[rng.below(s.size())];
+      mean_se(x, yb[i], sb[i]);
+    }
+    const double v = fit_window(mu, yb, sb, 3 + rng.below(3)).first;
+    if (!std::isnan(v)) tops.push_back(v);
+  }
+  if (tops.size() < static_cast<std::size_t>(replicates) / 2) return f;
+  double s = 0, s2 = 0;
+  for (double v : tops) s += v, s2 += v * v;
+  const double n = static_cast<double>(tops.size()), mean = s / n;
+  f.standard_error = std::sqrt(std::max(0.0, (s2 - n * mean * mean) / (n - 1)));
+  std::sort(tops.begin(), tops.end());
+  f.lo95 = tops[static_cast<std::size_t>(0.025 * (n - 1))];
+  f.hi95 = tops[static_cast<std::size_t>(0.975 * (n - 1))];
+  return f;
+}
+
 std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<double>& lambdas,
                                    const GridAxis& mu_axis, int trials, int threads,
                                    double path_per_lambda, const std::string& out, bool quiet) {
   std::vector<MuOptRow> rows;
   std::string csv =
-      "lambda_over_rd,mu_opt,mu_opt_se,peak_lambda_eta,predicted_1_over_ln,predicted_1_over_ln2\n";
-  for (double L : lambdas) {
+      "lambda_over_rd,mu_opt,mu_opt_se,mu_opt_lo95,mu_opt_hi95,mu_opt_window_min,"
+      "mu_opt_window_max,peak_lambda_eta,predicted_1_over_ln,predicted_1_over_ln2\n";
+  // Every option checked before any sweep runs.
+  if (trials < 2)
+    throw std::invalid_argument(
+        "--trials: the study needs at least 2 trials per mu (it bootstraps)");
+  if (mu_axis.values.size() < 7)
+    throw std::invalid_argument(fmt::format(
+        "--grid: the study fits over up to 11 points and needs at least 7 values of mu, got {}",
+        mu_axis.values.size()));
+  for (double L : lambdas)
     if (!(L > 1)) throw std::invalid_argument(fmt::format("--lambdas: {} must exceed 1", L));
+  for (double L : lambdas) {
     const double density = 1.0 / (2 * L);
     const double half = std::sqrt(5000 / density) / 2;
     SweepOptions o;
@@ -380,23 +450,24 @@ std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<d
     o.out = (fs::path(out) / fmt::format("L{}", L)).string();
     o.resume = fs::exists(fs::path(o.out) / "sweep.db");
     run_sweep(o);
-    std::ifstream in(fs::path(o.out) / "summary.csv");
-    std::string header, line;
-    std::getline(in, header);
-    std::vector<double> mu, eta, ci;
-    while (std::getline(in, line)) {
-      std::vector<std::string> f;
-      std::stringstream ls(line);
-      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-      // point, search.mu, n, time_*, distance_*, rewards_collected_*, rewards_total_*, visits_*,
-      // flights_*, efficiency_*
-      mu.push_back(std::stod(f[1]));
-      eta.push_back(L * std::stod(f[f.size() - kStatuses.size() - 3]));
-      ci.push_back(L * std::stod(f[f.size() - kStatuses.size() - 1]));
+    // Per-trial efficiencies, by grid point, for the bootstrap.
+    const CsvTable t = read_csv_file((fs::path(o.out) / "trials.csv").string());
+    std::vector<double> mu;
+    std::vector<std::vector<double>> eta;
+    for (std::size_t k = 0; k < t.rows.size(); ++k) {
+      const auto point = static_cast<std::size_t>(t.number(k, "point"));
+      if (point >= mu.size()) {
+        mu.resize(point + 1, kNaN);
+        eta.resize(point + 1);
+      }
+      mu[point] = t.number(k, "search.mu");
+      const double e = t.number(k, "efficiency");
+      if (std::isfinite(e)) eta[point].push_back(L * e);
     }
-    MuOptRow r{L, fit_peak(mu, eta, ci), 2 - 1 / std::log(L), 2 - 1 / std::pow(std::log(L), 2)};
+    MuOptRow r{L, bootstrap_mu_opt(mu, eta), 2 - 1 / std::log(L), 2 - 1 / std::pow(std::log(L), 2)};
     rows.push_back(r);
-    csv += fmt::format("{},{},{},{},{},{}\n", L, r.fit.mu_opt, r.fit.standard_error, r.fit.peak,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", L, r.fit.mu_opt, r.fit.standard_error,
+                       r.fit.lo95, r.fit.hi95, r.fit.window_min, r.fit.window_max, r.fit.peak,
                        r.predicted_ln, r.predicted_ln2);
     if (!quiet && std::isnan(r.fit.mu_opt))
       fmt::print(
@@ -405,9 +476,11 @@ std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<d
           L);
     else if (!quiet)
       fmt::print(
-          "lambda/r_d {:>6g}: mu_opt {:.3f} +- {:.3f} (peak lambda*eta {:.3f}); 2 - 1/ln L = "
-          "{:.3f}, 2 - 1/ln^2 L = {:.3f}\n",
-          L, r.fit.mu_opt, r.fit.standard_error, r.fit.peak, r.predicted_ln, r.predicted_ln2);
+          "lambda/r_d {:>6g}: mu_opt {:.3f} +- {:.3f} (bootstrap 95%: {:.3f} to {:.3f}; fit "
+          "windows give {:.3f} to {:.3f}; peak lambda*eta {:.3f}); 2 - 1/ln L = {:.3f}, "
+          "2 - 1/ln^2 L = {:.3f}\n",
+          L, r.fit.mu_opt, r.fit.standard_error, r.fit.lo95, r.fit.hi95, r.fit.window_min,
+          r.fit.window_max, r.fit.peak, r.predicted_ln, r.predicted_ln2);
   }
   write_file_atomic((fs::path(out) / "study.csv").string(), csv);
   return rows;

@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+
 #include <sqlite3.h>
 #include <unistd.h>
+#include "stats.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
+#include "stats.hpp"
 
 namespace levysim {
 namespace {
@@ -322,11 +325,40 @@ TEST(Study, PeakFitRecoversAKnownOptimumAndRefusesNone) {
   EXPECT_TRUE(std::isnan(fit_peak(mu, up, ci).mu_opt));
 }
 
+TEST(Study, BootstrapErrorMatchesTheScatterOfRepeatedStudies) {
+  // 300 independent synthetic studies: 10 trials per mu on 1.1..3.0, lambda*eta =
+  // 1.2 - 0.5 (mu - 2)^2 plus noise of sd 0.15 per trial. The scatter of their mu_opt is
+  // the error a study should quote. The bootstrap's (which also varies the fit window)
+  // must match it within 30% (on this exact parabola the window adds little; on real
+  // curves, which are not parabolas, it moves mu_opt by more than the noise does).
+  std::vector<double> mu;
+  for (int k = 0; k <= 19; ++k) mu.push_back(1.1 + 0.1 * k);
+  Rng rng(7);
+  std::vector<double> est, boot;
+  for (int rep = 0; rep < 300; ++rep) {
+    std::vector<std::vector<double>> samples(mu.size());
+    for (std::size_t i = 0; i < mu.size(); ++i) {
+      for (int t = 0; t < 10; ++t)
+        samples[i].push_back(1.2 - 0.5 * (mu[i] - 2) * (mu[i] - 2) + 0.15 * rng.normal());
+    }
+    const PeakFit f = bootstrap_mu_opt(mu, samples, 300, static_cast<std::uint64_t>(rep) + 1);
+    if (std::isnan(f.mu_opt) || std::isnan(f.standard_error)) continue;
+    est.push_back(f.mu_opt);
+    boot.push_back(f.standard_error);
+    EXPECT_LE(f.lo95, f.mu_opt + 3 * f.standard_error);
+    EXPECT_GE(f.hi95, f.mu_opt - 3 * f.standard_error);
+    EXPECT_LE(f.window_min, f.window_max);
+  }
+  ASSERT_GT(est.size(), 280u);
+  const double scatter = std::sqrt(test::variance(est));
+  EXPECT_NEAR(test::mean(boot), scatter, 0.3 * scatter) << "true scatter " << scatter;
+}
+
 TEST(Study, MuOptRunsEndToEndOnASmallGrid) {
   TmpDir d;
   const auto rows =
       study_mu_opt(world("viswanathan_nondestructive"), {100},
-                   parse_grid_axis("search.mu=1.2:2.8:0.4"), 3, 2, 500, d.path.string(), true);
+                   parse_grid_axis("search.mu=1.2:2.8:0.2"), 3, 2, 300, d.path.string(), true);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_NEAR(rows[0].predicted_ln, 2 - 1 / std::log(100.0), 1e-12);
   EXPECT_NEAR(rows[0].predicted_ln2, 2 - 1 / std::pow(std::log(100.0), 2), 1e-12);

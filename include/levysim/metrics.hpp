@@ -16,8 +16,6 @@
 
 namespace levysim {
 
-inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 enum class Status {
   Completed,    ///< the stop rule was met (all collected, or all clusters found)
   MaxTime,      ///< stop.max_time reached

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "levysim/types.hpp"
+
 namespace levysim {
 
 /// One grid axis: a world key and its values as YAML scalars ("1.5", "levy").
@@ -98,12 +100,26 @@ std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
 
 /// mu_opt located by a fitted peak: a quadratic in mu fitted to lambda*eta, weighted by
 /// 1/ci95^2, over the nine grid points around the best one; its standard error from
-/// 2000 refits with each mean drawn within its interval (seeded).
+/// 2000 refits with each mean drawn within its interval (seeded). That error ignores the
+/// choice of fit window; bootstrap_mu_opt gives the honest one.
 struct PeakFit {
   double mu_opt, standard_error, peak;
+  double lo95 = kNaN, hi95 = kNaN;              ///< bootstrap percentile interval
+  double window_min = kNaN, window_max = kNaN;  ///< mu_opt over 7-, 9- and 11-point windows
 };
 PeakFit fit_peak(const std::vector<double>& mu, const std::vector<double>& value,
                  const std::vector<double>& ci95);
+
+/// mu_opt from per-trial values (`samples[i]` at grid point mu[i]): the 9-point fit of the
+/// means (weights 1/se^2), with the uncertainty of a bootstrap over trials that also
+/// varies the fit window: each of `replicates` resamples every point's trials with
+/// replacement and fits over 7, 9 or 11 points (drawn uniformly) around its best point.
+/// standard_error is the replicates' standard deviation, lo95/hi95 their 2.5% and 97.5%
+/// quantiles; window_min/max the spread of the point estimate over the three windows.
+/// NaN mu_opt: no interior maximum; NaN error: under half the replicates had one.
+PeakFit bootstrap_mu_opt(const std::vector<double>& mu,
+                         const std::vector<std::vector<double>>& samples, int replicates = 1000,
+                         std::uint64_t seed = 1);
 
 struct MuOptRow {
   double lambda_over_rd;

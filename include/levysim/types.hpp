@@ -17,5 +17,6 @@ using RewardId = std::int32_t;
 inline constexpr RewardId kNone = -1;
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace levysim

@@ -618,12 +618,13 @@ def check_event_grammar(a):
     A only for `path`), visit only in NDF; every approach's target is reached (its
     collect/visit) before the next approach or mode_forage; the first approach after a
     detect targets the detected reward; trajectory segments of positive duration carry
-    the mode the events say the searcher was in."""
+    the mode the events say the searcher was in; every Mode B episode has an approach."""
     state = "A"
     pending = None           # detected reward awaiting mode_collect
     target, reached = None, True
     after_detect = None
     mode_times = []          # (t, new mode)
+    n_approach = 1
     E = len(a.e_t)
     # Mode B at t = 0 without a detect is legal only at t = 0.
     for k in range(E):
@@ -655,6 +656,7 @@ def check_event_grammar(a):
             state = "B"
             mode_times.append((t, "collect"))
             target, reached = None, True
+            n_approach = 0
         elif kind == "approach":
             if state != "B":
                 a.bad("events.csv", where, f"approach of reward {r} in Mode A")
@@ -664,6 +666,7 @@ def check_event_grammar(a):
                 a.bad("events.csv", where, f"first approach after detect targets {r}, the detected reward is {after_detect}")
             after_detect = None
             target, reached = r, False
+            n_approach += 1
         elif kind in ("collect", "visit"):
             if kind == "collect" and a.ndf:
                 a.bad("events.csv", where, "collect event in a non-destructive run")
@@ -678,6 +681,9 @@ def check_event_grammar(a):
                 a.bad("events.csv", where, "mode_forage while in Mode A")
             if not reached and not _closing_mode_forage(a, k):
                 a.bad("events.csv", where, f"mode_forage before the target {target} was reached")
+            if n_approach == 0:
+                a.bad("events.csv", where, "Mode B episode without any approach (Mode B starts with the "
+                                           "detected reward as target)")
             state = "A"
             mode_times.append((t, "forage"))
             target, reached = None, True
@@ -689,7 +695,8 @@ def check_event_grammar(a):
         return
     mt = np.array([m[0] for m in mode_times]) if mode_times else np.zeros(0)
     dt = np.diff(a.T)
-    pos = np.nonzero((dt > 0) & ~a.wrap)[0]
+    # Segments shorter than TT sit on a mode switch: their label is not decidable.
+    pos = np.nonzero((dt > a.TT) & ~a.wrap)[0]
     a.count(len(pos))
     nbad = 0
     for j in pos:
@@ -1131,6 +1138,19 @@ def check_flights(a):
         a.bad("summary.json", "flights", f"summary flights {a.summary['flights']} != {F} rows in flights.csv")
     te = a.f_t + a.f_exe / a.speed
     det_t = np.array(sorted(a.e_t[k] for k in range(len(a.e_t)) if a.e_kind[k] == "detect"))
+    # A detect belongs to the flight it ends: among the flights started at or before it
+    # (a zero-length flight may start at the same instant, after a Mode B without
+    # motion), the one ending at its time with end=detection, else the last one.
+    te0 = a.f_t + a.f_exe / a.speed
+    det_of = np.zeros(len(det_t), int)
+    for n_, d_ in enumerate(det_t):
+        lo_ = max(int(np.searchsorted(a.f_t, d_ - a.TT, "left")) - 1, 0)
+        hi_ = int(np.searchsorted(a.f_t, d_ + a.TT, "right")) - 1
+        det_of[n_] = hi_
+        for f_ in range(hi_, lo_ - 1, -1):
+            if a.f_end[f_] == "detection" and abs(te0[f_] - d_) <= a.TT + REL * abs(d_):
+                det_of[n_] = f_
+                break
     # Forage length inside a time window.
     fmask = (~a.wrap) & (a.segmode == "forage")
     flen = np.concatenate([[0.0], np.cumsum(np.where(fmask, a.seglen, 0.0))])
@@ -1171,11 +1191,11 @@ def check_flights(a):
         end = a.f_end[i]
         if end == "completed" and not _close(a.f_exe[i], a.f_cmd[i], abs_=ROUND * a.scale):
             a.bad("flights.csv", where, f"completed flight: executed {_fmt(a.f_exe[i])} != commanded {_fmt(a.f_cmd[i])}")
-        has_det = len(det_t) and np.min(np.abs(det_t - t1)) <= a.TT + REL * abs(t1)
-        if end == "detection" and not has_det:
-            a.bad("flights.csv", where, f"end=detection but no detect event at t = {_fmt(t1)}")
-        if end != "detection" and has_det and end != "stopped":
-            a.bad("flights.csv", where, f"end={end} but a detect event occurs at its end t = {_fmt(t1)}")
+        mine = det_t[det_of == i] if len(det_t) else det_t
+        if end == "detection" and not (len(mine) and np.min(np.abs(mine - t1)) <= a.TT + REL * abs(t1)):
+            a.bad("flights.csv", where, f"end=detection but no detect event at its end t = {_fmt(t1)}")
+        if end != "detection" and len(mine):
+            a.bad("flights.csv", where, f"end={end} but a detect event occurs during it (t = {_fmt(float(mine[0]))})")
         if end == "boundary":
             pe = a.path_at(t1)
             onwall = pe is not None and np.any((np.abs(pe - a.lo) <= a.POS) | (np.abs(pe - a.hi) <= a.POS))
@@ -1190,11 +1210,11 @@ def check_flights(a):
     if not _close(tot_exe, float(flen[-1]), abs_=ROUND * a.scale * max(F, 1)):
         a.bad("flights.csv", "executed_length", f"sum of executed_length {_fmt(tot_exe)} != Mode A path length "
                                                f"{_fmt(float(flen[-1]))}")
-    for d in det_t:
+    for d, f in zip(det_t, det_of):
         a.count()
-        if not F or np.min(np.abs(te - d)) > a.TT + REL * abs(d):
-            a.bad("events.csv", f"detect t = {_fmt(float(d))}", "detect not at the end of any flight")
-            break
+        if f < 0 or abs(te[f] - d) > a.TT + REL * abs(d):
+            a.bad("events.csv", f"detect t = {_fmt(float(d))}", "detect not at the end of its flight "
+                  f"({'none' if f < 0 else f'flight {f} ends at {_fmt(float(te[f]))}'})")
 
 
 def check_flight_continuity(a):
@@ -1284,6 +1304,11 @@ def check_counts(a):
         a.bad("summary.json", "time", f"run time {_fmt(a.T_end)} beyond stop.max_time {mt}")
     if st == "max_time" and mt is not None and not _close(a.T_end, float(mt), abs_=a.TT):
         a.bad("summary.json", "status", f"status max_time but time {_fmt(a.T_end)} != stop.max_time {mt}")
+    mf = a.stop.get("max_flights")
+    if st == "max_flights" and mf is not None and len(a.f_t) != int(mf):
+        a.bad("summary.json", "status", f"status max_flights but {len(a.f_t)} flights != stop.max_flights {mf}")
+    if mf is not None and len(a.f_t) > int(mf):
+        a.bad("summary.json", "flights", f"{len(a.f_t)} flights > stop.max_flights {mf}")
     if st == "completed" and distinct != a.N:
         a.bad("summary.json", "status", f"status completed but {a.N - distinct} rewards never collected")
     if (not a.ndf and a.stop.get("when") == "all_collected" and distinct == a.N and a.N > 0
