@@ -25,12 +25,13 @@ const char* to_string(LegEnd e) {
 }
 
 void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
-                          double t0, double dist0, double speed) {
+                          double t0, double dist0, double speed, RewardId except) {
   if (!(length >= 0) || !std::isfinite(length)) return;
   const double r = pickup_radius_, r2 = r * r;
   field.near_segment(p0, d, length, r, near_);
   order_.clear();
   for (RewardId id : near_) {
+    if (id == except) continue;
     const Vec3 w = field.offset_to(p0, id);
     const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
     if (perp2 > r2) continue;
@@ -44,18 +45,21 @@ void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& 
 }
 
 MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double radius,
-                                    const RewardField& field, double t_limit,
+                                    const RewardField& field, Sensing& sense, double t_limit,
                                     std::vector<TrajectoryPoint>* traj) {
   const double dist = offset.norm();
   if (dist <= radius) return {};
   // Relative sensing: the approach goes straight at the reward at cruise speed, whatever
   // the drift of the flights.
-  Sensing none;
+  // Blind, but the restart rule follows the path.
+  Sensing blind{0.0, {}, sense.restart_distance};
+  blind.hidden.swap(sense.hidden);
   const double keep = speed_;
   speed_ = world_.search.speed;
   const MoveResult m =
-      move(s, offset / dist, dist - radius, field, none, t_limit, Mode::Collect, traj);
+      move(s, offset / dist, dist - radius, field, blind, t_limit, Mode::Collect, traj);
   speed_ = keep;
+  sense.hidden.swap(blind.hidden);
   return m;
 }
 
@@ -72,10 +76,10 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     const double to_limit = std::max(0.0, (t_limit - s.t) * speed);
     double leg = std::min({remaining, to_wall, to_limit});
 
-    if (sense.radius > 0) {
-      // Each visited reward's restart ball: hidden until the searcher leaves it
-      // (r_o >= r_d, so no detection of it can come earlier on this leg).
-      hidden_.clear();
+    // Each visited reward's restart ball: hidden until the searcher leaves it (r_o >= r_d,
+    // so no detection of it can come earlier on this leg).
+    hidden_.clear();
+    if (!sense.hidden.empty()) {
       const double r_o2 = sense.restart_distance * sense.restart_distance;
       std::erase_if(sense.hidden, [&](RewardId id) {
         const Vec3 w = field.offset_to(s.p, id);
@@ -84,13 +88,17 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
         return false;
       });
+    }
+    if (sense.radius > 0) {
       const Hit hit = field.first_entry(s.p, d, leg, sense.radius, hidden_);
       if (hit) {
         // Rewards left beyond r_o before the detection are released too: the next leg
         // starts from the detection (or from Mode B), perhaps back inside their ball.
         for (const auto& h : hidden_)
           if (hit.t > h.until) std::erase(sense.hidden, h.id);
-        if (picking_up()) pick_up_along(field, s.p, d, hit.t, s.t, s.distance, speed);
+        // Pick-ups before the detection point; the detected reward itself (met at the
+        // same point when collect_radius = r_d) is Mode B's to approach and collect.
+        if (picking_up()) pick_up_along(field, s.p, d, hit.t, s.t, s.distance, speed, hit.id);
         s.p += hit.t * d;
         s.t += hit.t / speed;
         s.distance += hit.t;
@@ -101,9 +109,9 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         if (traj) traj->push_back({s.t, s.p, mode});
         return res;
       }
-      for (const auto& h : hidden_)
-        if (leg > h.until) std::erase(sense.hidden, h.id);
     }
+    for (const auto& h : hidden_)
+      if (leg > h.until) std::erase(sense.hidden, h.id);
 
     if (picking_up()) pick_up_along(field, s.p, d, leg, s.t, s.distance, speed);
     s.p += leg * d;

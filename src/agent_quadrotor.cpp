@@ -292,7 +292,7 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
 }
 
 MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double radius,
-                                    const RewardField& field, double t_limit,
+                                    const RewardField& field, Sensing& sense, double t_limit,
                                     std::vector<TrajectoryPoint>* traj) {
   field_ = &field;
   MoveResult res;
@@ -302,7 +302,14 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
   const Vec3 target = s.p + offset;
   const double start_distance = s.distance;
   const double t_start = s.t;
-  auto reached = [&](const Vec3&, const Vec3& now) { return (target - now).norm() <= radius; };
+  const double r_o2 = sense.restart_distance * sense.restart_distance;
+  auto reached = [&](const Vec3&, const Vec3& now) {
+    // The restart rule follows the flown path in Mode B too.
+    if (!sense.hidden.empty())
+      std::erase_if(sense.hidden,
+                    [&](RewardId id) { return field.offset_to(now, id).squaredNorm() > r_o2; });
+    return (target - now).norm() <= radius;
+  };
   // Fly at the reward; if the leg ends with it still out of reach (tracking error),
   // plan again from where the vehicle is, for at most 5 s.
   while ((target - s.p).norm() > radius) {

@@ -209,8 +209,8 @@ class Trial {
   // vehicle failed (finished() or the status then says which).
   bool approach(RewardId id, double radius) {
     event(EventKind::Approach, id);
-    const MoveResult m =
-        agent_->approach(s_, field_.offset_to(s_.p, id), radius, field_, w_.stop.max_time, traj_);
+    const MoveResult m = agent_->approach(s_, field_.offset_to(s_.p, id), radius, field_, sense_,
+                                          w_.stop.max_time, traj_);
     if (m.end == LegEnd::Failed) fail();
     return m.end == LegEnd::Completed;
   }
@@ -224,14 +224,25 @@ class Trial {
   void collect_from(RewardId target) {
     event(EventKind::ModeCollect, target);
     if (!destructive_) {
-      // Non-destructive (Viswanathan et al.): fly to the detected reward itself and visit
-      // it; the next flight starts there, blind to it until the searcher is r_o away.
-      // Every visited reward keeps that rule, not only the last: two rewards within r_d
-      // of each other would otherwise hold the searcher in an endless back-and-forth.
-      if (approach(target, 0.0)) {
+      // Non-destructive (Viswanathan et al.): fly to the reward itself and visit it; it is
+      // then blind to the searcher until the searcher is r_o away. Every visited reward
+      // keeps that rule, not only the last: two rewards within r_d of each other would
+      // otherwise hold the searcher in an endless back-and-forth. Then look again, as in
+      // DF, among the rewards in range that are not hidden: a flight started inside
+      // another reward's ball would "detect" it at once, at the wrong distance.
+      for (;;) {
+        if (!approach(target, 0.0)) return;  // finished() reports it
         take(target);
         if (std::find(sense_.hidden.begin(), sense_.hidden.end(), target) == sense_.hidden.end())
           sense_.hidden.push_back(target);
+        if (finished()) return;
+        field_.within(s_.p, w_.search.detection_radius, seen_);
+        std::erase_if(seen_, [&](const Sighting& v) {
+          return std::find(sense_.hidden.begin(), sense_.hidden.end(), v.id) != sense_.hidden.end();
+        });
+        if (seen_.empty()) break;
+        sight_all(seen_);
+        target = pick(seen_);
       }
       event(EventKind::ModeForage, kNone);
       return;

@@ -34,6 +34,12 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_test(NAME interrupts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(interrupts PROPERTIES TIMEOUT 300)
 
+# The independent run-folder audit (Python + numpy, written from docs/model.md alone):
+# whole run folders over every foraging mode, boundary, dimension and collect rule, replayed
+# by brute force, and injected faults it must catch.
+add_test(NAME audit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(audit PROPERTIES TIMEOUT 300)
+
 # Every input the fuzzer ever broke (fuzz/corpus/) and the shipped worlds, replayed.
 add_test(NAME fuzz_regression COMMAND levysim_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/worlds)
 

@@ -74,7 +74,7 @@ TEST(KinematicAgent, ReflectMirrorsAndKeepsTheLength) {
 }
 
 TEST(KinematicAgent, PeriodicEdgeWrapsInsteadOfStalling) {
-  // SCIENCE.md section 7: exactly on the edge and heading out.
+  // docs/model.md section 13: exactly on the edge and heading out.
   Fixture f("periodic");
   AgentState s;
   s.p = {10, 0, 0};

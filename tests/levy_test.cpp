@@ -20,7 +20,7 @@ std::vector<double> draw(const PowerLaw& law, std::size_t n, std::uint64_t seed)
 }
 
 TEST(PowerLaw, MomentsMatchScienceExample) {
-  // SCIENCE.md section 3: mu = 2, l_min = 1, l_max = 1000: mean 6.9147, variance 952.19.
+  // docs/model.md section 4: mu = 2, l_min = 1, l_max = 1000: mean 6.9147, variance 952.19.
   const PowerLaw law(2.0, 1.0, 1000.0);
   EXPECT_NEAR(law.mean(), 6.9147, 5e-5);
   EXPECT_NEAR(law.variance(), 952.19, 5e-3);
@@ -78,7 +78,8 @@ TEST(MuEstimate, PlainRecoversUntruncatedMu) {
 }
 
 TEST(MuEstimate, TruncatedRecoversMuWherePlainIsBiased) {
-  // SCIENCE.md: for l_max / l_min = 1000 the plain estimator returns about 1.33 for 1.1.
+  // docs/model.md section 13: for l_max / l_min = 1000 the plain estimator returns about 1.33
+  // for 1.1.
   const auto x = draw(PowerLaw(1.1, 1.0, 1000.0), 100000, 6);
   const auto plain = estimate_mu_plain(x, 1.0);
   const auto trunc = estimate_mu_truncated(x, 1.0, 1000.0);

@@ -58,7 +58,7 @@ TEST(FirstEntry, TangentEndpointsAndOrder) {
 }
 
 TEST(FirstEntry, BehindTheStartIsNotADetection) {
-  // SCIENCE.md section 7: in the line's detection band but behind the searcher.
+  // docs/model.md section 13: in the line's detection band but behind the searcher.
   const World w = world_2d();
   auto f = field_with(w, {{-3, 0.5, 0}, {-1.5, 0, 0}});
   EXPECT_FALSE(f.first_entry({0, 0, 0}, Vec3::UnitX(), 10, 1.0));
@@ -79,7 +79,7 @@ TEST(FirstEntry, RemovedAndHiddenRewardsAreSkipped) {
 }
 
 TEST(FirstEntry, AcrossThePeriodicEdge) {
-  // SCIENCE.md section 7: a reward near one edge is within r_d of a searcher near the
+  // docs/model.md section 13: a reward near one edge is within r_d of a searcher near the
   // opposite edge.
   const World w = world_2d("periodic");
   auto f = field_with(w, {{-9.5, 0.2, 0}});

@@ -42,7 +42,8 @@ struct AgentState {
   double distance = 0;    ///< m travelled
 };
 
-/// What a move senses for. radius <= 0: nothing (Mode B approaches).
+/// What a move senses for. radius <= 0: no detection (Mode B approaches); the hidden list
+/// is kept up to date either way.
 struct Sensing {
   double radius = 0;  ///< m (r_d)
   /// NDF: visited rewards not yet left behind. Each is undetectable until the searcher
@@ -104,9 +105,11 @@ class Agent {
                           Sensing& sense, double t_limit, Mode mode,
                           std::vector<TrajectoryPoint>* trajectory) = 0;
 
-  /// Mode B: goes towards the point s.p + offset until it is within `radius` of it.
+  /// Mode B: goes towards the point s.p + offset until it is within `radius` of it,
+  /// sensing nothing, but releasing from `sense.hidden` every reward whose r_o ball the
+  /// path leaves.
   virtual MoveResult approach(AgentState& s, const Vec3& offset, double radius,
-                              const RewardField& field, double t_limit,
+                              const RewardField& field, Sensing& sense, double t_limit,
                               std::vector<TrajectoryPoint>* trajectory) = 0;
 
   /// Why the last Failed move failed ("crashed: ...", "lost_control: ...").
@@ -125,7 +128,7 @@ class Agent {
   /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
   /// u_in = max(0, along - sqrt(r^2 - perp^2)), ties by id.
   void pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
-                     double t0, double dist0, double speed);
+                     double t0, double dist0, double speed, RewardId except = kNone);
   bool picking_up() const { return pickup_radius_ > 0; }
 
  private:
@@ -147,7 +150,8 @@ class KinematicAgent final : public Agent {
 
   /// Straight to `radius` short of the point: exact, no sensing on the way.
   MoveResult approach(AgentState& s, const Vec3& offset, double radius, const RewardField& field,
-                      double t_limit, std::vector<TrajectoryPoint>* trajectory) override;
+                      Sensing& sense, double t_limit,
+                      std::vector<TrajectoryPoint>* trajectory) override;
 
  private:
   const World& world_;

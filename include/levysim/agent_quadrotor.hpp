@@ -48,7 +48,8 @@ class QuadrotorAgent final : public Agent {
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
                   double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;
   MoveResult approach(AgentState& s, const Vec3& offset, double radius, const RewardField& field,
-                      double t_limit, std::vector<TrajectoryPoint>* trajectory) override;
+                      Sensing& sense, double t_limit,
+                      std::vector<TrajectoryPoint>* trajectory) override;
   std::string failure() const override { return failure_; }
 
   /// Where to keep one VehicleSample per trajectory row (null: none).

@@ -1,7 +1,7 @@
 #pragma once
 /// @file levy.hpp
 /// The truncated power law of flight lengths, random directions, and the
-/// maximum-likelihood estimators of the exponent mu (SCIENCE.md section 3).
+/// maximum-likelihood estimators of the exponent mu (docs/model.md, section 4).
 
 #include <cmath>
 #include <limits>

@@ -127,7 +127,7 @@ struct MuOptRow {
   double predicted_ln, predicted_ln2;  ///< 2 - 1/ln(L) and 2 - 1/ln(L)^2
 };
 
-/// The mu_opt study (SCIENCE.md section 4): for each lambda/r_d, a non-destructive
+/// The mu_opt study (docs/model.md, section 12): for each lambda/r_d, a non-destructive
 /// uniform field (r_d = 1, density 1/(2 lambda), about 5000 rewards, periodic), a path of
 /// path_per_lambda * lambda metres per trial, a sweep over mu, and the fitted peak.
 /// Sweeps go to out/L<lambda>/; study.csv tabulates the result.

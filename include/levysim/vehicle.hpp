@@ -40,7 +40,7 @@ struct VehicleParams {
   std::array<Vec3, 4> rotor_positions() const;
 };
 
-/// The presets shipped in worlds/vehicles/ (SCIENCE.md section 6), also built in.
+/// The presets shipped in worlds/vehicles/ (docs/model.md, section 7), also built in.
 VehicleParams crazyflie();
 VehicleParams hummingbird();
 

@@ -35,6 +35,36 @@ Tolerances (one place, justified)
   rounding of a clock that has reached T_end.
 * Where a tolerance band makes a case ambiguous (a path that grazes a sphere to within
   the tolerance) the auditor accepts either outcome and never reports it.
+* Measured on real runs (arenas of 50-200 m): |distance - r_d| at detect events
+  <= 7e-14 m, |distance - c| at arrivals <= 8e-15 m, |segment length - speed x dt|
+  <= 5e-13 m; the tolerances above are 4-5 orders of magnitude larger, and 4-7 orders
+  smaller than any injected fault (0.01 m).
+
+Choices where the specification is silent or ambiguous
+------------------------------------------------------
+* No `search.collect` in summary.world: the old binary, treated as `arrival`.
+* A forage piece that *starts* strictly inside the r_d ball of an available reward is
+  not reported as a missed detection ("a ball behind the start is no detection"); the
+  cause, being inside such a ball when Mode A resumes, is what check_mode_forage
+  reports (the rule "at mode_forage none within r_d, except hidden ones in NDF").
+  A piece that starts outside and goes strictly inside is a missed detection.
+* NDF hidden set: hidden from the visit (event order) until the first instant the
+  path, in either mode, is farther than r_o from the reward (continuous, from the
+  segments). A reward is "available" only when surely released (beyond r_o + tol);
+  between r_o - tol and r_o + tol it is ambiguous and never reported either way.
+* Detection ties: rewards within tol of r_d at the end of a detecting segment count
+  as entered at the same point; the detect must name the lowest index among them.
+* A mode_forage written at the stop time right before `end` while an approach is
+  unfinished closes the interrupted Mode B; it is not held to the mode_forage rule.
+* cluster_found is checked with the necessary conditions only (at a detection or
+  Mode B look-again time, a reward of the cluster within r_d there, not before the
+  path first comes within r_d of one of its rewards, not after the first
+  detect/approach/collect/visit of one of its rewards); whether *every* look-again
+  registers *every* cluster in range is not asserted.
+* arrival_order: clusters with equal first_detection_time may come in any order.
+* c == r_d with `path`: a reward collected at the instant it would be detected is
+  no longer available, so a detect event for it is reported (detect only available
+  rewards), as is a Mode B episode without an approach.
 """
 
 import csv
@@ -320,7 +350,7 @@ class Auditor:
             maxlen = 0.5 * (float(np.min(self.L)) - 2.0 * Rmax)
             if maxlen <= 0:
                 raise Malformed(f"{self.dir}: auditor limitation: a radius >= L/2 in a periodic arena")
-        A, B, ta, tb, seg, last, da = [], [], [], [], [], [], []
+        A, B, ta, tb, seg, last = [], [], [], [], [], []
         for j in np.nonzero(~self.wrap)[0] if n > 1 else []:
             k = 1 if not np.isfinite(maxlen) else max(1, int(math.ceil(self.seglen[j] / maxlen)))
             p0, p1 = self.P[j], self.P[j + 1]
@@ -330,7 +360,6 @@ class Auditor:
                 B.append(p1 if i == k - 1 else p0 + f1 * (p1 - p0))
                 ta.append(self.T[j] + f0 * dt[j])
                 tb.append(self.T[j + 1] if i == k - 1 else self.T[j] + f1 * dt[j])
-                da.append(self.cum[j] + f0 * self.seglen[j])
                 seg.append(j)
                 last.append(i == k - 1)
         D = self.D
@@ -368,7 +397,7 @@ class Auditor:
                 re, rl = self._release_times(self.Q[r], self.e_t[k])
                 self.visits.setdefault(r, []).append((k, self.e_t[k], re, rl))
         # Path positions at event times.
-        self.e_pathdist, self.e_dcum = self._event_path_match()
+        self.e_pathdist = self._event_path_match()
 
     def _release_times(self, q, t_v):
         """First times after t_v at which the path is farther than r_o - tol (early)
@@ -441,7 +470,7 @@ class Auditor:
                 C = np.concatenate(cands)
                 d = self.mi(C - x[None, :])
                 best[k] = float(np.sqrt((d * d).sum(1)).min())
-        return best, None
+        return best
 
     def vertex_of_event(self, k, prefer_mode=None):
         """Index of a trajectory vertex at event k's time and position (within TT and
@@ -511,7 +540,7 @@ def check_files(a):
     for i in out:
         a.bad("rewards.csv", f"line {i + 2}", f"reward {i} outside the arena: {a.Q[i].tolist()}")
     ncl = len(a.summary["clusters"])
-    for i in np.nonzero((a.r_cl < -1) | (a.r_cl >= max(ncl, 0)) & (a.r_cl != -1))[0]:
+    for i in np.nonzero((a.r_cl < -1) | ((a.r_cl >= ncl) & (a.r_cl != -1)))[0]:
         a.bad("rewards.csv", f"line {i + 2}", f"cluster {a.r_cl[i]} not in summary.clusters (n={ncl})")
     a.count(len(a.mode))
     for i in np.nonzero((a.mode != "forage") & (a.mode != "collect"))[0][:20]:
@@ -559,7 +588,7 @@ def check_trajectory_kinematics(a):
     nonwrap = ~a.wrap
     vdt = a.speed * dt
     err = np.abs(a.seglen - vdt)
-    lim = REL * np.maximum(a.seglen, vdt) + ROUND * (a.scale + a.speed * abs(a.T_end)) + a.POS * 0
+    lim = REL * np.maximum(a.seglen, vdt) + ROUND * (a.scale + a.speed * abs(a.T_end))
     a.count(int(nonwrap.sum()))
     for j in np.nonzero(nonwrap & (err > lim))[0][:50]:
         a.bad("trajectory.csv", f"lines {j + 2}-{j + 3}",
@@ -895,10 +924,19 @@ def check_approach_targets(a):
     position itself is checked by check_ndf_visits), or does not move if already
     within c (DF); the travel time is distance/speed. Look-again choices (DF approaches
     that do not follow a detect) are checked to be uniform over the candidates with a
-    6-sigma test on the distance rank of the chosen target (spec: "uniformly at random")."""
+    6-sigma test on the distance rank and on the index rank of the chosen target
+    (spec: "pick one uniformly at random")."""
     t_d, t_c = a.tol(a.rd), a.tol(a.c)
     groups, _ = _approach_groups(a)
     ranks = []
+    after_detect, det = set(), False
+    for k, kind in enumerate(a.e_kind):
+        if kind == "detect":
+            det = True
+        elif kind == "approach":
+            if det:
+                after_detect.add(k)
+            det = False
     for gi, g in enumerate(groups):
         k, q_i, t_a = g["k"], g["target"], g["t"]
         a.count(3)
@@ -913,19 +951,15 @@ def check_approach_targets(a):
             a.bad("events.csv", where, f"approach target {q_i} is hidden (visited, path not yet beyond r_o)")
         if d[q_i] > a.rd + t_d:
             a.bad("events.csv", where, f"approach target {q_i} at {_fmt(float(d[q_i]))} m > r_d = {_fmt(a.rd)}")
-        # Look-again uniformity statistics (DF only; not the first approach after detect).
-        prev = k - 1
-        while prev >= 0 and a.e_kind[prev] == "cluster_found":
-            prev -= 1
-        is_first = prev >= 0 and a.e_kind[prev] == "mode_collect" and any(
-            a.e_kind[j] == "detect" for j in range(max(0, prev - 3), prev))
-        if not a.ndf and not is_first:
+        # Look-again uniformity statistics (DF only; the first approach after a detect
+        # has no choice: it targets the detected reward).
+        if not a.ndf and k not in after_detect:
             cand = np.nonzero(d <= a.rd)[0]
             cand = cand[a.available_at_event(k, cand)]
             if len(cand) >= 2 and q_i in cand:
-                order = cand[np.argsort(d[cand], kind="stable")]
-                rank = int(np.nonzero(order == q_i)[0][0])
-                ranks.append((rank, len(cand)))
+                by_dist = cand[np.argsort(d[cand], kind="stable")]
+                ranks.append((int(np.nonzero(by_dist == q_i)[0][0]),
+                              int(np.nonzero(cand == q_i)[0][0]), len(cand)))
         # Geometry of the approach.
         take_k = [j for j in g["takes"] if a.e_rew[j] == q_i]
         qv = a.mi(a.Q[q_i] - s)
@@ -946,20 +980,23 @@ def check_approach_targets(a):
         flown = float(np.linalg.norm(a.mi(e - s)))
         if take_k and not a.ndf:
             if d0 > a.c + t_c:
+                # must move straight and stop exactly c short of the target
                 e_exp = s + (travel / d0) * qv
                 off = float(np.linalg.norm(a.mi(e - e_exp)))
                 if off > a.POS:
                     a.bad("events.csv", f"line {take_k[0] + 2}",
                           f"approach of {q_i} from {_fmt(d0)} m: arrival {e.tolist()} is {_fmt(off)} m from the point "
                           f"c = {_fmt(a.c)} short of the target ({_fmt(float(np.linalg.norm(a.mi(a.Q[q_i] - e))))} m from it)")
+                if abs((t_b - t_a) * a.speed - travel) > REL * travel + a.speed * a.TT + a.POS:
+                    a.bad("events.csv", f"line {take_k[0] + 2}",
+                          f"approach of {q_i}: took {_fmt(t_b - t_a)} s for {_fmt(travel)} m at speed {_fmt(a.speed)}")
             elif d0 < a.c - t_c and (flown > a.POS or abs(t_b - t_a) > a.TT):
+                # already within c: must not move
                 a.bad("events.csv", f"line {take_k[0] + 2}",
-                      f"target {q_i} already within c ({_fmt(d0)} m) but the searcher moved {_fmt(flown)} m")
-            if abs((t_b - t_a) * a.speed - (0.0 if d0 <= a.c + t_c and flown <= a.POS else travel)) > \
-                    REL * travel + a.speed * a.TT + a.POS and d0 > a.c + t_c:
-                a.bad("events.csv", f"line {take_k[0] + 2}",
-                      f"approach of {q_i}: took {_fmt(t_b - t_a)} s for {_fmt(travel)} m at speed {_fmt(a.speed)}")
-        # Straightness: every vertex between t_a and t_b on the segment s -> target.
+                      f"target {q_i} already within c ({_fmt(d0)} m) but the searcher moved {_fmt(flown)} m "
+                      f"in {_fmt(t_b - t_a)} s")
+        # Straightness: every vertex between t_a and t_b on the segment from s to the
+        # stop point (no overshoot).
         lo = int(np.searchsorted(a.T, t_a - a.TT, "left"))
         hi = int(np.searchsorted(a.T, t_b + a.TT, "right"))
         if d0 > 0 and hi > lo:
@@ -967,23 +1004,28 @@ def check_approach_targets(a):
             V = a.mi(a.P[lo:hi] - s[None, :])
             par = V @ u
             perp = np.linalg.norm(V - par[:, None] * u[None, :], axis=1)
-            badv = np.nonzero((perp > a.POS) | (par < -a.POS) | (par > d0 + a.POS))[0]
+            badv = np.nonzero((perp > a.POS) | (par < -a.POS) | (par > travel + a.POS))[0]
             a.count(hi - lo)
             if len(badv):
                 j = lo + badv[0]
                 a.bad("trajectory.csv", f"line {j + 2}",
                       f"approach of {q_i} (events.csv line {k + 2}) is not straight to the target: vertex "
                       f"{_fmt(float(perp[badv[0]]))} m off the line, at {_fmt(float(par[badv[0]]))} m along {_fmt(d0)} m")
-    # Uniformity test over all look-again choices of the run.
-    if len(ranks) >= 30:
-        a.count()
-        x = np.array([r / (kk - 1) for r, kk in ranks])
-        var = np.array([(kk + 1) / (12.0 * (kk - 1)) for _, kk in ranks])
-        z = (x.sum() - 0.5 * len(x)) / math.sqrt(var.sum())
-        if abs(z) > 6:
-            a.bad("events.csv", "approach",
-                  f"look-again targets are not uniform over the alive rewards within r_d: mean distance-rank "
-                  f"{_fmt(float(x.mean()))} (0.5 expected) over {len(x)} choices, z = {_fmt(float(z))}")
+    # Uniformity test over all look-again choices of the run: the chosen target's rank
+    # among the k candidates, by distance and by index, scaled to [0, 1], has mean 1/2
+    # and variance (k+1)/(12(k-1)) under a uniform choice. |z| > 6 has probability
+    # ~2e-9 by chance, while "always the nearest" or "always the lowest index" gives
+    # z between -sqrt(n) and -sqrt(3n): beyond -6 once n >= 50 choices.
+    if len(ranks) >= 50:
+        var = np.array([(kk + 1) / (12.0 * (kk - 1)) for _, _, kk in ranks])
+        for name, col in (("distance", 0), ("index", 1)):
+            a.count()
+            x = np.array([r[col] / (r[2] - 1) for r in ranks])
+            z = (x.sum() - 0.5 * len(x)) / math.sqrt(var.sum())
+            if abs(z) > 6:
+                a.bad("events.csv", "approach",
+                      f"look-again targets are not uniform over the alive rewards within r_d: mean {name}-rank "
+                      f"{_fmt(float(x.mean()))} (0.5 expected) over {len(x)} choices, z = {_fmt(float(z))}")
 
 
 def check_df_collects(a):
@@ -1127,8 +1169,8 @@ def check_flights(a):
     """flights.csv: index 0..F-1; flights in time order, starting on the path at
     (x0,y0,z0); per flight the forage path length in its window [t_start, t_start +
     executed/speed] equals executed_length, and all forage time lies in some flight;
-    executed <= commanded; completed => executed = commanded; detection <=> a detect at
-    the flight's end; boundary only in truncate, ending on a wall; stopped only for the
+    executed <= commanded; completed => executed = commanded; the flights ending in a
+    detection and the detect events correspond one to one, in order, at equal times; boundary only in truncate, ending on a wall; stopped only for the
     last flight, ending at the run's end."""
     F = len(a.f_t)
     a.count(2)
@@ -1138,19 +1180,6 @@ def check_flights(a):
         a.bad("summary.json", "flights", f"summary flights {a.summary['flights']} != {F} rows in flights.csv")
     te = a.f_t + a.f_exe / a.speed
     det_t = np.array(sorted(a.e_t[k] for k in range(len(a.e_t)) if a.e_kind[k] == "detect"))
-    # A detect belongs to the flight it ends: among the flights started at or before it
-    # (a zero-length flight may start at the same instant, after a Mode B without
-    # motion), the one ending at its time with end=detection, else the last one.
-    te0 = a.f_t + a.f_exe / a.speed
-    det_of = np.zeros(len(det_t), int)
-    for n_, d_ in enumerate(det_t):
-        lo_ = max(int(np.searchsorted(a.f_t, d_ - a.TT, "left")) - 1, 0)
-        hi_ = int(np.searchsorted(a.f_t, d_ + a.TT, "right")) - 1
-        det_of[n_] = hi_
-        for f_ in range(hi_, lo_ - 1, -1):
-            if a.f_end[f_] == "detection" and abs(te0[f_] - d_) <= a.TT + REL * abs(d_):
-                det_of[n_] = f_
-                break
     # Forage length inside a time window.
     fmask = (~a.wrap) & (a.segmode == "forage")
     flen = np.concatenate([[0.0], np.cumsum(np.where(fmask, a.seglen, 0.0))])
@@ -1191,11 +1220,6 @@ def check_flights(a):
         end = a.f_end[i]
         if end == "completed" and not _close(a.f_exe[i], a.f_cmd[i], abs_=ROUND * a.scale):
             a.bad("flights.csv", where, f"completed flight: executed {_fmt(a.f_exe[i])} != commanded {_fmt(a.f_cmd[i])}")
-        mine = det_t[det_of == i] if len(det_t) else det_t
-        if end == "detection" and not (len(mine) and np.min(np.abs(mine - t1)) <= a.TT + REL * abs(t1)):
-            a.bad("flights.csv", where, f"end=detection but no detect event at its end t = {_fmt(t1)}")
-        if end != "detection" and len(mine):
-            a.bad("flights.csv", where, f"end={end} but a detect event occurs during it (t = {_fmt(float(mine[0]))})")
         if end == "boundary":
             pe = a.path_at(t1)
             onwall = pe is not None and np.any((np.abs(pe - a.lo) <= a.POS) | (np.abs(pe - a.hi) <= a.POS))
@@ -1204,17 +1228,22 @@ def check_flights(a):
             elif not onwall:
                 a.bad("flights.csv", where, f"end=boundary but the flight ends off the walls at {pe}")
         if end == "stopped" and (i != F - 1 or abs(t1 - a.T_end) > a.TT + REL * a.T_end):
-            a.bad("flights.csv", where, f"end=stopped but not the last flight ending at the run's end")
+            a.bad("flights.csv", where, "end=stopped but not the last flight ending at the run's end")
     # All forage travel is inside flights.
     a.count()
     if not _close(tot_exe, float(flen[-1]), abs_=ROUND * a.scale * max(F, 1)):
         a.bad("flights.csv", "executed_length", f"sum of executed_length {_fmt(tot_exe)} != Mode A path length "
                                                f"{_fmt(float(flen[-1]))}")
-    for d, f in zip(det_t, det_of):
-        a.count()
-        if f < 0 or abs(te[f] - d) > a.TT + REL * abs(d):
-            a.bad("events.csv", f"detect t = {_fmt(float(d))}", "detect not at the end of its flight "
-                  f"({'none' if f < 0 else f'flight {f} ends at {_fmt(float(te[f]))}'})")
+    # Flights ending in a detection <-> detect events, one to one and in order.
+    di = [i for i in range(F) if a.f_end[i] == "detection"]
+    a.count(len(di) + 1)
+    if len(di) != len(det_t):
+        a.bad("flights.csv", "end", f"{len(di)} flights end in a detection but events.csv has {len(det_t)} detect events")
+    for i, d in zip(di, det_t):
+        if abs(te[i] - d) > a.TT + REL * abs(d):
+            a.bad("flights.csv", f"line {i + 2}", f"flight {i} ends (detection) at t = {_fmt(float(te[i]))}, the "
+                                                f"matching detect event is at t = {_fmt(float(d))}")
+            break
 
 
 def check_flight_continuity(a):
@@ -1489,4 +1518,8 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    try:
+        sys.exit(main(sys.argv))
+    except BrokenPipeError:          # e.g. piped into head: not an audit failure mode
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)

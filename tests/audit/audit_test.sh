@@ -4,9 +4,12 @@
 # Generates levysim run folders over a matrix of worlds (foraging x boundary x
 # dimension, every search.collect value, brownian and ballistic policies, several
 # seeds), audits them all with the independent brute-force auditor audit_run.py,
-# then proves the auditor can fail: copies of one real run folder with injected
-# faults must each be reported (non-zero exit).
+# then proves the auditor can fail: copies of real run folders with one injected
+# fault each must each be reported (non-zero exit and a new violation of the expected
+# kind).
 # Exit status: 0 when every real folder is clean and every injected fault is caught.
+# Set AUDIT_VIOLATIONS_OUT=FILE to keep the full list of violations on real folders.
+# Runs in ~20 s on 2 cores (generation ~2 s, audit ~9 s in 2 processes, faults ~7 s).
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -35,48 +38,67 @@ run() {
 }
 
 # --- Worlds (all sizes chosen for many detections / revisits in a few seconds) -------
-# DF 2D: the paper's two clusters (r_d = 10 m, c = 0.5 m; ~1500 rewards).
+# DF 2D clusters: the paper's two clusters (r_d = 10 m, c = 0.5 m; 1500 rewards): long
+# Mode B chains, cluster bookkeeping, walls near the start corner.
 DF2=(paper_two_clusters.yaml --set stop.max_time=2500)
-# DF 3D: the paper's four clusters in a cube (r_d = 10 m; 3500 rewards).
+# DF 3D clusters: the paper's four clusters in a cube (r_d = 10 m; 3500 rewards).
 DF3=(paper_four_clusters_3d.yaml --set stop.max_time=700)
+# DF Poisson fields (Viswanathan's destructive world, shrunk): r_d = 1, c = 0.3, about
+# one reward per 2.5 m^2 (2D) or 7 m^3 (3D): hundreds of detections per run.
+DFP2=(viswanathan_destructive.yaml --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]'
+      --set rewards.poisson.density=0.4 --set search.collect_radius=0.3 --set stop.max_time=800)
+DFP3=(viswanathan_destructive.yaml --set dimensions=3 --set 'start=[0,0,0]'
+      --set 'arena.min=[-10,-10,-10]' --set 'arena.max=[10,10,10]'
+      --set rewards.poisson.density=0.15 --set search.collect_radius=0.3 --set stop.max_time=800)
 # NDF 2D: a dense Poisson field, r_d = 1, r_o = 2: ~1.3 rewards within r_d of a reward,
 # ~5 within r_o, so most visits leave hidden rewards behind and many are revisited.
 NDF2=(viswanathan_nondestructive.yaml --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]'
       --set rewards.poisson.density=0.4 --set search.restart_distance=2 --set stop.max_time=1200)
-# NDF 3D: a dense Poisson cube, r_d = 1, r_o = 1.5.
+# NDF 3D: a dense Poisson cube, r_d = 1, r_o = 1.5 (~0.6 rewards within r_d, 2 within r_o).
 NDF3=(viswanathan_nondestructive.yaml --set dimensions=3 --set 'start=[0,0,0]'
       --set 'arena.min=[-12,-12,-12]' --set 'arena.max=[12,12,12]'
       --set rewards.poisson.density=0.15 --set search.restart_distance=1.5 --set stop.max_time=1200)
 
+# Foraging x boundary x dimension, two seeds each (clustered and Poisson worlds for DF).
 for b in truncate reflect periodic; do
     for s in 1 2; do
         run "df2_${b}_s$s"  "${DF2[@]}"  --set arena.boundary=$b --seed $s
         run "df3_${b}_s$s"  "${DF3[@]}"  --set arena.boundary=$b --seed $s
+        run "dfp2_${b}_s$s" "${DFP2[@]}" --set arena.boundary=$b --seed $s
+        run "dfp3_${b}_s$s" "${DFP3[@]}" --set arena.boundary=$b --seed $s
         run "ndf2_${b}_s$s" "${NDF2[@]}" --set arena.boundary=$b --seed $s
         run "ndf3_${b}_s$s" "${NDF3[@]}" --set arena.boundary=$b --seed $s
     done
 done
-# Every search.collect value, destructive: the clustered worlds and a dense periodic
-# Poisson field (c = 0.1, r_d = 1) where rewards are passed within c on the way.
+# Every search.collect value, destructive, several seeds: clusters (2D, 3D reflect),
+# the dense Poisson field, and small clustered worlds that run to completion
+# (status completed, depleted clusters, stop.when = all_collected).
 for c in picked arrival path; do
     for s in 3 4; do
         run "df2_collect_${c}_s$s" "${DF2[@]}" --set search.collect=$c --seed $s
-        run "dfp_collect_${c}_s$s" viswanathan_destructive.yaml --set 'arena.min=[-25,-25]' \
-            --set 'arena.max=[25,25]' --set rewards.poisson.density=0.4 \
-            --set search.collect_radius=0.3 --set stop.max_time=1000 --set search.collect=$c --seed $s
+        run "dfp2_collect_${c}_s$s" "${DFP2[@]}" --set search.collect=$c --set arena.boundary=periodic --seed $s
+        run "done_collect_${c}_s$s" paper_two_clusters.yaml --set 'rewards.clusters[0].count=20' \
+            --set 'rewards.clusters[1].count=30' --set search.collect=$c --seed $s
     done
     run "df3_collect_${c}_s5" "${DF3[@]}" --set search.collect=$c --set arena.boundary=reflect --seed 5
+    run "dfp3_collect_${c}_s5" "${DFP3[@]}" --set search.collect=$c --set arena.boundary=periodic --seed 5
 done
+# The limit c = r_d (the spec allows c <= r_d) with `path`: collection and detection
+# fall on the same point.
+run dfp2_path_c_eq_rd "${DFP2[@]}" --set search.collect_radius=1 --set search.collect=path --seed 9
+# Start inside a cluster: Mode B at t = 0 without a detect.
+run df2_start_in_cluster paper_two_clusters.yaml --set 'start=[40,50]' --set stop.max_time=800 --seed 1
 # NDF with clusters (cluster bookkeeping for visits) and the theory world.
 run ndf_clusters_s1 paper_two_clusters.yaml --set search.foraging=non_destructive --set stop.max_time=2500 --seed 1
 run poisson_field_s1 poisson_field.yaml --set 'arena.min=[-40,-40]' --set 'arena.max=[40,40]' \
     --set rewards.poisson.density=0.15 --set stop.max_time=1500 --seed 1
-# Policies: brownian and ballistic, in both foraging modes.
+# Policies: brownian and ballistic, in both foraging modes and all boundaries.
 for p in brownian ballistic; do
-    for s in 6 7; do
-        run "df2_${p}_s$s"  "${DF2[@]}"  --set search.policy=$p --set arena.boundary=reflect --seed $s
-        run "ndf2_${p}_s$s" "${NDF2[@]}" --set search.policy=$p --set arena.boundary=periodic --seed $s
-    done
+    run "dfp2_${p}_reflect"  "${DFP2[@]}" --set search.policy=$p --set arena.boundary=reflect --seed 6
+    run "dfp2_${p}_periodic" "${DFP2[@]}" --set search.policy=$p --set arena.boundary=periodic --seed 7
+    run "df2_${p}_truncate"  "${DF2[@]}"  --set search.policy=$p --seed 8
+    run "ndf2_${p}_periodic" "${NDF2[@]}" --set search.policy=$p --set arena.boundary=periodic --seed 6
+    run "ndf3_${p}_reflect"  "${NDF3[@]}" --set search.policy=$p --set arena.boundary=reflect --seed 7
 done
 GEN=$(date +%s.%N)
 
@@ -97,14 +119,27 @@ nchecks=$(cat "$TMP/audit1.txt" "$TMP/audit2.txt" | sed -n 's/^audit: [0-9]* fol
 real_fail=0
 if [[ $rc1 -ne 0 || $rc2 -ne 0 ]]; then
     real_fail=1
-    echo "--- violations on real run folders (first 40 lines; counts per folder and kind below)"
-    head -n 40 "$TMP/violations.txt"
-    echo "--- violation counts (folder: kind)"
-    sed -E 's#^'"$RUNS"'/##; s/(line|lines) [0-9-]+/\1 #/; s/-?[0-9][0-9.e+-]*/#/g' "$TMP/violations.txt" \
-        | cut -c1-110 | sort | uniq -c | sort -rn | head -n 40
+    echo "--- violations on real run folders, by kind: count, folders, first example"
+    "$PY" - "$TMP/violations.txt" "$RUNS/" <<'EOF'
+import re, sys
+kinds = {}
+for line in open(sys.argv[1]):
+    line = line.rstrip("\n").replace(sys.argv[2], "")
+    folder, _, msg = line.partition(": ")
+    key = re.sub(r"-?\d[\d.e+-]*", "#", msg)[:90]
+    k = kinds.setdefault(key, [0, set(), line])
+    k[0] += 1
+    k[1].add(re.sub(r"_s\d+$", "", folder))
+for key, (n, folders, ex) in sorted(kinds.items(), key=lambda kv: -kv[1][0]):
+    print(f"{n:6d} x in {len(folders)} configs ({', '.join(sorted(folders)[:4])}{', ...' if len(folders) > 4 else ''})")
+    print(f"         e.g. {ex[:260]}")
+EOF
     if [[ $rc1 -eq 2 || $rc2 -eq 2 ]]; then
         echo "audit: malformed input in a real run folder" >&2
     fi
+fi
+if [[ -n "${AUDIT_VIOLATIONS_OUT:-}" ]]; then
+    sed "s#$RUNS/##" "$TMP/violations.txt" > "$AUDIT_VIOLATIONS_OUT"
 fi
 echo "audit: ${#FOLDERS[@]} folders, $nchecks checks, $nviol violations"
 AUD=$(date +%s.%N)
@@ -121,6 +156,8 @@ inject_fail=0
     --seed 2 --out "$FAULTS/base_df" --force -q
 "$BIN" run "$W/${NDF2[0]}" "${NDF2[@]:1}" --set arena.boundary=periodic --seed 1 \
     --out "$FAULTS/base_ndf" --force -q
+"$BIN" run "$W/paper_two_clusters.yaml" --set stop.max_time=1000 --set search.collect=path \
+    --seed 2 --out "$FAULTS/base_path" --force -q
 "$BIN" run "$W/viswanathan_destructive.yaml" --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]' \
     --set rewards.poisson.density=0.4 --set search.collect_radius=0.3 --set stop.max_time=600 \
     --set search.collect=arrival --seed 3 --out "$FAULTS/base_dfp" --force -q
@@ -167,11 +204,15 @@ def alive(d):
 
 
 def reward_on_forage_segment(d):
-    """Move one never-touched reward onto the midpoint of a long Mode A segment."""
+    """Move one never-touched reward onto the midpoint of a Mode A segment longer than
+    3 r_d (so the flight enters its ball from outside)."""
+    with open(os.path.join(d, "summary.json")) as fh:
+        s = json.load(fh)
+    r_d, v = s["world"]["search"]["detection_radius"], s["world"]["search"]["speed"]
     tr = rd(d, "trajectory.csv")
-    segs = [i for i in range(2, len(tr)) if tr[i][4] == "forage" and float(tr[i][0]) > float(tr[i - 1][0])]
-    segs.sort(key=lambda i: float(tr[i][0]) - float(tr[i - 1][0]))
-    i = segs[-len(segs) // 4]   # a long one, not necessarily the longest
+    segs = [i for i in range(2, len(tr)) if tr[i][4] == "forage"
+            and (float(tr[i][0]) - float(tr[i - 1][0])) * v > 3 * r_d]
+    i = middle(segs)
     mid = [(float(tr[i - 1][k]) + float(tr[i][k])) / 2 for k in (1, 2, 3)]
     rw, al = alive(d)
     r = middle(al)
@@ -200,6 +241,43 @@ def shift_event(d, kind, dx):
         if tr[j][0] == t and tr[j][1] == x:
             tr[j][1] = repr(float(x) + dx)
     wr(d, "trajectory.csv", tr)
+
+
+def drop_collect(d, which):
+    """Delete one collect event that is not its approach's target: `which` = "arrival"
+    (one collected at the target's arrival) or "path" (one collected on the way)."""
+    ev = rd(d, "events.csv")
+    cands, target, t_arr = [], None, None
+    for i in range(1, len(ev)):
+        if ev[i][1] == "approach":
+            target = ev[i][2]
+            t_arr = None
+            for j in range(i + 1, len(ev)):
+                if ev[j][1] == "collect" and ev[j][2] == target:
+                    t_arr = ev[j][0]
+                    break
+                if ev[j][1] in ("approach", "mode_forage", "end"):
+                    break
+        elif ev[i][1] == "collect" and ev[i][2] != target and t_arr is not None:
+            if (which == "arrival") == (ev[i][0] == t_arr):
+                cands.append(i)
+    i = middle(cands)
+    r = ev[i][2]
+    wr(d, "events.csv", ev[:i] + ev[i + 1:])
+    rw = rd(d, "rewards.csv")        # keep the bookkeeping consistent with the deletion
+    rw[int(r) + 1][5] = ""
+    wr(d, "rewards.csv", rw)
+
+
+def move_detected_reward(d, dx):
+    """Move the reward of one detect event by dx along x (detect no longer at r_d)."""
+    ev = rd(d, "events.csv")
+    i = middle([i for i in range(1, len(ev)) if ev[i][1] == "detect"
+                and not (ev[i - 1][1] == "mode_forage" and ev[i - 1][0] == ev[i][0])])
+    rw = rd(d, "rewards.csv")
+    r = int(ev[i][2]) + 1
+    rw[r][2] = repr(float(rw[r][2]) + dx)
+    wr(d, "rewards.csv", rw)
 
 
 def stretch_vertex(d):
@@ -265,9 +343,12 @@ fault() {
     "$PY" "$AUDIT" "$FAULTS/$name" > "$FAULTS/$name.txt" 2>&1 || rc=$?
     [[ -f "$FAULTS/$base.txt" ]] || "$PY" "$AUDIT" "$FAULTS/$base" > "$FAULTS/$base.txt" 2>&1 || true
     local nf nb first
-    nf=$(grep -cE -- "$regex" "$FAULTS/$name.txt" || true)
-    nb=$(grep -cE -- "$regex" "$FAULTS/$base.txt" || true)
-    first=$(grep -E -- "$regex" "$FAULTS/$name.txt" | head -n 1 | sed "s#$FAULTS/##" | cut -c1-200 || true)
+    # match the messages only, not the folder names in front of them
+    sed "s#^$FAULTS/$name[/:]##" "$FAULTS/$name.txt" > "$FAULTS/$name.msg"
+    sed "s#^$FAULTS/$base[/:]##" "$FAULTS/$base.txt" > "$FAULTS/$base.msg"
+    nf=$(grep -cE -- "$regex" "$FAULTS/$name.msg" || true)
+    nb=$(grep -cE -- "$regex" "$FAULTS/$base.msg" || true)
+    first=$(grep -E -- "$regex" "$FAULTS/$name.msg" | head -n 1 | sed "s#$FAULTS/##" | cut -c1-200 || true)
     if [[ $rc -ne 0 && $nf -gt $nb ]]; then
         echo "fault $name: reported (exit $rc, $nf vs $nb): $first"
     else
@@ -276,20 +357,23 @@ fault() {
     fi
 }
 echo "--- injected faults"
-fault del_detect        base_dfp 'del_detect(d)'                     'no detect event|without a detection'
-fault reward_on_segment base_df  'reward_on_forage_segment(d)'       'without a detection'
-fault dup_collect       base_df  'dup_collect(d)'                    'collected again'
-fault summary_collected base_df  'bump_summary(d, "rewards_collected", 1)' 'rewards_collected'
-fault shift_collect     base_df  'shift_event(d, "collect", 0.01)'   'arrival .* from the point|length .* != speed'
-fault traj_speed        base_df  'stretch_vertex(d)'                 'length .* != speed'
-fault flights_row       base_df  'drop_flight_row(d)'                'flights'
-fault cluster_time      base_df  'bump_cluster(d, "first_detection_time", 1.0)' 'first_detection_time'
-fault bad_header        base_df  'bad_header(d)'                     'malformed: .*bad header'
-fault missing_file      base_df  'remove_file(d, "flights.csv")'     'malformed: .*missing file'
-fault ndf_del_detect    base_ndf 'del_detect(d)'                     'no detect event|without a detection'
-fault ndf_on_segment    base_ndf 'reward_on_forage_segment(d)'       'without a detection'
-fault shift_visit       base_ndf 'shift_event(d, "visit", 0.01)'     'visit of reward .* ends'
-fault summary_visits    base_ndf 'bump_summary(d, "visits", 1)'      'visits'
+fault del_detect        base_dfp  'del_detect(d)'                      'no detect event|without a detection'
+fault reward_on_segment base_df   'reward_on_forage_segment(d)'        'without a detection'
+fault dup_collect       base_df   'dup_collect(d)'                     'collected again'
+fault drop_arrival      base_df   'drop_collect(d, "arrival")'         'alive rewards within c not collected'
+fault drop_path_collect base_path 'drop_collect(d, "path")'            'passed within c .* left alive'
+fault move_detected     base_dfp  'move_detected_reward(d, 0.01)'      'detect of reward .* at distance'
+fault summary_collected base_df   'bump_summary(d, "rewards_collected", 1)' '^ ?summary.json rewards_collected'
+fault shift_collect     base_df   'shift_event(d, "collect", 0.01)'    'from the point c = .* short|length .* != speed'
+fault traj_speed        base_df   'stretch_vertex(d)'                  'length .* != speed'
+fault flights_row       base_df   'drop_flight_row(d)'                 '^ ?(summary.json flights|flights.csv)'
+fault cluster_time      base_df   'bump_cluster(d, "first_detection_time", 1.0)' 'first_detection_time .* != cluster_found'
+fault bad_header        base_df   'bad_header(d)'                      'malformed: .*bad header'
+fault missing_file      base_df   'remove_file(d, "flights.csv")'      'malformed: .*missing file'
+fault ndf_del_detect    base_ndf  'del_detect(d)'                      'no detect event|without a detection'
+fault ndf_on_segment    base_ndf  'reward_on_forage_segment(d)'        'without a detection'
+fault shift_visit       base_ndf  'shift_event(d, "visit", 0.01)'      'visit of reward .* ends .* from it'
+fault summary_visits    base_ndf  'bump_summary(d, "visits", 1)'       '^ ?summary.json visits'
 END=$(date +%s.%N)
 
 awk -v a="$START" -v b="$GEN" -v c="$AUD" -v d="$END" 'BEGIN {
