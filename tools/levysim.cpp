@@ -188,7 +188,7 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
 // One line per run folder, from its summary.json.
 int cmd_table(const std::vector<std::string>& dirs) {
   fmt::print("{:<26} {:<11} {:>9} {:>9} {:>11} {:>7}  {}\n", "world", "status", "time s", "dist m",
-             "rewards", "rew/m", "first arrival per cluster, s (order)");
+             "rewards", "rew/m", "per cluster: detected/first collected, s (order)");
   int missing = 0;
   for (const auto& d : dirs) {
     std::ifstream in(fs::path(d) / "summary.json");
@@ -205,11 +205,15 @@ int cmd_table(const std::vector<std::string>& dirs) {
       ++missing;
       continue;
     }
+    // Per cluster "detected/first collected", in seconds ("-": not yet).
+    auto time_of = [](const nlohmann::json& c, const char* key) {
+      return !c.contains(key) || c[key].is_null() ? std::string("-")
+                                                  : fmt::format("{:.0f}", c[key].get<double>());
+    };
     std::vector<std::string> arrivals;
     for (const auto& c : j["clusters"])
-      arrivals.push_back(c["first_detection_time"].is_null()
-                             ? "-"
-                             : fmt::format("{:.0f}", c["first_detection_time"].get<double>()));
+      arrivals.push_back(time_of(c, "first_detection_time") + "/" +
+                         time_of(c, "first_collection_time"));
     std::vector<int> order = j["arrival_order"].get<std::vector<int>>();
     fmt::print("{:<26} {:<11} {:>9.0f} {:>9.0f} {:>5}/{:<5} {:>7.4f}  {} ({})\n",
                j["world"]["name"].get<std::string>(), j["status"].get<std::string>(),

@@ -1,5 +1,5 @@
 # The seed paper's first scenario: one dense cluster in the middle of the arena.
-# Decisions (SCIENCE.md section 5): the arena is [-100, 100] m per axis so the stated
+# Decisions (docs/model.md, section 3a): the arena is [-100, 100] m per axis so the stated
 # entry [-100, 100] lies inside; the paper gives no cluster radius, we use 10 m.
 name: paper_single_cluster
 seed: 1

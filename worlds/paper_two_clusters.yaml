@@ -1,5 +1,5 @@
 # The seed paper's second scenario: a wide sparse cluster and a small dense one.
-# Arena [-100, 100] m per axis (SCIENCE.md section 5); entry at the corner [-100, 100].
+# Arena [-100, 100] m per axis (docs/model.md, section 3a); entry at the corner [-100, 100].
 name: paper_two_clusters
 seed: 1
 dimensions: 2

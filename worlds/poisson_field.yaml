@@ -1,4 +1,4 @@
-# A uniform random field for theory runs (SCIENCE.md section 4): a periodic arena, so
+# A uniform random field for theory runs (docs/model.md, sections 6 and 12): a periodic arena, so
 # walls do not bias the search, and non-destructive foraging as in Viswanathan et al.
 # Mean free path lambda = 1 / (2 rho r_d) = 1 / (2 * 1e-3 * 1) = 500 m; lambda/r_d = 500.
 name: poisson_field

@@ -1,4 +1,4 @@
-# Hummingbird-class 0.5 kg quadrotor, as modelled in RotorPy (SCIENCE.md section 6).
+# Hummingbird-class 0.5 kg quadrotor, as modelled in RotorPy (docs/model.md, section 7).
 # Units: kg, m, s, rad/s.
 mass: 0.5                          # kg
 inertia: [3.65e-3, 3.68e-3, 7.03e-3]  # principal moments, kg m^2
