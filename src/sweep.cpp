@@ -486,44 +486,73 @@ std::vector<MuOptRow> study_mu_opt(const std::string& world, const std::vector<d
   return rows;
 }
 
-SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out) {
+SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out,
+                          bool partial) {
   const auto t0 = std::chrono::steady_clock::now();
   if (shards.empty()) throw std::invalid_argument("merge: no shard folders given");
-  std::string spec_text;
+  std::string spec_text, world_text;
   std::vector<Row> rows;
   std::set<std::string> seen_shards;
+  int shard_count = 0;
   for (const auto& dir : shards) {
     const std::string path = (fs::path(dir) / "sweep.db").string();
     if (!fs::exists(path)) throw std::invalid_argument(fmt::format("{}: no sweep.db", dir));
-    Db db(path);
+    Db db(path, Db::ReadOnly{});  // inputs are never modified
     const std::string spec = db.meta("spec");
+    if (spec.empty()) throw std::invalid_argument(fmt::format("{}: sweep.db holds no sweep", dir));
     if (spec_text.empty())
-      spec_text = spec;
+      spec_text = spec, world_text = db.meta("world_resolved");
     else if (spec != spec_text)
-      throw std::invalid_argument(
-          fmt::format("{}: a shard of a different sweep (world, grid, trials or --set)", dir));
-    if (!seen_shards.insert(db.meta("shard")).second)
-      throw std::invalid_argument(fmt::format("{}: shard {} given twice", dir, db.meta("shard")));
+      throw std::invalid_argument(fmt::format(
+          "{}: a shard of a different sweep (the world's content, grid, trials or --set)", dir));
+    const std::string shard = db.meta("shard");
+    if (!seen_shards.insert(shard).second)
+      throw std::invalid_argument(fmt::format("{}: shard {} given twice", dir, shard));
+    const auto slash = shard.find('/');
+    if (slash != std::string::npos) shard_count = std::atoi(shard.c_str() + slash + 1);
     auto r = db.all();
     rows.insert(rows.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
   }
-  const auto spec = nlohmann::ordered_json::parse(spec_text);
+  nlohmann::ordered_json spec, world;
+  try {
+    spec = nlohmann::ordered_json::parse(spec_text);
+    world = nlohmann::ordered_json::parse(world_text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(
+        fmt::format("{}: the stored sweep is unreadable: {}", shards.front(), e.what()));
+  }
   std::vector<GridAxis> axes;
   for (const auto& a : spec["grid"])
     axes.push_back({a["key"].get<std::string>(), a["values"].get<std::vector<std::string>>()});
+  const auto points = grid_points(axes);
+  const int trials = spec["trials"].get<int>();
+  check_rows(rows, points.size(), trials, "merge");
+  SweepSummary sum;
+  sum.total = sum.ran = static_cast<std::int64_t>(rows.size());
+  std::set<std::pair<std::int64_t, std::int64_t>> have;
+  for (const auto& r : rows)
+    if (!have.insert({r.point, r.trial}).second)
+      throw std::invalid_argument(
+          fmt::format("merge: point {} trial {} is in two shards (the same shard run twice?)",
+                      r.point, r.trial));
+  sum.missing = static_cast<std::int64_t>(points.size()) * trials - sum.total;
+  if (sum.missing > 0 && !partial)
+    throw std::invalid_argument(fmt::format(
+        "merge: {} of the sweep's {} trials are in none of these shards ({} of {} shard folders "
+        "given; a shard may also have stopped early: --resume it); pass --partial to merge "
+        "what is there",
+        sum.missing, static_cast<std::int64_t>(points.size()) * trials, shards.size(),
+        shard_count > 0 ? std::to_string(shard_count) : std::string("?")));
   fs::create_directories(out);
   const std::string db_path = (fs::path(out) / "sweep.db").string();
   if (fs::exists(db_path))
     throw std::invalid_argument(fmt::format("{} already holds a sweep", out));
   Db db(db_path);
   db.set_meta("spec", spec_text);
-  db.set_meta("shard", "merged");
-  db.insert(rows);  // the primary key refuses a trial present in two shards
-  SweepSummary sum;
-  sum.total = sum.ran = static_cast<std::int64_t>(rows.size());
-  const World base =
-      load_world(spec["world"].get<std::string>(), spec["sets"].get<std::vector<std::string>>());
-  write_outputs(db, spec, grid_points(axes), axes, out, world_to_json(base));
+  db.set_meta("world_resolved", world_text);
+  db.set_meta("shard", sum.missing > 0 ? "merged-partial" : "merged");
+  db.insert(rows);
+  write_outputs(db, spec, points, axes, out, world);
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }
@@ -533,6 +562,12 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     throw std::invalid_argument(
         fmt::format("--shard {}/{}: expected i/n with 0 <= i < n", o.shard_index, o.shard_count));
+  for (std::size_t i = 0; i < o.axes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.axes[i].key == o.axes[j].key)
+        throw std::invalid_argument(fmt::format(
+            "--grid {}: the key is given twice; one axis per key (list every value in one)",
+            o.axes[i].key));
   SweepPlan plan{load_world(o.world, o.sets), grid_points(o.axes), {}, {}, {}};
   // Every point is loaded and validated before anything runs: a bad value in the grid
   // fails now, with its key, not halfway through.
@@ -542,7 +577,13 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
     plan.worlds.push_back(load_world(o.world, sets));
   }
   plan.out = o.out.empty() ? fmt::format("sweeps/{}", plan.base.name) : o.out;
-  plan.spec = {{"world", o.world},
+  // The sweep's identity is what its trials run, not where the file was: the resolved
+  // world of every point, hashed (FNV-1a, 64 bits). Editing the world file between shards,
+  // or between a run and its --resume, or holding another copy on an MPI rank, changes it.
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& w : plan.worlds)
+    for (unsigned char c : world_to_json(w).dump()) h = (h ^ c) * 1099511628211ull;
+  plan.spec = {{"worlds_fnv1a64", fmt::format("{:016x}", h)},
                {"sets", o.sets},
                {"trials", o.trials},
                {"seed", plan.base.seed},
@@ -557,8 +598,12 @@ std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& 
                                         SweepSummary& sum) {
   if (!db.meta("spec").empty() && db.meta("spec") != plan.spec.dump())
     throw std::invalid_argument(fmt::format(
-        "{}: --resume with a different sweep (world, grid, trials or --set)", plan.out));
+        "{}: --resume with a different sweep (the world's content, grid, trials or --set "
+        "differ from the stored sweep's)",
+        plan.out));
   db.set_meta("spec", plan.spec.dump());
+  db.set_meta("world_resolved", world_to_json(plan.base).dump());
+  check_rows(db.all(), plan.points.size(), o.trials, db.path());
   const std::string shard = fmt::format("{}/{}", o.shard_index, o.shard_count);
   if (!db.meta("shard").empty() && db.meta("shard") != shard)
     throw std::invalid_argument(fmt::format("{}: --resume with a different --shard", plan.out));
@@ -656,6 +701,12 @@ TrialPool::TrialPool(const SweepPlan& plan, int threads, const std::atomic<bool>
 }
 
 TrialPool::~TrialPool() {
+  // Queued trials are abandoned: the owner leaves early only when it cannot store them
+  // (a full disk), and must not wait for work that would be thrown away.
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    queue_.clear();
+  }
   close();
   for (auto& t : threads_) t.join();
 }

@@ -5,10 +5,12 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdlib>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -59,7 +61,12 @@ inline std::vector<double> decode_clusters(const std::string& s) {
     std::size_t j = s.find(' ', i);
     if (j == std::string::npos) j = s.size();
     const std::string tok = s.substr(i, j - i);
-    v.push_back(tok == "nan" ? kNaN : std::stod(tok));
+    char* end = nullptr;
+    const double x = tok == "nan" ? kNaN : std::strtod(tok.c_str(), &end);
+    if (tok != "nan" && (tok.empty() || end != tok.c_str() + tok.size()))
+      throw std::invalid_argument(
+          fmt::format("sweep.db: a per-cluster time '{}' is not a number", tok.substr(0, 40)));
+    v.push_back(x);
     i = j + 1;
   }
   return v;
@@ -67,11 +74,14 @@ inline std::vector<double> decode_clusters(const std::string& s) {
 
 class Db {
  public:
-  explicit Db(const std::string& path) {
+  /// Opens (creating) a sweep's database for writing.
+  explicit Db(const std::string& path) : path_(path) {
     if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK)
       throw std::runtime_error(fmt::format("{}: cannot open: {}", path, sqlite3_errmsg(db_)));
     exec("PRAGMA journal_mode=WAL");
-    exec("PRAGMA synchronous=NORMAL");
+    // FULL: a commit is on disk (WAL and its sync) before the trial counts as stored, so a
+    // power cut cannot take back committed trials. It costs one fsync per batch.
+    exec("PRAGMA synchronous=FULL");
     std::string cols;
     for (const auto& m : kMetrics) cols += ", " + m + " REAL";
     exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)");
@@ -92,7 +102,35 @@ class Db {
           "new folder",
           path));
   }
+  struct ReadOnly {};
+  /// Opens an existing database without writing anything, not even WAL files (a merge's
+  /// inputs stay as they were).
+  Db(const std::string& path, ReadOnly) : path_(path) {
+    std::string uri = "file:";
+    for (char c : path) {
+      if (c == '%' || c == '?' || c == '#')
+        uri += fmt::format("%{:02X}", static_cast<unsigned char>(c));
+      else
+        uri += c;
+    }
+    uri += "?immutable=1";
+    if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) !=
+        SQLITE_OK)
+      throw std::invalid_argument(
+          fmt::format("{}: cannot open as a sweep database: {}", path, sqlite3_errmsg(db_)));
+    try {
+      prepare_check("SELECT point, trial, seed, status, failure, wall_time, clusters FROM trials");
+      prepare_check("SELECT value FROM meta");
+    } catch (const std::exception&) {
+      sqlite3_close(db_);
+      throw std::invalid_argument(fmt::format(
+          "{}: not a levysim sweep database of this version (no trials table with per-cluster "
+          "times)",
+          path));
+    }
+  }
   ~Db() { sqlite3_close(db_); }
+  const std::string& path() const { return path_; }
   Db(const Db&) = delete;
   Db& operator=(const Db&) = delete;
 
@@ -170,7 +208,9 @@ class Db {
       r.point = sqlite3_column_int64(st, 0);
       r.trial = sqlite3_column_int64(st, 1);
       r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st, 2));
-      r.status = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+      // Read back as input: a NULL where text belongs is kept empty for the checks.
+      const unsigned char* status = sqlite3_column_text(st, 3);
+      r.status = status ? reinterpret_cast<const char*>(status) : "";
       for (std::size_t i = 0; i < kMetrics.size(); ++i) {
         const int c = static_cast<int>(4 + i);
         r.metrics.push_back(
@@ -199,8 +239,33 @@ class Db {
     if (rc != SQLITE_DONE)
       throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
   }
+  void prepare_check(const std::string& q) { sqlite3_finalize(prepare(q)); }
   sqlite3* db_ = nullptr;
+  std::string path_;
 };
+
+/// Rows read back from a sweep.db are input: each must name a grid point and trial of
+/// this sweep, a known status and the right number of metrics. Throws
+/// std::invalid_argument naming the file and the row.
+inline void check_rows(const std::vector<Row>& rows, std::size_t points, int trials,
+                       const std::string& path) {
+  for (const auto& r : rows) {
+    const std::string where =
+        fmt::format("{}: trials row (point {}, trial {})", path, r.point, r.trial);
+    if (r.point < 0 || static_cast<std::size_t>(r.point) >= points)
+      throw std::invalid_argument(
+          fmt::format("{}: the point is outside this sweep's grid (0 to {})", where, points - 1));
+    if (r.trial < 0 || r.trial >= trials)
+      throw std::invalid_argument(
+          fmt::format("{}: the trial is outside 0 to {}", where, trials - 1));
+    if (std::find(kStatuses.begin(), kStatuses.end(), r.status) == kStatuses.end())
+      throw std::invalid_argument(
+          fmt::format("{}: status '{}' is not one levysim writes", where, r.status.substr(0, 40)));
+    if (r.metrics.size() != kMetrics.size())
+      throw std::invalid_argument(
+          fmt::format("{}: {} metrics, expected {}", where, r.metrics.size(), kMetrics.size()));
+  }
+}
 
 struct TrialId {
   std::int64_t point, trial;

@@ -355,6 +355,19 @@ SweepSummary run_sweep_mpi(const SweepOptions& o) {
         throw std::runtime_error(m);
       }
   }
+  // Every rank must run the same worlds: a world file edited on one host, or another
+  // copy of a vehicle preset, would mix trials of different worlds in one sweep.
+  const std::uint64_t hash =
+      std::stoull(plan.spec["worlds_fnv1a64"].get<std::string>(), nullptr, 16);
+  std::uint64_t lo = 0, hi = 0;
+  MPI_Allreduce(&hash, &lo, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(&hash, &hi, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD);
+  if (lo != hi) {
+    if (mpi.rank != 0) throw SweepAborted(2);
+    throw std::invalid_argument(
+        "MPI ranks loaded different worlds (the world file, a vehicle preset or the levysim "
+        "version differs between hosts); nothing was run");
+  }
   int workers = 0;
   MPI_Allreduce(&threads, &workers, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
   sum.rank = mpi.rank;

@@ -5,10 +5,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <variant>
 
@@ -62,6 +64,21 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     }
   }
   return row[b.size()];
+}
+
+// Degrees to radians as the loader converts them, and back as the shortest decimal that
+// converts to exactly the same radians: a world written to summary.json loads back into
+// the same bits (35 stays 35, not 35.00000000000001).
+double radians(double deg) {
+  return deg * (std::numbers::pi / 180);
+}
+double degrees(double rad) {
+  const double d = rad / (std::numbers::pi / 180);
+  for (int digits = 1; digits <= 17; ++digits) {
+    const double c = std::stod(fmt::format("{:.{}g}", d, digits));
+    if (radians(c) == rad) return c;
+  }
+  return d;
 }
 
 // Errors raised while reading; formatted with locations at the end.
@@ -126,6 +143,27 @@ class Reader {
     if (std::abs(v) > 9.0e15)  // beyond this, doubles no longer hold every whole number
       fail(key, n, fmt::format("must be at most 9e15 in size, got '{}'", n.Scalar()));
     return static_cast<std::int64_t>(v);
+  }
+
+  // A non-negative 64-bit whole number read from its digits (a seed): every value up to
+  // 2^64 - 1, none rounded through a double.
+  std::uint64_t unsigned64(const YAML::Node& n, const std::string& key) {
+    record(key, n);
+    const std::string s = n.IsScalar() ? n.Scalar() : std::string();
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+      fail(key, n,
+           fmt::format("must be a whole number from 0 to 18446744073709551615, got '{}'",
+                       s.size() > 40 ? s.substr(0, 40) + "..." : s));
+    return v;
+  }
+
+  // A number where null (JSON's stand-in for infinity) means `none`.
+  double number_or(const YAML::Node& n, const std::string& key, double none) {
+    record(key, n);
+    if (n.IsNull()) return none;
+    return number(n, key);
   }
 
   std::string text(const YAML::Node& n, const std::string& key) {
@@ -237,9 +275,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
   r.check_map(root, "", "");
   if (auto n = root["name"]) w.name = r.text(n, "name");
   if (auto n = root["seed"]) {
-    const auto v = r.integer(n, "seed");
-    if (v < 0) r.fail("seed", n, "must be >= 0");
-    w.seed = static_cast<std::uint64_t>(v);
+    w.seed = r.unsigned64(n, "seed");
   }
   if (auto n = root["dimensions"]) {
     const auto d = r.integer(n, "dimensions");
@@ -258,7 +294,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
       w.arena.boundary = r.choice(n, "arena.boundary",
                                   {Boundary::Truncate, Boundary::Reflect, Boundary::Periodic});
     if (auto n = a["altitude"]) w.arena.altitude = r.number(n, "arena.altitude");
-    if (auto n = a["ground_z"]) w.arena.ground_z = r.number(n, "arena.ground_z");
+    if (auto n = a["ground_z"]) w.arena.ground_z = r.number_or(n, "arena.ground_z", -kInf);
   }
   if (auto n = root["start"]) w.start = r.vector(n, "start", dims);
 
@@ -305,7 +341,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
                           {Policy::Levy, Policy::Brownian, Policy::Ballistic, Policy::Lawnmower});
     if (auto n = s["mu"]) d.mu = r.number(n, "search.mu");
     if (auto n = s["min_flight"]) d.min_flight = r.number(n, "search.min_flight");
-    if (auto n = s["max_flight"]) d.max_flight = r.number(n, "search.max_flight");
+    if (auto n = s["max_flight"]) d.max_flight = r.number_or(n, "search.max_flight", kInf);
     if (auto n = s["detection_radius"]) d.detection_radius = r.number(n, "search.detection_radius");
     if (auto n = s["collect_radius"]) d.collect_radius = r.number(n, "search.collect_radius");
     if (auto n = s["restart_distance"]) d.restart_distance = r.number(n, "search.restart_distance");
@@ -351,8 +387,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
       if (auto n = g["integral_limit"])
         k.integral_limit = r.number(n, "agent.gains.integral_limit");
       if (auto n = g["integral_band"]) k.integral_band = r.number(n, "agent.gains.integral_band");
-      if (auto n = g["max_tilt_deg"])
-        k.max_tilt = r.number(n, "agent.gains.max_tilt_deg") * M_PI / 180;
+      if (auto n = g["max_tilt_deg"]) k.max_tilt = radians(r.number(n, "agent.gains.max_tilt_deg"));
       if (auto n = g["max_acceleration"])
         k.max_acceleration = r.number(n, "agent.gains.max_acceleration");
     }
@@ -362,7 +397,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = a["acceleration"]) ag.acceleration = r.number(n, "agent.acceleration");
     if (auto n = a["yaw"]) ag.yaw = r.choice(n, "agent.yaw", {YawMode::Hold, YawMode::Along});
     if (auto n = a["crash_speed"]) ag.crash_speed = r.number(n, "agent.crash_speed");
-    if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = r.number(n, "agent.lost_tilt_deg") * M_PI / 180;
+    if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = radians(r.number(n, "agent.lost_tilt_deg"));
     if (auto n = a["lost_rate"]) ag.lost_rate = r.number(n, "agent.lost_rate");
     if (auto n = a["lost_distance"]) ag.lost_distance = r.number(n, "agent.lost_distance");
   }
@@ -558,7 +593,12 @@ World load_world_text(const std::string& text, const std::string& source,
     throw WorldError(fmt::format("{}:{}:{}: malformed YAML: {}", source, e.mark.line + 1,
                                  e.mark.column + 1, e.msg));
   }
-  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  // An empty file (or /dev/null, or a file of comments) is not a world that runs the
+  // defaults: it is almost always a mistake.
+  if (!root.IsDefined() || root.IsNull())
+    throw WorldError(fmt::format(
+        "{}: the world file is empty; a world is a YAML map of keys (see worlds/ for examples)",
+        source));
 
   std::vector<Override> overrides;
   for (const auto& t : override_texts) {
@@ -599,6 +639,18 @@ World load_world_text(const std::string& text, const std::string& source,
 }
 
 World load_world(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st))
+    throw WorldError(fmt::format("{}: cannot open world file: no such file", path));
+  if (std::filesystem::is_directory(st))
+    throw WorldError(fmt::format("{}: is a folder, not a world file", path));
+  if (!std::filesystem::is_regular_file(st))
+    throw WorldError(fmt::format("{}: is not a regular file (a device or a pipe?)", path));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxWorldFileBytes)
+    throw WorldError(fmt::format("{}: {} bytes, larger than the {} MiB a world file may hold", path,
+                                 size, kMaxWorldFileBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw WorldError(fmt::format("{}: cannot open world file", path));
   std::ostringstream ss;
@@ -637,7 +689,7 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"integral_band", g.integral_band},
              {"k_att", v3(g.k_att)},
              {"k_rate", v3(g.k_rate)},
-             {"max_tilt_deg", g.max_tilt * 180 / M_PI},
+             {"max_tilt_deg", degrees(g.max_tilt)},
              {"max_acceleration", g.max_acceleration}}},
            {"physics_rate", a.physics_rate},
            {"control_rate", a.control_rate},
@@ -645,7 +697,7 @@ nlohmann::ordered_json agent_json(const World& w) {
            {"acceleration", a.acceleration},
            {"yaw", to_string(a.yaw)},
            {"crash_speed", a.crash_speed},
-           {"lost_tilt_deg", a.lost_tilt * 180 / M_PI},
+           {"lost_tilt_deg", degrees(a.lost_tilt)},
            {"lost_rate", a.lost_rate},
            {"lost_distance", a.lost_distance}};
 }
@@ -693,7 +745,9 @@ nlohmann::ordered_json world_to_json(const World& w) {
       {"arena",
        {{"min", vec(w.arena.min)},
         {"max", vec(w.arena.max)},
-        {"boundary", to_string(w.arena.boundary)}}},
+        {"boundary", to_string(w.arena.boundary)},
+        {"altitude", w.arena.altitude},
+        {"ground_z", num(w.arena.ground_z)}}},
       {"start", vec(w.start)},
       {"rewards",
        {{"clusters", clusters},

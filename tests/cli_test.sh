@@ -51,7 +51,7 @@ for f in top.png view3d.png charts.png; do [ -s "$tmp/png/$f" ] || { echo "FAIL 
 check "run --render" 0 "$bin" run worlds/paper_single_cluster.yaml --set stop.max_time=500 --out "$tmp/rr" --render --render-out "$tmp/rr_png" --quiet
 [ -s "$tmp/rr_png/top.png" ] || { echo "FAIL run --render wrote no top.png"; fail=1; }
 check "render bad size" 2 "$bin" render "$tmp/paper_four_clusters_3d" --size 800 --out "$tmp/png2"
-check "render summary-only run" 1 "$bin" render "$tmp/lean" --out "$tmp/png3"
+check "render summary-only run" 2 "$bin" render "$tmp/lean" --out "$tmp/png3"
 grep -q "trajectory.csv: missing" "$tmp/err" || { echo "FAIL render of a summary-only run: $(cat "$tmp/err")"; fail=1; }
 check "table" 0 "$bin" table "$tmp/paper_two_clusters" "$tmp/lean"
 grep -q "paper_two_clusters" "$tmp/out" || { echo "FAIL table"; fail=1; }
@@ -70,6 +70,61 @@ cmp -s "$tmp/shm/trials.csv" "$tmp/sw/trials.csv" || { echo "FAIL merged shards 
 check "sweep bad shard" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 4 --out "$tmp/sh9" --quiet --shard 2/2
 check "sweep bad grid" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1:2 --out "$tmp/sw4" --quiet
 check "bench" 0 "$bin" bench --flights 20000 --repeats 1
+
+# Seeds are unsigned 64-bit: a trial seed of a sweep (half are >= 2^63) re-runs as given.
+check "seed above 2^63" 0 "$bin" run --seed 18446744073709551615 --set stop.max_time=100 --logs summary --out "$tmp/bigseed" --quiet
+grep -q '"seed": 18446744073709551615' "$tmp/bigseed/summary.json" || { echo "FAIL seed not kept: $(grep seed "$tmp/bigseed/summary.json" | head -2)"; fail=1; }
+check "seed too big" 2 "$bin" run --seed 18446744073709551616 --out "$tmp/seed2"
+check "negative seed" 2 "$bin" run --seed -1 --out "$tmp/seed3"
+[ ! -e "$tmp/seed2" ] && [ ! -e "$tmp/seed3" ] || { echo "FAIL a refused seed wrote output"; fail=1; }
+# Options are checked before any work.
+check "render needs full logs" 2 "$bin" run --logs summary --render --out "$tmp/rs"
+[ ! -e "$tmp/rs" ] || { echo "FAIL --render --logs summary ran"; fail=1; }
+check "render bad size before the run" 2 "$bin" run --render --size 12 --out "$tmp/rsz"
+[ ! -e "$tmp/rsz" ] || { echo "FAIL a bad --size ran first"; fail=1; }
+touch "$tmp/afile"
+check "out is a file" 2 "$bin" run --out "$tmp/afile" --quiet
+check "empty world" 2 "$bin" validate /dev/null
+check "folder as world" 2 "$bin" validate /
+# --force removes the old run's files first: no old trajectory beside a new summary.
+check "full run" 0 "$bin" run --set stop.max_time=200 --out "$tmp/fr" --quiet
+check "force summary over full" 0 "$bin" run --set stop.max_time=100 --logs summary --out "$tmp/fr" --quiet --force
+[ ! -e "$tmp/fr/trajectory.csv" ] || { echo "FAIL --force left the old trajectory.csv"; fail=1; }
+# A run holds its folder: a second one into it at the same time is refused (flock(1)
+# holds the lock here, as a running levysim would).
+mkdir -p "$tmp/locked"
+check "locked folder" 2 flock "$tmp/locked" "$bin" run --set stop.max_time=100 --out "$tmp/locked" --quiet
+grep -q "another levysim run is writing" "$tmp/err" || { echo "FAIL lock message: $(cat "$tmp/err")"; fail=1; }
+[ ! -e "$tmp/locked/summary.json" ] || { echo "FAIL a locked folder was written"; fail=1; }
+# Sweeps: one axis per key; merges are complete or say what is missing, and never
+# change their inputs.
+check "grid key twice" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5 --grid search.mu=2.5 --out "$tmp/dup" --quiet
+grep -q "given twice" "$tmp/err" || { echo "FAIL duplicate grid message: $(cat "$tmp/err")"; fail=1; }
+sum_before=$(cd "$tmp/sh0" && ls -lA --time-style=full-iso && md5sum *)
+check "merge of one shard of two" 2 "$bin" merge "$tmp/shp" "$tmp/sh0"
+grep -q "4 of the sweep's 8 trials are in none of these shards" "$tmp/err" || { echo "FAIL partial merge message: $(cat "$tmp/err")"; fail=1; }
+[ ! -e "$tmp/shp/trials.csv" ] || { echo "FAIL a refused merge wrote trials.csv"; fail=1; }
+check "merge --partial" 0 "$bin" merge "$tmp/shp2" "$tmp/sh0" --partial
+grep -q "4 trials of the sweep are missing" "$tmp/out" || { echo "FAIL --partial does not say what is missing"; fail=1; }
+[ "$sum_before" = "$(cd "$tmp/sh0" && ls -lA --time-style=full-iso && md5sum *)" ] || { echo "FAIL merge modified its input shard"; fail=1; }
+# The identity of a sweep is its worlds' content: an edited world file is refused on resume.
+cp worlds/paper_two_clusters.yaml "$tmp/edit.yaml"
+check "sweep to resume" 0 "$bin" sweep "$tmp/edit.yaml" --trials 2 --out "$tmp/swe" --quiet
+sed -i 's/detection_radius: 10/detection_radius: 9/' "$tmp/edit.yaml"
+check "resume after the world changed" 2 "$bin" sweep "$tmp/edit.yaml" --trials 2 --out "$tmp/swe" --quiet --resume
+grep -q "world's content" "$tmp/err" || { echo "FAIL edited world not named: $(cat "$tmp/err")"; fail=1; }
+# What is read back from disk is input: a corrupt sweep.db row is exit 2 with the file.
+cp -r "$tmp/sh1" "$tmp/bad_shard"
+sqlite3 "$tmp/bad_shard/sweep.db" "update trials set point = 99 where rowid = (select min(rowid) from trials); update trials set status = NULL where rowid = (select max(rowid) from trials)"
+cp -r "$tmp/paper_two_clusters" "$tmp/bad_run"
+sed -i 's/"arrival_order": \[/"arrival_order": [7, /' "$tmp/bad_run/summary.json"
+check "render of a corrupt summary" 2 "$bin" render "$tmp/bad_run" --out "$tmp/png_bad"
+grep -q "arrival_order names cluster 7" "$tmp/err" || { echo "FAIL corrupt arrival_order: $(cat "$tmp/err")"; fail=1; }
+[ ! -e "$tmp/png_bad/top.png" ] || { echo "FAIL a corrupt run was half rendered"; fail=1; }
+sed -i 's/"status": "[a-z_]*"/"status": 5/' "$tmp/bad_run/summary.json"
+check "table of a corrupt summary" 2 "$bin" table "$tmp/bad_run"
+check "merge of a corrupt shard" 2 "$bin" merge "$tmp/shb" "$tmp/sh0" "$tmp/bad_shard"
+grep -q "outside this sweep's grid\|not one levysim writes" "$tmp/err" || { echo "FAIL corrupt shard message: $(cat "$tmp/err")"; fail=1; }
 if [ "$mpi" = OFF ]; then
   # Without MPI, the threaded sweep works, and a launcher's environment is refused: N
   # copies of one sweep would fight over its folder.

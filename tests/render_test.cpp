@@ -146,7 +146,7 @@ TEST_F(RenderTest, FailuresAreClearErrors) {
   } catch (const RenderError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/font.ttf"), std::string::npos);
   }
-  EXPECT_THROW(load_run("/nonexistent-run"), std::runtime_error);
+  EXPECT_THROW(load_run("/nonexistent-run"), RunError);
 }
 
 }  // namespace

@@ -244,9 +244,11 @@ TEST(Trial, NonDestructiveVisitsEndAtTheReward) {
   EXPECT_GT(visits, 100);
   // After a visit Mode B looks again among the rewards that are not hidden, so no flight
   // starts inside another reward's r_d ball: every detection is at exactly r_d.
-  for (const auto& e : r.events)
-    if (e.kind == EventKind::Detect)
+  for (const auto& e : r.events) {
+    if (e.kind == EventKind::Detect) {
       ASSERT_NEAR(field.offset_to(e.p, e.reward).norm(), w.search.detection_radius, 1e-9);
+    }
+  }
   // A dense field, where rewards within r_d of each other are the rule.
   const World dense = load_world_text(R"(
 dimensions: 2
@@ -258,9 +260,11 @@ stop: {max_time: 1200, when: max_time}
                                       "dense");
   const TrialResult d = run_trial(dense, 1);
   const RewardField dense_field(dense, d.rewards);
-  for (const auto& e : d.events)
-    if (e.kind == EventKind::Detect)
+  for (const auto& e : d.events) {
+    if (e.kind == EventKind::Detect) {
       ASSERT_NEAR(dense_field.offset_to(e.p, e.reward).norm(), 1.0, 1e-9) << "t = " << e.t;
+    }
+  }
   for (const auto& f : d.flights_log)
     ASSERT_FALSE(f.end == LegEnd::Detection && f.executed_length == 0) << "flight " << f.index;
 }

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 
 namespace levysim {
 namespace {
@@ -104,13 +107,83 @@ TEST(WorldIo, OutOfRangeValues) {
   EXPECT_ERROR("stop: {when: all_clusters_found}\n", "w.yaml:1:", "no clusters");
 }
 
+TEST(WorldIo, SeedsAreUnsigned64BitAndNeverClamped) {
+  EXPECT_EQ(load_world_text("seed: 18446744073709551615\n", "w").seed, 18446744073709551615ull);
+  EXPECT_EQ(load_world_text("seed: 9223372036854775813\n", "w").seed, 9223372036854775813ull);
+  EXPECT_EQ(load_world_text("seed: 3\n", "w", {"seed=9223372036854775813"}).seed,
+            9223372036854775813ull);
+  // 2^53 + 1 is not a double: it must not be rounded through one.
+  EXPECT_EQ(load_world_text("seed: 9007199254740993\n", "w").seed, 9007199254740993ull);
+  for (const char* bad : {"18446744073709551616", "-1", "1.5", "99999999999999999999999", "1e3"}) {
+    try {
+      load_world_text(std::string("seed: ") + bad + "\n", "w");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const WorldError& e) {
+      EXPECT_NE(std::string(e.what()).find("from 0 to 18446744073709551615"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+TEST(WorldIo, TheResolvedWorldLoadsBackAsTheSameWorld) {
+  // summary.json's `world` is a world file: loaded back it gives the same JSON (every key,
+  // bit for bit: unbounded lengths, no ground, degrees) and so the same run.
+  std::vector<World> worlds;
+  for (const auto& f :
+       std::filesystem::directory_iterator(std::string(LEVYSIM_SOURCE_DIR) + "/worlds"))
+    if (f.path().extension() == ".yaml") worlds.push_back(load_world(f.path().string()));
+  worlds.push_back(load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml",
+                              {"agent.type=quadrotor", "arena.ground_z=0", "search.max_flight=50",
+                               "agent.lost_tilt_deg=75.5"}));
+  ASSERT_GT(worlds.size(), 6u);
+  for (const auto& w : worlds) {
+    const auto json = world_to_json(w);
+    const World back = load_world_text(json.dump(), "summary.json");
+    EXPECT_EQ(world_to_json(back).dump(), json.dump()) << w.name;
+    EXPECT_EQ(back.search.max_flight, w.search.max_flight) << w.name;
+    EXPECT_EQ(back.arena.ground_z, w.arena.ground_z) << w.name;
+    EXPECT_EQ(back.arena.altitude, w.arena.altitude) << w.name;
+    EXPECT_EQ(back.agent.lost_tilt, w.agent.lost_tilt) << w.name;
+    EXPECT_EQ(back.agent.gains.max_tilt, w.agent.gains.max_tilt) << w.name;
+  }
+}
+
 TEST(WorldIo, MissingFile) {
   try {
     load_world("/nonexistent/world.yaml");
     FAIL();
   } catch (const WorldError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/world.yaml: cannot open world file");
+    EXPECT_STREQ(e.what(), "/nonexistent/world.yaml: cannot open world file: no such file");
   }
+}
+
+TEST(WorldIo, EmptyFilesFoldersAndDevicesAreNotWorlds) {
+  // Each of these used to load as the default world and run it.
+  auto error_for = [](const std::string& path) {
+    try {
+      load_world(path);
+    } catch (const WorldError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded)");
+  };
+  EXPECT_NE(error_for("/").find("is a folder"), std::string::npos);
+  EXPECT_NE(error_for(LEVYSIM_SOURCE_DIR).find("is a folder"), std::string::npos);
+  EXPECT_NE(error_for("/dev/null").find("not a regular file"), std::string::npos);
+  EXPECT_NE(error_for("/dev/zero").find("not a regular file"), std::string::npos);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("levysim_empty_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "empty.yaml") << "";
+  std::ofstream(dir / "comments.yaml") << "# only a comment\n\n";
+  std::ofstream(dir / "big.yaml") << std::string(kMaxWorldFileBytes + 1, '#');
+  EXPECT_NE(error_for((dir / "empty.yaml").string()).find("the world file is empty"),
+            std::string::npos);
+  EXPECT_NE(error_for((dir / "comments.yaml").string()).find("the world file is empty"),
+            std::string::npos);
+  EXPECT_NE(error_for((dir / "big.yaml").string()).find("larger than the 16 MiB"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
@@ -122,11 +195,11 @@ TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
   EXPECT_EQ(w.rewards.poisson_density, 1e-3);
   auto msg = error_of("search: {mu: 2}\n", {"search.mu=0.5"});
   EXPECT_EQ(msg, "--set search.mu=0.5: search.mu: must be in (1, 3], got 0.5");
-  msg = error_of("", {"search.mux=2"});
+  msg = error_of("dimensions: 2\n", {"search.mux=2"});
   EXPECT_NE(msg.find("--set search.mux=2: search.mux: unknown key; did you mean 'mu'?"),
             std::string::npos)
       << msg;
-  msg = error_of("", {"search.mu"});
+  msg = error_of("dimensions: 2\n", {"search.mu"});
   EXPECT_NE(msg.find("expected key.path=value"), std::string::npos);
   const World c = load_world_text("rewards:\n  clusters:\n    - {center: [0, 0]}\n", "w.yaml",
                                   {"rewards.clusters[0].radius=3"});
@@ -139,7 +212,7 @@ TEST(WorldIo, SetOverridesAreValidatedLikeTheFile) {
             "--set search.mu=2: the value at 'search' is not a map");
   EXPECT_EQ(error_of("search: [1, 2]\n", {"search.mu=2"}),
             "--set search.mu=2: the value at 'search' is not a map");
-  msg = error_of("", {"rewards.clusters[99999999999999999999999].count=1"});
+  msg = error_of("dimensions: 2\n", {"rewards.clusters[99999999999999999999999].count=1"});
   EXPECT_NE(msg.find("list index 99999999999999999999999 is out of range"), std::string::npos)
       << msg;
 }

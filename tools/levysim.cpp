@@ -17,7 +17,14 @@
 #include "levysim/run_io.hpp"
 #include "levysim/sweep.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <optional>
 
 #include <atomic>
 #include <chrono>
@@ -112,9 +119,45 @@ void catch_interrupts() {
   std::signal(SIGTERM, on_signal);
 }
 
+// A seed as the user wrote it: every whole number from 0 to 2^64 - 1, nothing clamped.
+std::uint64_t parse_seed(const std::string& s) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+    throw std::invalid_argument(
+        fmt::format("--seed {}: must be a whole number from 0 to 18446744073709551615",
+                    s.size() > 40 ? s.substr(0, 40) + "..." : s));
+  return v;
+}
+
+// Holds an exclusive lock on a run folder for the life of the run: a second run into the
+// same folder at the same time is refused instead of mixing two runs' files.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0)
+      throw std::runtime_error(
+          fmt::format("{}: cannot open the output folder: {}", dir, std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::invalid_argument(fmt::format(
+          "{}: another levysim run is writing into this folder right now; wait for it or "
+          "choose another --out",
+          dir));
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 struct RunArgs {
   std::string world;
-  std::int64_t seed = -1;
+  std::string seed;
   std::vector<std::string> sets;
   std::string out;
   std::string logs = "full";
@@ -125,14 +168,34 @@ struct RunArgs {
 };
 
 int cmd_run(const RunArgs& a) {
+  // Every option is checked before any work.
+  const std::optional<std::uint64_t> seed_opt =
+      a.seed.empty() ? std::nullopt : std::optional(parse_seed(a.seed));
+  const bool full = a.logs == "full";
+  if (a.render && !full)
+    throw std::invalid_argument("--render needs --logs full (it draws the logs)");
+  if (a.render) render_options(a.render_args);  // --size, --camera
   World w = load_world(a.world.empty() ? default_world() : a.world, a.sets);
-  const std::uint64_t seed = a.seed >= 0 ? static_cast<std::uint64_t>(a.seed) : w.seed;
+  const std::uint64_t seed = seed_opt.value_or(w.seed);
   const std::string out = a.out.empty() ? fmt::format("runs/{}/seed-{}", w.name, seed) : a.out;
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw std::invalid_argument(fmt::format("--out {}: is a file, not a folder", out));
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: cannot create output folder: {}", out, ec.message()));
+  const FolderLock lock(out);
   if (fs::exists(fs::path(out) / "summary.json") && !a.force) {
     fmt::print(stderr, "levysim: {} already holds a run; pass --force to overwrite it\n", out);
     return kBadInput;
   }
-  const bool full = a.logs == "full";
+  if (a.force) {
+    // The old run goes first, summary.json before its logs, so that nothing of it can be
+    // read beside the new one (a --logs summary run would leave the old CSVs otherwise).
+    for (const char* f :
+         {"summary.json", "trajectory.csv", "flights.csv", "events.csv", "rewards.csv"})
+      fs::remove(fs::path(out) / f, ec);
+  }
   catch_interrupts();
   if (!a.quiet)
     fmt::print(stderr, "run: {}, seed {}, into {}/ (Ctrl-C stops it and keeps the outputs)\n",
@@ -147,7 +210,6 @@ int cmd_run(const RunArgs& a) {
   }
   if (!a.quiet) fmt::print("{}  wrote {}/\n", format_summary(w, r), out);
   if (a.render) {
-    if (!full) throw std::runtime_error("--render needs --logs full");
     render_to(run_data(w, r), a.render_args, a.quiet);
   }
   return 0;
@@ -205,21 +267,28 @@ int cmd_table(const std::vector<std::string>& dirs) {
       ++missing;
       continue;
     }
-    // Per cluster "detected/first collected", in seconds ("-": not yet).
-    auto time_of = [](const nlohmann::json& c, const char* key) {
-      return !c.contains(key) || c[key].is_null() ? std::string("-")
-                                                  : fmt::format("{:.0f}", c[key].get<double>());
-    };
-    std::vector<std::string> arrivals;
-    for (const auto& c : j["clusters"])
-      arrivals.push_back(time_of(c, "first_detection_time") + "/" +
-                         time_of(c, "first_collection_time"));
-    std::vector<int> order = j["arrival_order"].get<std::vector<int>>();
-    fmt::print("{:<26} {:<11} {:>9.0f} {:>9.0f} {:>5}/{:<5} {:>7.4f}  {} ({})\n",
-               j["world"]["name"].get<std::string>(), j["status"].get<std::string>(),
-               j["time"].get<double>(), j["distance"].get<double>(),
-               j["rewards_collected"].get<long>(), j["rewards_total"].get<long>(),
-               j["efficiency"].get<double>(), fmt::join(arrivals, ", "), fmt::join(order, " "));
+    try {
+      // Per cluster "detected/first collected", in seconds ("-": not yet).
+      auto time_of = [](const nlohmann::json& c, const char* key) {
+        return !c.contains(key) || c[key].is_null() ? std::string("-")
+                                                    : fmt::format("{:.0f}", c[key].get<double>());
+      };
+      std::vector<std::string> arrivals;
+      for (const auto& c : j["clusters"])
+        arrivals.push_back(time_of(c, "first_detection_time") + "/" +
+                           time_of(c, "first_collection_time"));
+      std::vector<int> order = j["arrival_order"].get<std::vector<int>>();
+      fmt::print("{:<26} {:<11} {:>9.0f} {:>9.0f} {:>5}/{:<5} {:>7.4f}  {} ({})\n",
+                 j["world"]["name"].get<std::string>(), j["status"].get<std::string>(),
+                 j["time"].get<double>(), j["distance"].get<double>(),
+                 j["rewards_collected"].get<long>(), j["rewards_total"].get<long>(),
+                 j["efficiency"].get<double>(), fmt::join(arrivals, ", "), fmt::join(order, " "));
+    } catch (const nlohmann::json::exception& e) {
+      // Read back as input: a malformed summary is named, never a crash.
+      fmt::print(stderr, "levysim: {}/summary.json: a field is missing or of the wrong type: {}\n",
+                 d, e.what());
+      ++missing;
+    }
   }
   return missing ? kBadInput : 0;
 }
@@ -415,8 +484,8 @@ int main(int argc, char** argv) {
   RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "Run one trial of a world and write its outputs");
   run_cmd->add_option("world", run.world, "World file (default: worlds/paper_two_clusters.yaml)");
-  run_cmd->add_option("--seed", run.seed, "Trial seed (default: the world's seed)")
-      ->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--seed", run.seed,
+                      "Trial seed, 0 to 18446744073709551615 (default: the world's seed)");
   run_cmd->add_option("--set", run.sets,
                       "Override a world key, e.g. --set search.mu=1.5 (repeatable)");
   run_cmd->add_option("--out", run.out, "Output folder (default: runs/<name>/seed-<N>)");
@@ -520,6 +589,10 @@ int main(int argc, char** argv) {
       app.add_subcommand("merge", "Merge the shard folders of one sweep into one folder");
   merge_cmd->add_option("out", merge_out, "Output folder")->required();
   merge_cmd->add_option("shards", merge_dirs, "Shard folders")->required();
+  bool merge_partial = false;
+  merge_cmd->add_flag("--partial", merge_partial,
+                      "Merge even when trials are missing (the count is printed); without it an "
+                      "incomplete set of shards is refused");
 
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
@@ -565,9 +638,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*merge_cmd) {
-      const SweepSummary s = merge_sweeps(merge_dirs, merge_out);
-      fmt::print("merge: {} trials from {} shards into {}/\n", s.total, merge_dirs.size(),
-                 merge_out);
+      const SweepSummary s = merge_sweeps(merge_dirs, merge_out, merge_partial);
+      fmt::print(
+          "merge: {} trials from {} shards into {}/{}\n", s.total, merge_dirs.size(), merge_out,
+          s.missing > 0 ? fmt::format("; {} trials of the sweep are missing (--partial)", s.missing)
+                        : std::string());
       return 0;
     }
     if (*render_cmd) {

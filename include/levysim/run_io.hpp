@@ -3,6 +3,7 @@
 /// A finished run as data: what the renderer consumes, read back from a run folder or
 /// taken from a TrialResult in memory. The renderer never sees the live simulator.
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,16 @@ struct RunData {
 /// The in-memory equivalent of a run folder (needs full logs).
 RunData run_data(const World& world, const TrialResult& result);
 
-/// Reads summary.json, trajectory.csv and rewards.csv of a run folder. Throws
-/// std::runtime_error naming the file (and line) that is missing or malformed.
+/// A run folder that cannot be read back: bad input (exit 2), like a bad world file.
+class RunError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Reads summary.json, trajectory.csv and rewards.csv of a run folder, validated like user
+/// input: every field present with the right type and range, cluster indices that exist,
+/// rows that agree with the summary. Throws RunError naming the file (and line) and what
+/// is wrong; never reads out of bounds on a hostile folder.
 RunData load_run(const std::string& dir);
 
 }  // namespace levysim

@@ -67,6 +67,7 @@ struct SweepSummary {
   double trial_time = 0;  ///< wall time of the trials run now, summed (s)
   int rank = 0;           ///< this process's MPI rank: only rank 0 writes and reports
   int ranks = 1;
+  std::int64_t missing = 0;  ///< merge: trials of the sweep that no shard holds
   /// Fraction of the workers' time spent in trials while the sweep ran them,
   /// trial_time / (run_time * workers): 1 minus the cost of scheduling, committing and
   /// the idle tail.
@@ -76,9 +77,12 @@ struct SweepSummary {
 };
 
 /// Merges shard folders (each a `--shard i/n` sweep of the same spec) into `out` and
-/// writes its outputs, equal to those of the unsharded sweep. Throws on mismatched
-/// shards or I/O failure.
-SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out);
+/// writes its outputs, equal to those of the unsharded sweep. The shards are opened read
+/// only and never modified. Throws std::invalid_argument on mismatched shards, and on an
+/// incomplete set (a missing shard, or one stopped half-way) unless `partial`; the
+/// summary's `missing` says how many trials are absent either way.
+SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::string& out,
+                          bool partial = false);
 
 /// One gated comparison: a grid point's metric, new against baseline.
 struct GateCheck {

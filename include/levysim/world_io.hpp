@@ -19,6 +19,9 @@ class WorldError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Largest world file load_world reads (16 MiB): beyond it the file is refused unparsed.
+inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{16} << 20;
+
 /// Loads, applies `overrides` (each `key.path=value`, value in YAML flow syntax, list
 /// items as `clusters[1]`), resolves defaults and validates. Throws WorldError.
 World load_world(const std::string& path, const std::vector<std::string>& overrides = {});
