@@ -70,7 +70,13 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
   const auto& arena = world_.arena;
   MoveResult res;
   double remaining = length;
-  for (;;) {
+  for (std::uint64_t pieces = 1;; ++pieces) {
+    // A flight can wrap or reflect millions of times: an interrupt and the log limit act
+    // inside it, every 4096 pieces.
+    if (pieces % 4096 == 0 && (cancelled() || log_at_limit(traj))) {
+      res.end = LegEnd::Stopped;
+      return res;
+    }
     unsigned axes = 0;
     const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
     const double to_limit = std::max(0.0, (t_limit - s.t) * speed);

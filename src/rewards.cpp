@@ -1,7 +1,10 @@
 #include "levysim/rewards.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "levysim/levy.hpp"
 
@@ -38,6 +41,62 @@ long floor_div(long a, long n) {
 
 }  // namespace
 
+namespace {
+
+// Whether the plain method is safe: on every axis the arena reaches at least the radius
+// (4 sigma for Gaussians) from the centre on one side, so a whole orthant of the disc lies
+// inside and at least 1/2^dims of the draws are kept. True for every sensible world; the
+// layouts it draws are the ones levysim always drew.
+bool plain_ok(const World& w, const ClusterDef& c) {
+  const double r = c.distribution == ClusterShape::Uniform ? c.radius : 4 * c.radius;
+  for (int i = 0; i < w.dimensions; ++i)
+    if (std::max(c.center[i] - w.arena.min[i], w.arena.max[i] - c.center[i]) < r) return false;
+  return true;
+}
+
+// The box where a uniform cluster's disc/ball and the arena overlap.
+void overlap_box(const World& w, const ClusterDef& c, Vec3& lo, Vec3& hi) {
+  lo = hi = Vec3::Zero();
+  for (int i = 0; i < w.dimensions; ++i) {
+    lo[i] = std::max(w.arena.min[i], c.center[i] - c.radius);
+    hi[i] = std::min(w.arena.max[i], c.center[i] + c.radius);
+  }
+}
+
+double normal_cdf(double x) {
+  return 0.5 * std::erfc(-x / std::sqrt(2.0));
+}
+
+}  // namespace
+
+double cluster_acceptance(const World& w, const ClusterDef& c) {
+  if (w.arena.boundary == Boundary::Periodic) return 1.0;
+  if (c.distribution == ClusterShape::Gaussian) {
+    if (plain_ok(w, c)) return std::pow(0.5, w.dimensions);  // a lower bound
+    double worst = 1;
+    for (int i = 0; i < w.dimensions; ++i)
+      worst = std::min(worst, normal_cdf((w.arena.max[i] - c.center[i]) / c.radius) -
+                                  normal_cdf((w.arena.min[i] - c.center[i]) / c.radius));
+    return worst;
+  }
+  if (plain_ok(w, c)) return std::pow(0.5, w.dimensions);
+  // The share of the overlap box inside the disc, on a 32^dims lattice of cell centres.
+  Vec3 lo, hi;
+  overlap_box(w, c, lo, hi);
+  const int n = 32;
+  long in = 0, all = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int k = 0; k < (w.dimensions == 3 ? n : 1); ++k) {
+        const int idx[3] = {a, b, k};
+        Vec3 p = Vec3::Zero();
+        for (int i = 0; i < w.dimensions; ++i) p[i] = lo[i] + (hi[i] - lo[i]) * (idx[i] + 0.5) / n;
+        in += (p - c.center).squaredNorm() <= c.radius * c.radius;
+        ++all;
+      }
+  return static_cast<double>(in) / static_cast<double>(all);
+}
+
 std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
   Rng rng(seed, Stream::Rewards);
   std::vector<Reward> out;
@@ -46,20 +105,52 @@ std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
   const bool periodic = w.arena.boundary == Boundary::Periodic;
   for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
     const auto& c = w.rewards.clusters[k];
+    const bool plain = periodic || plain_ok(w, c);
+    Vec3 lo, hi;
+    overlap_box(w, c, lo, hi);
+    // Bounded effort: a cluster that keeps too few draws is an error, never a hang.
+    const double budget = 1e6 + 1e4 * static_cast<double>(c.count);
+    double draws = 0;
+    auto spend = [&] {
+      if (++draws > budget)
+        throw std::runtime_error(fmt::format(
+            "rewards.clusters[{}]: gave up placing its rewards after {:.3g} draws (almost none "
+            "fall inside the arena)",
+            k, draws));
+    };
     for (std::int64_t i = 0; i < c.count; ++i) {
-      // On a torus a cluster near an edge continues across it: its points wrap. Behind
-      // walls, points that would fall outside the arena are drawn again, so the count
-      // holds; the centre is inside, so at least 1/2^dims of every draw is accepted.
       Vec3 p;
-      do {
-        if (c.distribution == ClusterShape::Uniform) {
-          p = c.center + c.radius * in_unit_ball(rng, dims);
-        } else {
-          p = c.center;
-          for (int j = 0; j < dims; ++j) p[j] += c.radius * rng.normal();
+      if (plain) {
+        // On a torus a cluster near an edge continues across it: its points wrap. Behind
+        // walls, points that would fall outside the arena are drawn again, so the count
+        // holds.
+        do {
+          spend();
+          if (c.distribution == ClusterShape::Uniform) {
+            p = c.center + c.radius * in_unit_ball(rng, dims);
+          } else {
+            p = c.center;
+            for (int j = 0; j < dims; ++j) p[j] += c.radius * rng.normal();
+          }
+          if (periodic) p = wrap(w, p);
+        } while (!inside(w, p));
+      } else if (c.distribution == ClusterShape::Uniform) {
+        // Uniform in the overlap box, kept inside the disc: uniform in disc and arena.
+        do {
+          spend();
+          p = Vec3::Zero();
+          for (int j = 0; j < dims; ++j) p[j] = rng.uniform(lo[j], hi[j]);
+        } while ((p - c.center).squaredNorm() > c.radius * c.radius);
+      } else {
+        // Independent axes: each coordinate drawn within the arena's bounds.
+        p = Vec3::Zero();
+        for (int j = 0; j < dims; ++j) {
+          do {
+            spend();
+            p[j] = c.center[j] + c.radius * rng.normal();
+          } while (p[j] < w.arena.min[j] || p[j] > w.arena.max[j]);
         }
-        if (periodic) p = wrap(w, p);
-      } while (!inside(w, p));
+      }
       out.push_back({p, static_cast<std::int32_t>(k)});
     }
   }

@@ -24,6 +24,8 @@ const char* to_string(Status s) {
       return "crashed";
     case Status::Interrupted:
       return "interrupted";
+    case Status::LogLimit:
+      return "log_limit";
   }
   return "?";
 }
@@ -75,7 +77,6 @@ class Trial {
       auto q = std::make_unique<QuadrotorAgent>(w, seed);
       quad_ = q.get();
       if (opt.full_logs) quad_->set_vehicle_log(&r_.vehicle_log);
-      quad_->set_cancel(opt.cancel);
       agent_ = std::move(q);
       r_.quadrotor = true;
     } else {
@@ -83,6 +84,8 @@ class Trial {
       kinematic_ = k.get();
       agent_ = std::move(k);
     }
+    agent_->set_cancel(opt.cancel);
+    if (opt.full_logs) agent_->set_log_limit(opt.max_log_rows);
     sense_.radius = w.search.detection_radius;
     drift_ = w.search.drift_velocity != Vec3::Zero() || w.search.drift_noise > 0;
     drift_rng_ = Rng(seed, Stream::Wind);
@@ -128,6 +131,7 @@ class Trial {
     if (stopped_) return true;
     if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed))
       return stop(Status::Interrupted);
+    if (agent_->log_full() || r_.events.size() >= opt_.max_log_rows) return stop(Status::LogLimit);
     const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
     bool done = false;
     switch (w_.stop.when) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "levysim/rewards.hpp"
+
 namespace levysim {
 
 double World::arena_measure() const {
@@ -64,6 +66,12 @@ class Checker {
 };
 
 }  // namespace
+
+bool inside_arena(const World& w, const Vec3& p) {
+  for (int i = 0; i < w.dimensions; ++i)
+    if (!(p[i] >= w.arena.min[i] && p[i] <= w.arena.max[i])) return false;
+  return true;
+}
 
 std::vector<Problem> validate(World& w) {
   std::vector<Problem> problems;
@@ -136,6 +144,17 @@ std::vector<Problem> validate(World& w) {
     if (arena_ok) c.inside(key + ".center", cl.center, w);
     c.positive(key + ".radius", cl.radius);
     if (cl.count < 0) c.fail(key + ".count", fmt::format("must be >= 0, got {}", cl.count));
+    // Placing must terminate quickly: refuse a cluster that hardly touches the arena.
+    if (arena_ok && cl.count > 0 && std::isfinite(cl.radius) && cl.radius > 0 &&
+        inside_arena(w, cl.center)) {
+      const double keep = cluster_acceptance(w, cl);
+      if (keep < 1e-4)
+        c.fail(key + ".radius",
+               fmt::format("only about {:.2g} of its draws would fall inside the arena (the "
+                           "arena is a thin strip across the cluster); placing {} rewards would "
+                           "take too long: move its center, change its radius or widen the arena",
+                           keep, cl.count));
+    }
   }
   for (std::size_t k = 0; k < w.rewards.points.size(); ++k)
     if (arena_ok) c.inside(fmt::format("rewards.points[{}]", k), w.rewards.points[k], w);

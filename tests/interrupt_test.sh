@@ -58,6 +58,14 @@ start TERM quad run "$root/worlds/quadrotor_two_clusters.yaml" --set search.mu=1
 [ "$rc" = 130 ] || fail "interrupted quadrotor: exit $rc, expected 130"
 [ "$(status_of "$tmp/quad")" = interrupted ] || fail "interrupted quadrotor: status $(status_of "$tmp/quad")"
 
+# One ballistic flight in an empty periodic arena, wrapping until t = 1e12 s: the signal
+# acts inside the flight (it used to be seen only when the flight ended, minutes later).
+start TERM wrap run "$root/worlds/paper_single_cluster.yaml" --set search.policy=ballistic \
+  --set arena.boundary=periodic --set 'rewards.clusters[0].count=0' --set stop.max_time=1e12 \
+  --set stop.when=max_time --logs summary --out "$tmp/wrap"
+[ "$rc" = 130 ] || fail "interrupted wrapping flight: exit $rc, expected 130"
+[ "$(status_of "$tmp/wrap")" = interrupted ] || fail "interrupted wrapping flight: status $(status_of "$tmp/wrap")"
+
 # A sweep of 600 trials, interrupted, then resumed.
 spec=("$root/worlds/paper_two_clusters.yaml" --grid search.mu=1.5:2.5:0.5 --trials 200
   --no-charts --threads 2)

@@ -186,6 +186,58 @@ search: {detection_radius: 1}
   EXPECT_NE(place_rewards(w, 4)[77].position, r[77].position);
 }
 
+TEST(PlaceRewards, ClustersFarLargerThanTheArenaOrCutByAStripStillPlaceQuickly) {
+  // A disc of radius 1e9 on a 200 m arena used to loop for ever (rejection from the
+  // disc). Now it is drawn within the overlap: uniform over the arena, the count held.
+  const World huge = load_world_text(R"(
+dimensions: 2
+rewards: {clusters: [{center: [0, 0], radius: 1.0e9, count: 20000}]}
+search: {detection_radius: 1}
+)",
+                                     "test");
+  const auto r = place_rewards(huge, 1);
+  ASSERT_EQ(r.size(), 20000u);
+  double sx = 0;
+  int left = 0;
+  for (const auto& x : r) {
+    ASSERT_TRUE(std::abs(x.position.x()) <= 100 && std::abs(x.position.y()) <= 100);
+    sx += x.position.x();
+    left += x.position.x() < 0;
+  }
+  // Uniform on [-100, 100]: mean 0 with SE 100 / sqrt(3 n); half on each side.
+  EXPECT_NEAR(sx / 20000, 0.0, 4 * 100 / std::sqrt(3.0 * 20000));
+  EXPECT_NEAR(left / 20000.0, 0.5, 4 * std::sqrt(0.25 / 20000));
+  // A uniform disc across a 2 mm strip: drawn in the overlap, all inside both.
+  const World strip = load_world_text(R"(
+dimensions: 2
+arena: {min: [-100, -0.001], max: [100, 0.001]}
+rewards: {clusters: [{center: [0, 0], radius: 10, count: 1000}]}
+search: {detection_radius: 0.0005, collect_radius: 0.0001}
+)",
+                                      "test");
+  for (const auto& x : place_rewards(strip, 2)) {
+    ASSERT_LE(x.position.norm(), 10.0);
+    ASSERT_LE(std::abs(x.position.y()), 0.001);
+  }
+  // A Gaussian across the same strip keeps 8e-5 of its draws on that axis: refused at
+  // validation with the reason, instead of a near-endless loop.
+  try {
+    load_world_text(R"(
+dimensions: 2
+arena: {min: [-100, -0.001], max: [100, 0.001]}
+rewards: {clusters: [{center: [0, 0], radius: 10, count: 1000, distribution: gaussian}]}
+search: {detection_radius: 0.0005, collect_radius: 0.0001}
+)",
+                    "strip.yaml");
+    FAIL() << "accepted";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("rewards.clusters[0].radius: only about 8e-05 of its "
+                                         "draws would fall inside the arena"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(PlaceRewards, PeriodicClustersWrapAcrossTheEdge) {
   // A uniform disc of radius 10 centred on the periodic edge x = 100: on a torus it
   // continues across, so half its points lie near x = -100 (binomial SE), and every point

@@ -429,6 +429,23 @@ TEST(Trial, MuAHairAboveOneWithUnboundedFlightsEndsCleanlyInEveryBoundaryMode) {
   }
 }
 
+TEST(Trial, FullLogsStopAtTheirRowLimitInsideAFlight) {
+  // One ballistic flight in an empty periodic arena wraps for ever, two trajectory rows a
+  // wrap: with full logs it ends `log_limit` near the limit, inside the flight, instead of
+  // growing until memory runs out.
+  const World w =
+      paper("paper_single_cluster",
+            {"search.policy=ballistic", "arena.boundary=periodic", "rewards.clusters[0].count=0",
+             "stop.max_time=1e12", "stop.when=max_time"});
+  const TrialResult r = run_trial(w, 1, TrialOptions{.full_logs = true, .max_log_rows = 20000});
+  EXPECT_EQ(r.status, Status::LogLimit);
+  EXPECT_EQ(r.flights, 1);
+  EXPECT_GE(r.trajectory.size(), 20000u);
+  EXPECT_LT(r.trajectory.size(), 20000u + 2 * 4096 + 2);
+  EXPECT_LT(r.time, 1e12);
+  // Summary logs have no such limit (nothing grows): the same run would go on to 1e12 s.
+}
+
 TEST(Trial, StopsAtMaxFlights) {
   const TrialResult r = run_trial(paper("paper_two_clusters", {"stop.max_flights=10"}), 1);
   EXPECT_EQ(r.status, Status::MaxFlights);

@@ -203,6 +203,13 @@ int cmd_run(const RunArgs& a) {
   const TrialResult r =
       run_trial(w, seed, TrialOptions{.full_logs = full, .cancel = &g_interrupted});
   write_run(out, w, r, full);
+  if (r.status == Status::LogLimit) {
+    fmt::print(stderr,
+               "run: the full logs reached {} rows at t = {:.1f} s and the run stopped there "
+               "(status log_limit, outputs in {}/); use --logs summary for a run this long\n",
+               kMaxLogRows, r.time, out);
+    return 1;
+  }
   if (r.status == Status::Interrupted) {
     fmt::print(stderr, "run: interrupted at t = {:.1f} s; the outputs so far are in {}/\n", r.time,
                out);

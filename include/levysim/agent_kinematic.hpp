@@ -5,6 +5,7 @@
 /// rule; sensing is continuous along every segment.
 
 #include <algorithm>
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -123,7 +124,21 @@ class Agent {
     pickup_ = std::move(sink);
   }
 
+  /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
+  /// within moves too: one flight can wrap or reflect for a very long time.
+  void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
+  /// Moves end early (Stopped) once the trajectory holds `rows` rows; log_full() says so.
+  void set_log_limit(std::size_t rows) { log_limit_ = rows; }
+  bool log_full() const { return log_full_; }
+
  protected:
+  bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
+  // True (and log_full() from then on) when the trajectory has reached its limit.
+  bool log_at_limit(const std::vector<TrajectoryPoint>* traj) {
+    if (traj && traj->size() >= log_limit_) log_full_ = true;
+    return log_full_;
+  }
+  const std::atomic<bool>* cancel_ = nullptr;
   /// Reports the pick-ups along the straight segment p0 + u d, u in [0, length], flown
   /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
   /// u_in = max(0, along - sqrt(r^2 - perp^2)), ties by id.
@@ -132,6 +147,8 @@ class Agent {
   bool picking_up() const { return pickup_radius_ > 0; }
 
  private:
+  std::size_t log_limit_ = static_cast<std::size_t>(-1);
+  bool log_full_ = false;
   double pickup_radius_ = 0;
   std::function<void(const Pickup&)> pickup_;
   std::vector<RewardId> near_;

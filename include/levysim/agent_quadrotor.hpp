@@ -54,8 +54,6 @@ class QuadrotorAgent final : public Agent {
 
   /// Where to keep one VehicleSample per trajectory row (null: none).
   void set_vehicle_log(std::vector<VehicleSample>* log) { samples_ = log; }
-  /// When set, a leg ends early once the flag is raised (the trial's TrialOptions::cancel).
-  void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
   /// Logs the start row.
   void begin(std::vector<TrajectoryPoint>* trajectory);
   QuadrotorMetrics metrics() const;
@@ -83,7 +81,6 @@ class QuadrotorAgent final : public Agent {
   double yaw_ = 0;
   std::string failure_;
   std::vector<VehicleSample>* samples_ = nullptr;
-  const std::atomic<bool>* cancel_ = nullptr;
   std::vector<Hidden> hidden_;
   const RewardField* field_ = nullptr;  // the trial's, for pick-ups on every step
   std::vector<RewardId> candidates_;    // rewards near the current leg

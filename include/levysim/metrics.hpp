@@ -23,6 +23,7 @@ enum class Status {
   LostControl,  ///< the vehicle lost control (see TrialResult::failure)
   Crashed,      ///< the vehicle hit the ground too fast
   Interrupted,  ///< cancelled from outside (TrialOptions::cancel)
+  LogLimit,     ///< the full logs reached TrialOptions::max_log_rows (the run stops there)
 };
 const char* to_string(Status s);
 

@@ -22,10 +22,22 @@ struct Reward {
 };
 
 /// Places the world's rewards: uniform in each cluster's disc/ball, or Gaussian with
-/// sigma = radius redrawn until inside the arena; then the Poisson field (a fixed
-/// count round(density * measure), uniform); then the explicit points. Draws from the
-/// Rewards stream only, so the layout depends on the seed and not on search settings.
+/// sigma = radius, restricted to the arena (periodic arenas wrap the points instead);
+/// then the Poisson field (a fixed count round(density * measure), uniform); then the
+/// explicit points. Draws from the Rewards stream only, so the layout depends on the seed
+/// and not on search settings.
+///
+/// A cluster whose disc reaches less than its radius into the arena on some axis (far
+/// larger than the arena, or cut by a thin strip) is drawn within the arena directly:
+/// uniform points from the box where disc and arena overlap, kept inside the disc, or
+/// Gaussian coordinates drawn axis by axis within the arena's bounds. Throws
+/// std::runtime_error if a cluster still needs more than 10 000 draws per reward
+/// (validate() refuses such worlds first, with cluster_acceptance()).
 std::vector<Reward> place_rewards(const World& world, std::uint64_t seed);
+
+/// The expected fraction of draws that place_rewards keeps for cluster `c` (1 on a
+/// periodic arena); for Gaussian clusters drawn axis by axis, the smallest axis's.
+double cluster_acceptance(const World& world, const ClusterDef& c);
 
 /// A reward the searcher can see: its index and the displacement from the query point to
 /// its nearest image (metres).

@@ -11,11 +11,18 @@
 
 namespace levysim {
 
+/// Default row limit of a trial's full logs (trajectory rows, events), 20 million.
+inline constexpr std::size_t kMaxLogRows = 20'000'000;
+
 struct TrialOptions {
   bool full_logs = true;  ///< keep trajectory, flights, events and reward outcomes
   /// When set (by a signal handler, say), the trial ends at its next flight with status
   /// `interrupted`.
   const std::atomic<bool>* cancel = nullptr;
+  /// With full logs, the trial ends `log_limit` once the trajectory or the events reach
+  /// this many rows: about 40 bytes each in memory, so the default holds 0.8 GB per log.
+  /// (A ballistic flight in an empty periodic arena writes two rows per wrap for ever.)
+  std::size_t max_log_rows = kMaxLogRows;
 };
 
 /// Runs one trial of a validated world. Deterministic: the same world and seed give the
