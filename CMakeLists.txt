@@ -56,6 +56,7 @@ add_library(levysim
   src/controller.cpp
   src/csv.cpp
   src/gl_context_osmesa.cpp
+  src/durable.cpp
   src/image.cpp
   src/levy.cpp
   src/output.cpp

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "levysim/durable.hpp"
 #include "levysim/gl_context.hpp"
 
 namespace levysim {
@@ -41,12 +42,14 @@ void write_png(const std::string& path, const Image& img) {
   const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw RenderError(fmt::format("{}: cannot open for writing", path));
+  remember_temporary(tmp);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     std::fclose(f);
     std::remove(tmp.c_str());
+    forget_temporary(tmp);
     throw RenderError(fmt::format("{}: PNG encoding failed", path));
   }
   png_init_io(png, f);
@@ -64,14 +67,17 @@ void write_png(const std::string& path, const Image& img) {
   png_write_image(png, rows.data());
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  const bool ok = std::fflush(f) == 0;
+  // On disk before the rename, and the folder after it (durable.hpp).
+  const bool ok = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   std::fclose(f);
   std::error_code ec;
   if (ok) std::filesystem::rename(tmp, path, ec);
+  forget_temporary(tmp);
   if (!ok || ec) {
     std::filesystem::remove(tmp, ec);
     throw RenderError(fmt::format("{}: cannot write the file", path));
   }
+  sync_parent_folder(path);
 }
 
 Image read_png(const std::string& path) {

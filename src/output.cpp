@@ -5,11 +5,14 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "levysim/durable.hpp"
 #include "levysim/levy.hpp"
 #include "levysim/world_io.hpp"
 
@@ -22,12 +25,17 @@ AtomicFile::AtomicFile(std::string path)
   if (!file_)
     throw std::runtime_error(
         fmt::format("{}: cannot open for writing: {}", tmp_, std::strerror(errno)));
+  remember_temporary(tmp_);
+  // Test hook: two interrupts in the middle of writing, the second of which ends the
+  // process at once (tests/interrupt_test.sh checks that no temporary file is left).
+  fault_signal_ = std::getenv("LEVYSIM_FAULT_SIGNAL_IN_WRITE") != nullptr;
 }
 
 AtomicFile::~AtomicFile() {
   if (file_) {
     std::fclose(file_);
     std::remove(tmp_.c_str());
+    forget_temporary(tmp_);
   }
 }
 
@@ -36,6 +44,12 @@ void AtomicFile::write(std::string_view text) {
   if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
     throw std::runtime_error(
         fmt::format("{}: write failed (disk full?): {}", tmp_, std::strerror(errno)));
+  if (fault_signal_) {
+    fault_signal_ = false;
+    std::fflush(file_);
+    std::raise(SIGINT);
+    std::raise(SIGINT);
+  }
 }
 
 void AtomicFile::commit() {
@@ -48,15 +62,19 @@ void AtomicFile::commit() {
   file_ = nullptr;
   if (!ok || !closed) {
     std::remove(tmp_.c_str());
+    forget_temporary(tmp_);
     throw std::runtime_error(
         fmt::format("{}: write failed (disk full?): {}", tmp_, std::strerror(err)));
   }
   std::error_code ec;
   fs::rename(tmp_, path_, ec);
+  forget_temporary(tmp_);
   if (ec) {
     std::remove(tmp_.c_str());
     throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
   }
+  // The rename itself is on disk only once the folder is.
+  sync_parent_folder(path_);
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {

@@ -66,6 +66,16 @@ start TERM wrap run "$root/worlds/paper_single_cluster.yaml" --set search.policy
 [ "$rc" = 130 ] || fail "interrupted wrapping flight: exit $rc, expected 130"
 [ "$(status_of "$tmp/wrap")" = interrupted ] || fail "interrupted wrapping flight: status $(status_of "$tmp/wrap")"
 
+# Two interrupts while the outputs are being written (a test hook raises them after the
+# first block of the first file): the second ends the process at once, and no temporary
+# file is left behind.
+LEVYSIM_FAULT_SIGNAL_IN_WRITE=1 "$bin" run "$root/worlds/paper_single_cluster.yaml" \
+  --set stop.max_time=500 --out "$tmp/twice" 2>/dev/null
+rc=$?
+[ "$rc" = 130 ] || fail "second interrupt in a write: exit $rc, expected 130"
+ls "$tmp/twice" | grep -q '\.tmp\.' && fail "second interrupt left a temporary file: $(ls "$tmp/twice")"
+[ ! -e "$tmp/twice/summary.json" ] || fail "second interrupt: a summary.json claims a finished run"
+
 # A sweep of 600 trials, interrupted, then resumed.
 spec=("$root/worlds/paper_two_clusters.yaml" --grid search.mu=1.5:2.5:0.5 --trials 200
   --no-charts --threads 2)

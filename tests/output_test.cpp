@@ -1,4 +1,5 @@
 #include "levysim/output.hpp"
+#include "levysim/durable.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -136,6 +137,26 @@ TEST(Output, AnInterruptStopsTheQuadrotorInsideALeg) {
   EXPECT_EQ(free.move(f, Vec3(1, 0, 0), 1e300, field, sense, 1e6, Mode::Forage, nullptr).end,
             LegEnd::Boundary);
   EXPECT_GT(f.t, 10.0);
+}
+
+TEST(Durable, RememberedTemporariesAreRemovedByTheSecondSignalsCleanup) {
+  // What the second Ctrl-C runs before the process ends: every temporary file still
+  // being written is unlinked; one already renamed (forgotten) is left alone.
+  const auto dir = fs::temp_directory_path() / ("levysim_tmp_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string a = (dir / "a.tmp.1").string(), b = (dir / "b.tmp.1").string();
+  std::ofstream(a) << "half";
+  std::ofstream(b) << "done";
+  remember_temporary(a);
+  remember_temporary(b);
+  forget_temporary(b);
+  remove_temporaries_now();
+  EXPECT_FALSE(fs::exists(a));
+  EXPECT_TRUE(fs::exists(b));
+  forget_temporary(a);
+  sync_parent_folder(b);  // a folder that exists syncs
+  EXPECT_THROW(sync_parent_folder("/nonexistent-folder/x"), std::runtime_error);
+  fs::remove_all(dir);
 }
 
 }  // namespace

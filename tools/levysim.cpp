@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "levysim/bench.hpp"
+#include "levysim/durable.hpp"
 #include "levysim/levy.hpp"
 #include "levysim/output.hpp"
 #include "levysim/render.hpp"
@@ -110,6 +111,8 @@ void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_hel
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int sig) {
   if (g_interrupted.exchange(true)) {
+    // The second one ends the process now, but leaves no half-written temporary file.
+    remove_temporaries_now();
     std::signal(sig, SIG_DFL);
     std::raise(sig);
   }

@@ -15,7 +15,8 @@
 namespace levysim {
 
 /// A file that appears complete or not at all: written, buffered, to `path.tmp.<pid>` in
-/// the same folder, then flushed, fsync'ed and renamed over `path` by commit(). Destroyed
+/// the same folder, then flushed, fsync'ed, renamed over `path` by commit() and the folder
+/// fsync'ed (durable.hpp). Destroyed
 /// without commit (an exception on the way), it removes the temporary file. Errors
 /// (cannot open, disk full, cannot rename) throw std::runtime_error naming the path.
 class AtomicFile {
@@ -30,6 +31,7 @@ class AtomicFile {
  private:
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;
+  bool fault_signal_ = false;
 };
 
 /// Writes `content` to `path` atomically (an AtomicFile).
