@@ -574,7 +574,17 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
   for (const auto& p : plan.points) {
     auto sets = o.sets;
     sets.insert(sets.end(), p.begin(), p.end());
-    plan.worlds.push_back(load_world(o.world, sets));
+    try {
+      plan.worlds.push_back(load_world(o.world, sets));
+    } catch (const WorldError& e) {
+      // The grid's values are applied as overrides: name them as the user wrote them.
+      std::string msg = e.what();
+      for (const auto& kv : p)
+        for (std::size_t at = msg.find("--set " + kv); at != std::string::npos;
+             at = msg.find("--set " + kv, at))
+          msg.replace(at, 6 + kv.size(), "--grid " + kv);
+      throw WorldError(msg);
+    }
   }
   plan.out = o.out.empty() ? fmt::format("sweeps/{}", plan.base.name) : o.out;
   // The sweep's identity is what its trials run, not where the file was: the resolved
@@ -638,7 +648,15 @@ std::unique_ptr<Db> detail::create_sweep_db(const SweepOptions& o, const SweepPl
   return std::make_unique<Db>(db_path);
 }
 
+namespace {
+std::atomic<std::int64_t> g_trials_started{0};
+}
+std::int64_t detail::trials_started() {
+  return g_trials_started.load();
+}
+
 bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>* cancel, Row& row) {
+  ++g_trials_started;
   row = Row{id.point,
             id.trial,
             trial_seed(plan.base.seed, static_cast<std::uint64_t>(id.point),

@@ -170,6 +170,14 @@ class Db {
 
   // One transaction for the batch: a crash leaves whole rows or none.
   void insert(const std::vector<Row>& rows) {
+    // Test hook: storage fails once this process has stored N rows (a full disk).
+    const char* fault = std::getenv("LEVYSIM_FAULT_STORAGE_AFTER");
+    if (fault && stored_ + static_cast<std::int64_t>(rows.size()) > std::atol(fault))
+      throw std::runtime_error(
+          fmt::format("{}: storing trials failed: disk I/O error (test fault); the sweep stops "
+                      "(finished trials are kept; --resume continues)",
+                      path_));
+    stored_ += static_cast<std::int64_t>(rows.size());
     exec("BEGIN");
     std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
     for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
@@ -187,9 +195,14 @@ class Db {
       sqlite3_bind_double(st, k++, r.wall_time);
       sqlite3_bind_text(st, k++, encode_clusters(r.clusters).c_str(), -1, SQLITE_TRANSIENT);
       if (sqlite3_step(st) != SQLITE_DONE) {
+        // The message before the rollback: after it SQLite says "not an error".
+        const std::string why = sqlite3_errmsg(db_);
         sqlite3_finalize(st);
         exec("ROLLBACK");
-        throw std::runtime_error(fmt::format("sweep.db: insert failed: {}", sqlite3_errmsg(db_)));
+        throw std::runtime_error(
+            fmt::format("{}: storing trials failed: {}; the sweep stops (finished trials are "
+                        "kept; --resume continues)",
+                        path_, why));
       }
       sqlite3_reset(st);
     }
@@ -242,7 +255,11 @@ class Db {
   void prepare_check(const std::string& q) { sqlite3_finalize(prepare(q)); }
   sqlite3* db_ = nullptr;
   std::string path_;
+  std::int64_t stored_ = 0;
 };
+
+/// Trials this process has started (for tests of how soon a failing sweep stops).
+std::int64_t trials_started();
 
 /// Rows read back from a sweep.db are input: each must name a grid point and trial of
 /// this sweep, a known status and the right number of metrics. Throws

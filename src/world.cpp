@@ -16,6 +16,7 @@ double World::arena_measure() const {
 }
 
 std::int64_t World::poisson_count() const {
+  if (rewards.poisson_density == 0) return 0;  // even in an arena whose area overflows
   const double n = std::round(rewards.poisson_density * arena_measure());
   return std::isfinite(n) && n < 9e18 ? static_cast<std::int64_t>(n) : INT64_MAX;
 }
@@ -100,8 +101,17 @@ std::vector<Problem> validate(World& w) {
     }
   }
 
+  if (arena_ok && !std::isfinite(w.arena_measure())) {
+    c.fail("arena.max", fmt::format("the arena's {} overflows a double: make it smaller",
+                                    w.dimensions == 2 ? "area" : "volume"));
+    arena_ok = false;
+  }
+
   auto& s = w.search;
   c.positive("search.detection_radius", s.detection_radius);
+  // The checks against r_d, and those of defaults derived from it, need a valid r_d: with
+  // a bad one they would only repeat its error with a sentinel (-1) in the message.
+  const bool rd_ok = std::isfinite(s.detection_radius) && s.detection_radius > 0;
   c.positive("search.collect_radius", s.collect_radius);
   c.positive("search.speed", s.speed);
   if (c.finite("search.mu", s.mu) && !(s.mu > 1.0 && s.mu <= 3.0))
@@ -111,18 +121,20 @@ std::vector<Problem> validate(World& w) {
     if (s.restart_distance < 0) s.restart_distance = s.detection_radius;
     if (s.step_length < 0) s.step_length = s.detection_radius;
   }
-  c.positive("search.min_flight", s.min_flight);
-  c.positive("search.step_length", s.step_length);
-  if (std::isnan(s.max_flight) || !(s.max_flight > s.min_flight))
+  if (rd_ok) {
+    c.positive("search.min_flight", s.min_flight);
+    c.positive("search.step_length", s.step_length);
+  }
+  if (rd_ok && (std::isnan(s.max_flight) || !(s.max_flight > s.min_flight)))
     c.fail("search.max_flight",
            fmt::format("must exceed search.min_flight ({}), got {}", s.min_flight, s.max_flight));
-  if (c.finite("search.restart_distance", s.restart_distance) &&
+  if (rd_ok && c.finite("search.restart_distance", s.restart_distance) &&
       s.restart_distance < s.detection_radius)
     c.fail("search.restart_distance",
            fmt::format("must be >= search.detection_radius ({}), got {}: a visited reward must be "
                        "left behind before it can be detected again",
                        s.detection_radius, s.restart_distance));
-  if (s.collect_radius > s.detection_radius)
+  if (rd_ok && s.collect_radius > s.detection_radius)
     c.fail("search.collect_radius",
            fmt::format("must not exceed search.detection_radius ({}), got {}", s.detection_radius,
                        s.collect_radius));

@@ -558,8 +558,15 @@ bool key_under(const std::string& key, const std::string& prefix) {
 std::string locate(const std::string& source, const std::vector<Override>& overrides,
                    const std::map<std::string, YAML::Mark>& marks, const std::string& key,
                    const YAML::Mark* mark) {
+  // A --set that wrote this key, or a key under it (a cluster's count, for a problem with
+  // the total), is where the user wrote it; the message echoes at most 100 characters.
+  auto echo = [](const std::string& t) {
+    return "--set " + (t.size() > 100 ? t.substr(0, 100) + "..." : t);
+  };
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
-    if (key_under(key, it->key)) return "--set " + it->text;
+    if (key_under(key, it->key)) return echo(it->text);
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+    if (key_under(it->key, key)) return echo(it->text);
   if (mark == nullptr) {
     // The longest recorded key path that contains this key (a problem about a default
     // value points at its parent section, or the file itself).

@@ -19,6 +19,8 @@ add_executable(levysim_tests
 )
 target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main SQLite::SQLite3)
 target_compile_options(levysim_tests PRIVATE ${LEVYSIM_WARNINGS})
+# Tests of internals (the sweep's database and pool) include src/ directly.
+target_include_directories(levysim_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(levysim_tests PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(levysim_tests DISCOVERY_TIMEOUT 60)
 

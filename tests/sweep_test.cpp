@@ -14,6 +14,7 @@
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
 #include "stats.hpp"
+#include "sweep_internal.hpp"
 
 namespace levysim {
 namespace {
@@ -305,6 +306,42 @@ TEST(Sweep, InterruptKeepsFinishedTrialsAndResumeCompletes) {
 
 namespace levysim {
 namespace {
+
+TEST(Sweep, AGridValueErrorNamesTheGrid) {
+  SweepOptions o;
+  o.world = world("paper_two_clusters");
+  o.axes = {parse_grid_axis("search.mu=0.5,2")};
+  try {
+    run_sweep(o);
+    FAIL() << "accepted";
+  } catch (const WorldError& e) {
+    EXPECT_EQ(std::string(e.what()), "--grid search.mu=0.5: search.mu: must be in (1, 3], got 0.5");
+  }
+}
+
+TEST(Sweep, AStorageFailureStopsTheSweepAtOnce) {
+  // A full disk on the first commit: the sweep fails with a message naming sweep.db, and
+  // the trials still queued are abandoned, not run and thrown away (each trial here is
+  // about 1 ms; 400 queued on 2 threads).
+  TmpDir d;
+  ::setenv("LEVYSIM_FAULT_STORAGE_AFTER", "0", 1);
+  SweepOptions o;
+  o.world = world("paper_two_clusters");
+  o.sets = {"stop.max_time=300"};
+  o.trials = 400;
+  o.threads = 2;
+  o.out = (d.path / "s").string();
+  const std::int64_t before = detail::trials_started();
+  try {
+    run_sweep(o);
+    ADD_FAILURE() << "the sweep did not fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep.db: storing trials failed"), std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("LEVYSIM_FAULT_STORAGE_AFTER");
+  EXPECT_LT(detail::trials_started() - before, 200);
+}
 
 TEST(Study, PeakFitRecoversAKnownOptimumAndRefusesNone) {
   std::vector<double> mu, y, ci;

@@ -148,6 +148,34 @@ TEST(WorldIo, TheResolvedWorldLoadsBackAsTheSameWorld) {
   }
 }
 
+TEST(WorldIo, MessagesNameWhatTheUserWroteWithoutSentinels) {
+  const std::string paper = std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml";
+  auto error_for = [&](const std::vector<std::string>& sets) {
+    try {
+      load_world(paper, sets);
+    } catch (const WorldError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded)");
+  };
+  // One line, about r_d itself; nothing about defaults derived from it (-1 sentinels).
+  EXPECT_EQ(error_for({"search.detection_radius=-1"}),
+            "--set search.detection_radius=-1: search.detection_radius: must be > 0, got -1");
+  // A total that a --set pushed over the limit names that --set, not the file.
+  EXPECT_EQ(
+      error_for({"rewards.clusters[0].count=60000000"})
+          .rfind("--set rewards.clusters[0].count=60000000: rewards: places 60001000 rewards", 0),
+      0u);
+  // A huge arena holding nothing is not "over 9e18 rewards"; its area overflows.
+  const std::string huge = error_for({"arena.min=[-1e200,-1e200]", "arena.max=[1e200,1e200]",
+                                      "start=[0,0]", "rewards.clusters=[]"});
+  EXPECT_NE(huge.find("area overflows"), std::string::npos) << huge;
+  EXPECT_EQ(huge.find("9e18"), std::string::npos) << huge;
+  // A megabyte --set is not echoed back whole.
+  const std::string big = error_for({"name=" + std::string(1 << 20, 'x') + "!"});
+  EXPECT_LT(big.size(), 400u);
+}
+
 TEST(WorldIo, MissingFile) {
   try {
     load_world("/nonexistent/world.yaml");
