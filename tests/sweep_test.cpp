@@ -181,7 +181,7 @@ TEST(Sweep, BadGridValuesFailBeforeAnythingRuns) {
     run_sweep(o);
     FAIL();
   } catch (const WorldError& e) {
-    EXPECT_NE(std::string(e.what()).find("--set search.mu=0.5: search.mu: must be in (1, 3]"),
+    EXPECT_NE(std::string(e.what()).find("--grid search.mu=0.5: search.mu: must be in (1, 3]"),
               std::string::npos);
   }
   EXPECT_FALSE(fs::exists(d.path / "sweep.db"));
