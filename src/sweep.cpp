@@ -568,6 +568,17 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
         throw std::invalid_argument(fmt::format(
             "--grid {}: the key is given twice; one axis per key (list every value in one)",
             o.axes[i].key));
+  // Bounded before anything is built: every point's world is loaded below.
+  double n_points = 1;
+  for (const auto& a : o.axes) n_points *= static_cast<double>(a.values.size());
+  if (n_points > static_cast<double>(kMaxGridPoints))
+    throw std::invalid_argument(fmt::format("--grid: {:.3g} grid points, more than the limit of {}",
+                                            n_points, kMaxGridPoints));
+  if (n_points * o.trials > static_cast<double>(kMaxSweepTrials))
+    throw std::invalid_argument(
+        fmt::format("--grid x --trials: {:.3g} trials, more than the limit of {:.0e} (split the "
+                    "sweep with --shard, or run fewer trials)",
+                    n_points * o.trials, static_cast<double>(kMaxSweepTrials)));
   SweepPlan plan{load_world(o.world, o.sets), grid_points(o.axes), {}, {}, {}};
   // Every point is loaded and validated before anything runs: a bad value in the grid
   // fails now, with its key, not halfway through.

@@ -274,6 +274,18 @@ std::vector<Problem> validate(World& w) {
       c.fail("start", "must clear the ground plane by the vehicle's collision radius");
     if (w.search.speed > 20) c.fail("search.speed", "above 20 m/s is beyond these vehicles");
   }
+  // The lawnmower's pattern is built before the trial: bound its size first.
+  if (w.search.policy == Policy::Lawnmower && arena_ok && rd_ok) {
+    const double spacing = (w.dimensions == 2 ? 2.0 : std::sqrt(2.0)) * s.detection_radius;
+    double waypoints = 2;
+    for (int i = 1; i < w.dimensions; ++i)
+      waypoints *= std::max(1.0, std::ceil((w.arena.max[i] - w.arena.min[i]) / spacing));
+    if (waypoints > 1e6)
+      c.fail("search.policy",
+             fmt::format("lawnmower: the pattern would have {:.3g} waypoints, more than the limit "
+                         "of 1e6 (a larger detection radius or a smaller arena)",
+                         waypoints));
+  }
   if (w.search.policy == Policy::Lawnmower && w.search.foraging == Foraging::NonDestructive)
     c.fail("search.policy", "lawnmower supports destructive foraging only");
   if (w.search.collect != CollectRule::Picked && w.search.foraging == Foraging::NonDestructive)

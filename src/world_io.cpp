@@ -166,6 +166,13 @@ class Reader {
     return number(n, key);
   }
 
+  // Lists are bounded before they are read: YAML aliases can make a small file stand for
+  // an enormous list (and summary.json would write it all out).
+  void at_most(const YAML::Node& n, const std::string& key, std::size_t limit) {
+    if (n.size() > limit)
+      fail(key, n, fmt::format("has {} items, more than the limit of {}", n.size(), limit));
+  }
+
   std::string text(const YAML::Node& n, const std::string& key) {
     record(key, n);
     if (!n.IsScalar()) fail(key, n, "must be a string");
@@ -304,6 +311,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto cl = rw["clusters"]) {
       r.record("rewards.clusters", cl);
       if (!cl.IsSequence()) r.fail("rewards.clusters", cl, "must be a list of clusters");
+      r.at_most(cl, "rewards.clusters", kMaxClusters);
       for (std::size_t k = 0; k < cl.size(); ++k) {
         const auto key = fmt::format("rewards.clusters[{}]", k);
         const auto& c = cl[k];
@@ -327,6 +335,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto pts = rw["points"]) {
       r.record("rewards.points", pts);
       if (!pts.IsSequence()) r.fail("rewards.points", pts, "must be a list of positions");
+      r.at_most(pts, "rewards.points", kMaxPoints);
       for (std::size_t k = 0; k < pts.size(); ++k)
         w.rewards.points.push_back(r.vector(pts[k], fmt::format("rewards.points[{}]", k), dims));
     }
@@ -430,6 +439,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto g = wn["gusts"]) {
       r.record("wind.gusts", g);
       if (!g.IsSequence()) r.fail("wind.gusts", g, "must be a list of gusts");
+      r.at_most(g, "wind.gusts", kMaxGusts);
       for (std::size_t k = 0; k < g.size(); ++k) {
         const auto key = fmt::format("wind.gusts[{}]", k);
         r.record(key, g[k]);

@@ -319,6 +319,22 @@ TEST(Sweep, AGridValueErrorNamesTheGrid) {
   }
 }
 
+TEST(Sweep, GridAndTrialCountsAreBoundedBeforeAnythingLoads) {
+  SweepOptions o;
+  o.world = world("paper_two_clusters");
+  o.axes = {parse_grid_axis("search.mu=1.1:3.0:0.01"), parse_grid_axis("search.speed=1:1000:1")};
+  EXPECT_THROW(
+      try { run_sweep(o); } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("grid points, more than the limit"),
+                  std::string::npos);
+        throw;
+      },
+      std::invalid_argument);
+  o.axes = {parse_grid_axis("search.mu=1.1:3.0:0.01")};
+  o.trials = 100'000'000;
+  EXPECT_THROW(run_sweep(o), std::invalid_argument);
+}
+
 TEST(Sweep, AStorageFailureStopsTheSweepAtOnce) {
   // A full disk on the first commit: the sweep fails with a message naming sweep.db, and
   // the trials still queued are abandoned, not run and thrown away (each trial here is

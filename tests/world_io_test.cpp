@@ -176,6 +176,32 @@ TEST(WorldIo, MessagesNameWhatTheUserWroteWithoutSentinels) {
   EXPECT_LT(big.size(), 400u);
 }
 
+TEST(WorldIo, ListsAndPatternsAreBoundedBeforeTheyAreBuilt) {
+  // 10 001 clusters (an alias can make a few lines stand for as many): refused, numbered.
+  std::string clusters = "rewards:\n  clusters: [";
+  for (int i = 0; i <= 10000; ++i) clusters += i ? ", {center: [0, 0]}" : "{center: [0, 0]}";
+  clusters += "]\n";
+  try {
+    load_world_text(clusters, "w.yaml");
+    FAIL() << "accepted";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("has 10001 items, more than the limit of 10000"),
+              std::string::npos)
+        << std::string(e.what()).substr(0, 200);
+  }
+  // A lawnmower of 1e9 lanes was built up front (and its lane count overflowed an int).
+  try {
+    load_world_text(
+        "dimensions: 2\narena: {min: [-1e12, -1e12], max: [1e12, 1e12]}\n"
+        "search: {policy: lawnmower, detection_radius: 1}\n",
+        "w.yaml");
+    FAIL() << "accepted";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 1e6"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(WorldIo, MissingFile) {
   try {
     load_world("/nonexistent/world.yaml");

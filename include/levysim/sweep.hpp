@@ -41,6 +41,11 @@ struct Stats {
 };
 Stats describe(const std::vector<double>& x);
 
+/// Most grid points a sweep may have (each point's world is loaded and kept), and most
+/// trials in all.
+inline constexpr std::size_t kMaxGridPoints = 100'000;
+inline constexpr std::int64_t kMaxSweepTrials = 1'000'000'000;
+
 struct SweepOptions {
   std::string world;
   std::vector<std::string> sets;  ///< fixed overrides for every trial

@@ -22,6 +22,11 @@ class WorldError : public std::runtime_error {
 /// Largest world file load_world reads (16 MiB): beyond it the file is refused unparsed.
 inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{16} << 20;
 
+/// Longest lists a world may hold: clusters, explicit reward points, wind gusts.
+inline constexpr std::size_t kMaxClusters = 10'000;
+inline constexpr std::size_t kMaxPoints = 100'000;
+inline constexpr std::size_t kMaxGusts = 10'000;
+
 /// Loads, applies `overrides` (each `key.path=value`, value in YAML flow syntax, list
 /// items as `clusters[1]`), resolves defaults and validates. Throws WorldError.
 World load_world(const std::string& path, const std::vector<std::string>& overrides = {});
