@@ -58,6 +58,7 @@ add_library(levysim
   src/gl_context_osmesa.cpp
   src/durable.cpp
   src/image.cpp
+  src/metrics.cpp
   src/levy.cpp
   src/output.cpp
   src/physics.cpp
@@ -96,14 +97,24 @@ target_compile_definitions(levysim_cli PRIVATE LEVYSIM_SOURCE_DIR="${PROJECT_SOU
 add_executable(levysim_fuzz_replay fuzz/world_fuzz.cpp fuzz/replay.cpp)
 target_link_libraries(levysim_fuzz_replay PRIVATE levysim)
 target_compile_options(levysim_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
+add_executable(levysim_run_fuzz_replay fuzz/run_fuzz.cpp fuzz/replay.cpp)
+target_link_libraries(levysim_run_fuzz_replay PRIVATE levysim)
+target_compile_options(levysim_run_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
 if(LEVYSIM_FUZZ)
-  # Only the loader and what it needs, so the instrumented build stays small and fast.
-  add_executable(levysim_fuzz fuzz/world_fuzz.cpp src/world_io.cpp src/world.cpp src/vehicle.cpp
-    src/wind.cpp src/controller.cpp)
-  target_include_directories(levysim_fuzz PRIVATE include)
-  target_link_libraries(levysim_fuzz PRIVATE Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json yaml-cpp)
-  target_compile_definitions(levysim_fuzz PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
-  target_link_options(levysim_fuzz PRIVATE -fsanitize=fuzzer)
+  # Only the readers and what they need, so the instrumented build stays small and fast.
+  set(LEVYSIM_FUZZ_SOURCES src/world_io.cpp src/world.cpp src/vehicle.cpp src/wind.cpp
+    src/controller.cpp src/rewards.cpp src/levy.cpp src/metrics.cpp)
+  foreach(target levysim_fuzz levysim_run_fuzz)
+    if(target STREQUAL levysim_fuzz)
+      add_executable(${target} fuzz/world_fuzz.cpp ${LEVYSIM_FUZZ_SOURCES})
+    else()
+      add_executable(${target} fuzz/run_fuzz.cpp src/run_io.cpp ${LEVYSIM_FUZZ_SOURCES})
+    endif()
+    target_include_directories(${target} PRIVATE include)
+    target_link_libraries(${target} PRIVATE Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json yaml-cpp)
+    target_compile_definitions(${target} PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
 
 option(LEVYSIM_TESTS "Build the tests" ON)
