@@ -73,7 +73,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
   for (std::uint64_t pieces = 1;; ++pieces) {
     // A flight can wrap or reflect millions of times: an interrupt and the log limit act
     // inside it, every 4096 pieces.
-    if (pieces % 4096 == 0 && (cancelled() || log_at_limit(traj))) {
+    if (pieces % 4096 == 0 && (cancelled() || log_at_limit())) {
       res.end = LegEnd::Stopped;
       return res;
     }

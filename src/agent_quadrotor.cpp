@@ -150,7 +150,7 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
   for (;;) {
     // An interrupt (Ctrl-C) ends the leg within about a simulated second; the trial
     // then reports `interrupted`.
-    if (s.t >= t_limit || (sim_.steps() % 1024 == 0 && (cancelled() || log_at_limit(traj))))
+    if (s.t >= t_limit || (sim_.steps() % 1024 == 0 && (cancelled() || log_at_limit())))
       return LegOutcome::Stopped;
     const double tau = sim_.time() - t0;
     const Reference ref = leg.at(tau, yaw_);

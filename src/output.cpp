@@ -109,20 +109,23 @@ void spill(Buf& b, AtomicFile& f, std::size_t at = std::size_t{1} << 20) {
   b.clear();
 }
 
-void trajectory_csv(const TrialResult& r, AtomicFile& out) {
-  Buf b;
+const char* trajectory_header(bool vehicle) {
   // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds.
-  const bool vehicle = r.vehicle_log.size() == r.trajectory.size() && !r.vehicle_log.empty();
-  fmt::format_to(std::back_inserter(b), "t,x,y,z,mode{}\n",
-                 vehicle ? ",qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz" : "");
-  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
-    const auto& v = r.trajectory[i];
+  return vehicle ? "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz\n"
+                 : "t,x,y,z,mode\n";
+}
+
+void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const VehicleSample> vehicle,
+                     bool with_vehicle, AtomicFile& out) {
+  Buf b;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& v = rows[i];
     num(b, v.t);
     b.push_back(',');
     xyz(b, v.p);
     fmt::format_to(std::back_inserter(b), ",{}", to_string(v.mode));
-    if (vehicle) {
-      const auto& s = r.vehicle_log[i];
+    if (with_vehicle && i < vehicle.size()) {
+      const auto& s = vehicle[i];
       fmt::format_to(
           std::back_inserter(b),
           ",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}",
@@ -131,6 +134,8 @@ void trajectory_csv(const TrialResult& r, AtomicFile& out) {
           s.tracking_error);
       b.push_back(',');
       xyz(b, s.believed_W);
+    } else if (with_vehicle) {
+      b.append(std::string_view(",,,,,,,,,,,,,,,"));
     }
     b.push_back('\n');
     spill(b, out);
@@ -138,12 +143,13 @@ void trajectory_csv(const TrialResult& r, AtomicFile& out) {
   spill(b, out, 0);
 }
 
-void flights_csv(const TrialResult& r, AtomicFile& out) {
+constexpr const char* kFlightsHeader =
+    "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
+    "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz\n";
+
+void flight_rows(std::span<const FlightRecord> rows, AtomicFile& out) {
   Buf b;
-  fmt::format_to(std::back_inserter(b),
-                 "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
-                 "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz\n");
-  for (const auto& f : r.flights_log) {
+  for (const auto& f : rows) {
     fmt::format_to(std::back_inserter(b), "{},", f.index);
     num(b, f.t_start);
     b.push_back(',');
@@ -162,10 +168,11 @@ void flights_csv(const TrialResult& r, AtomicFile& out) {
   spill(b, out, 0);
 }
 
-void events_csv(const TrialResult& r, AtomicFile& out) {
+constexpr const char* kEventsHeader = "t,kind,reward,cluster,x,y,z\n";
+
+void event_rows(std::span<const Event> rows, AtomicFile& out) {
   Buf b;
-  fmt::format_to(std::back_inserter(b), "t,kind,reward,cluster,x,y,z\n");
-  for (const auto& e : r.events) {
+  for (const auto& e : rows) {
     num(b, e.t);
     fmt::format_to(std::back_inserter(b), ",{},", to_string(e.kind));
     if (e.reward != kNone) fmt::format_to(std::back_inserter(b), "{}", e.reward);
@@ -260,26 +267,63 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
   return out;
 }
 
-void write_run(const std::string& dir, const World& w, const TrialResult& r, bool full_logs) {
+namespace {
+
+void make_folder(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec)
     throw std::runtime_error(fmt::format("{}: cannot create output folder: {}", dir, ec.message()));
-  const fs::path d(dir);
-  if (full_logs) {
-    const std::pair<const char*, void (*)(const TrialResult&, AtomicFile&)> logs[] = {
-        {"trajectory.csv", trajectory_csv},
-        {"flights.csv", flights_csv},
-        {"events.csv", events_csv},
-        {"rewards.csv", rewards_csv}};
-    for (const auto& [name, writer] : logs) {
-      AtomicFile f((d / name).string());
-      writer(r, f);
-      f.commit();
-    }
-  }
+}
+
+}  // namespace
+
+RunWriter::RunWriter(const std::string& dir, const World& w)
+    : dir_((make_folder(dir), dir)),
+      vehicle_(w.agent.type == AgentType::Quadrotor),
+      trajectory_((fs::path(dir) / "trajectory.csv").string()),
+      flights_((fs::path(dir) / "flights.csv").string()),
+      events_((fs::path(dir) / "events.csv").string()) {
+  trajectory_.write(trajectory_header(vehicle_));
+  flights_.write(kFlightsHeader);
+  events_.write(kEventsHeader);
+}
+
+void RunWriter::trajectory(std::span<const TrajectoryPoint> rows,
+                           std::span<const VehicleSample> vehicle) {
+  trajectory_rows(rows, vehicle, vehicle_, trajectory_);
+}
+
+void RunWriter::flights(std::span<const FlightRecord> rows) {
+  flight_rows(rows, flights_);
+}
+
+void RunWriter::events(std::span<const Event> rows) {
+  event_rows(rows, events_);
+}
+
+void RunWriter::finish(const World& w, const TrialResult& r) {
+  trajectory(r.trajectory, r.vehicle_log);
+  flights(r.flights_log);
+  events(r.events);
+  trajectory_.commit();
+  flights_.commit();
+  events_.commit();
+  AtomicFile rewards((fs::path(dir_) / "rewards.csv").string());
+  rewards_csv(r, rewards);
+  rewards.commit();
   // Last, so a folder with a summary.json holds a finished run.
-  write_file_atomic((d / "summary.json").string(), summary_json(w, r).dump(2) + "\n");
+  write_file_atomic((fs::path(dir_) / "summary.json").string(), summary_json(w, r).dump(2) + "\n");
+}
+
+void write_run(const std::string& dir, const World& w, const TrialResult& r, bool full_logs) {
+  if (full_logs) {
+    RunWriter writer(dir, w);
+    writer.finish(w, r);
+    return;
+  }
+  make_folder(dir);
+  write_file_atomic((fs::path(dir) / "summary.json").string(), summary_json(w, r).dump(2) + "\n");
 }
 
 std::string format_summary(const World& w, const TrialResult& r) {

@@ -41,7 +41,7 @@ class Trial {
       agent_ = std::move(k);
     }
     agent_->set_cancel(opt.cancel);
-    if (opt.full_logs) agent_->set_log_limit(opt.max_log_rows);
+    if (opt.full_logs) agent_->set_log_check([this] { return check_logs(); });
     sense_.radius = w.search.detection_radius;
     drift_ = w.search.drift_velocity != Vec3::Zero() || w.search.drift_noise > 0;
     drift_rng_ = Rng(seed, Stream::Wind);
@@ -87,7 +87,7 @@ class Trial {
     if (stopped_) return true;
     if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed))
       return stop(Status::Interrupted);
-    if (agent_->log_full() || r_.events.size() >= opt_.max_log_rows) return stop(Status::LogLimit);
+    if (opt_.full_logs && check_logs()) return stop(Status::LogLimit);
     const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
     bool done = false;
     switch (w_.stop.when) {
@@ -104,6 +104,31 @@ class Trial {
     if (done) return stop(Status::Completed);
     if (s_.t >= w_.stop.max_time) return stop(Status::MaxTime);
     return false;
+  }
+
+  // Hands full chunks of the logs to the sink, if any, and says whether the logs have
+  // reached their row limit (counting the rows already handed over).
+  bool check_logs() {
+    if (auto* sink = opt_.log_sink) {
+      if (r_.trajectory.size() >= kLogChunk) {
+        sink->trajectory(r_.trajectory, r_.vehicle_log);
+        sent_trajectory_ += r_.trajectory.size();
+        r_.trajectory.clear();
+        r_.vehicle_log.clear();
+      }
+      if (r_.events.size() >= kLogChunk) {
+        sink->events(r_.events);
+        sent_events_ += r_.events.size();
+        r_.events.clear();
+      }
+      if (r_.flights_log.size() >= kLogChunk) {
+        sink->flights(r_.flights_log);
+        r_.flights_log.clear();
+      }
+    }
+    log_full_ = log_full_ || sent_trajectory_ + r_.trajectory.size() >= opt_.max_log_rows ||
+                sent_events_ + r_.events.size() >= opt_.max_log_rows;
+    return log_full_;
   }
 
   bool stop(Status s) {
@@ -325,6 +350,8 @@ class Trial {
   std::vector<Sighting> seen_;
   std::vector<std::uint8_t> visited_;
   bool stopped_ = false;
+  bool log_full_ = false;
+  std::size_t sent_trajectory_ = 0, sent_events_ = 0;
   double inv_min_flight_ = 1.0 / w_.search.min_flight;
 };
 

@@ -14,6 +14,7 @@
 #include "levysim/rewards.hpp"
 #include "levysim/trial.hpp"
 #include "levysim/world_io.hpp"
+#include "run_files.hpp"
 
 namespace levysim {
 namespace {
@@ -157,6 +158,36 @@ TEST(Durable, RememberedTemporariesAreRemovedByTheSecondSignalsCleanup) {
   sync_parent_folder(b);  // a folder that exists syncs
   EXPECT_THROW(sync_parent_folder("/nonexistent-folder/x"), std::runtime_error);
   fs::remove_all(dir);
+}
+
+TEST(RunWriter, StreamedLogsEqualTheInMemoryOnesByteForByte) {
+  // The CLI streams the logs chunk by chunk while the trial runs; the files must be those
+  // written from the whole result in memory, byte for byte, and the result must keep less
+  // than a chunk of rows (the rest went to disk).
+  const std::string worlds = std::string(LEVYSIM_SOURCE_DIR) + "/worlds/";
+  const std::vector<World> cases = {
+      load_world(worlds + "quadrotor_two_clusters.yaml", {"stop.max_time=400"}),
+      load_world(worlds + "poisson_field.yaml", {"stop.max_time=150000"})};
+  for (const World& w : cases) {
+    const auto dir = fs::temp_directory_path() / ("levysim_stream_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    const auto whole = test::run_files(w, 3, dir / "memory");
+    RunWriter writer((dir / "streamed").string(), w);
+    const TrialResult r = run_trial(w, 3, TrialOptions{.full_logs = true, .log_sink = &writer});
+    writer.finish(w, r);
+    EXPECT_LT(r.trajectory.size(), kLogChunk) << w.name;
+    const auto streamed = test::read_files(dir / "streamed");
+    ASSERT_EQ(streamed.size(), whole.size());
+    for (const auto& [name, text] : whole) {
+      EXPECT_EQ(streamed.at(name), text) << w.name << ": " << name;
+      if (name == "trajectory.csv") {
+        EXPECT_GT(std::count(text.begin(), text.end(), '\n'),
+                  static_cast<std::ptrdiff_t>(kLogChunk))
+            << w.name;
+      }
+    }
+    fs::remove_all(dir);
+  }
 }
 
 }  // namespace

@@ -12,10 +12,8 @@
 
 namespace levysim::test {
 
-inline std::map<std::string, std::string> run_files(const World& w, std::uint64_t seed,
-                                                    const std::filesystem::path& dir) {
-  const TrialResult r = run_trial(w, seed);
-  write_run(dir.string(), w, r, true);
+// Every file of a run folder, timing fields of summary.json removed.
+inline std::map<std::string, std::string> read_files(const std::filesystem::path& dir) {
   std::map<std::string, std::string> files;
   for (const auto& f : std::filesystem::directory_iterator(dir)) {
     std::ifstream in(f.path(), std::ios::binary);
@@ -31,6 +29,13 @@ inline std::map<std::string, std::string> run_files(const World& w, std::uint64_
     files[f.path().filename().string()] = text;
   }
   return files;
+}
+
+inline std::map<std::string, std::string> run_files(const World& w, std::uint64_t seed,
+                                                    const std::filesystem::path& dir) {
+  const TrialResult r = run_trial(w, seed);
+  write_run(dir.string(), w, r, true);
+  return read_files(dir);
 }
 
 }  // namespace levysim::test

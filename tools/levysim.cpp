@@ -20,6 +20,8 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -40,11 +42,14 @@ namespace {
 
 constexpr int kBadInput = 2;
 
-// The default world, found from the working folder or the source tree it was built from.
-std::string default_world() {
-  const std::string rel = "worlds/paper_two_clusters.yaml";
+// A shipped world, found from the working folder or the source tree it was built from.
+std::string default_world_named(const std::string& name) {
+  const std::string rel = "worlds/" + name + ".yaml";
   if (fs::exists(rel)) return rel;
   return std::string(LEVYSIM_SOURCE_DIR) + "/" + rel;
+}
+std::string default_world() {
+  return default_world_named("paper_two_clusters");
 }
 
 struct RenderArgs {
@@ -203,9 +208,17 @@ int cmd_run(const RunArgs& a) {
   if (!a.quiet)
     fmt::print(stderr, "run: {}, seed {}, into {}/ (Ctrl-C stops it and keeps the outputs)\n",
                w.name, seed, out);
-  const TrialResult r =
-      run_trial(w, seed, TrialOptions{.full_logs = full, .cancel = &g_interrupted});
-  write_run(out, w, r, full);
+  // Full logs stream to their files while the trial runs: memory stays bounded.
+  std::optional<RunWriter> writer;
+  if (full) writer.emplace(out, w);
+  const TrialResult r = run_trial(
+      w, seed,
+      TrialOptions{
+          .full_logs = full, .cancel = &g_interrupted, .log_sink = writer ? &*writer : nullptr});
+  if (writer)
+    writer->finish(w, r);
+  else
+    write_run(out, w, r, false);
   if (r.status == Status::LogLimit) {
     fmt::print(stderr,
                "run: the full logs reached {} rows at t = {:.1f} s and the run stopped there "
@@ -220,7 +233,7 @@ int cmd_run(const RunArgs& a) {
   }
   if (!a.quiet) fmt::print("{}  wrote {}/\n", format_summary(w, r), out);
   if (a.render) {
-    render_to(run_data(w, r), a.render_args, a.quiet);
+    render_to(load_run(out), a.render_args, a.quiet);  // the logs are on disk, not in memory
   }
   return 0;
 }
@@ -467,6 +480,56 @@ int cmd_render_bench(int repeats, bool antialias) {
   return 0;
 }
 
+// Peak resident memory (MB) of a full-log quadrotor run of `hours` of flight, measured in a
+// child process (fork, wait4), with the logs streamed (the CLI's way) or kept in memory.
+double run_peak_rss_mb(double hours, bool streamed) {
+  const World w = load_world(default_world_named("quadrotor_two_clusters"),
+                             {"search.foraging=non_destructive", "stop.when=max_time",
+                              fmt::format("stop.max_time={}", hours * 3600)});
+  const fs::path dir = fs::temp_directory_path() /
+                       fmt::format("levysim_bench_memory.{}.{}", ::getpid(), streamed ? 1 : 0);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("bench --memory: fork failed");
+  if (pid == 0) {
+    int code = 0;
+    try {
+      std::optional<RunWriter> writer;
+      if (streamed) writer.emplace(dir.string(), w);
+      const TrialResult r =
+          run_trial(w, 1, TrialOptions{.full_logs = true, .log_sink = writer ? &*writer : nullptr});
+      if (writer)
+        writer->finish(w, r);
+      else
+        write_run(dir.string(), w, r, true);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "bench --memory: {}\n", e.what());
+      code = 1;
+    }
+    std::_Exit(code);
+  }
+  int status = 0;
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("bench --memory: the measured run failed");
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+}
+
+int cmd_memory_bench() {
+  fmt::print(
+      "levysim bench --memory: peak RSS of quadrotor runs with full logs (50 Hz rows,\n"
+      "quadrotor_two_clusters, non-destructive so it flies the whole time), one child each\n");
+  const double h1 = run_peak_rss_mb(1, true);
+  fmt::print("  1 h of flight, logs streamed:      {:.1f} MB\n", h1);
+  const double h10 = run_peak_rss_mb(10, true);
+  fmt::print("  10 h of flight, logs streamed:     {:.1f} MB\n", h10);
+  const double m1 = run_peak_rss_mb(1, false);
+  fmt::print("  1 h of flight, logs kept in memory: {:.1f} MB (the baseline: no sink)\n", m1);
+  return 0;
+}
+
 int cmd_bench(const BenchOptions& o) {
   fmt::print(
       "levysim bench: Lévy search (mu 2, r_d 1, l_max 1000) in a periodic Poisson field,\n"
@@ -608,7 +671,9 @@ int main(int argc, char** argv) {
   auto* table_cmd = app.add_subcommand("table", "Print one summary line per run folder");
   table_cmd->add_option("runs", table_dirs, "Run folders (each holding summary.json)")->required();
 
-  bool bench_render = false, bench_quad = false;
+  bool bench_render = false, bench_quad = false, bench_memory = false;
+  bench_cmd->add_flag("--memory", bench_memory,
+                      "Measure the peak memory of 1 h and 10 h quadrotor runs with full logs");
   bench_cmd->add_flag("--quadrotor", bench_quad,
                       "Time the quadrotor step against a bare Bullet rigid body instead");
   std::string bench_aa = "msaa";
@@ -632,6 +697,7 @@ int main(int argc, char** argv) {
     if (*val_cmd) return cmd_validate(validate_path, validate_sets);
     if (*bench_cmd) {
       if (bench_quad) return cmd_quadrotor_bench(bench.repeats);
+      if (bench_memory) return cmd_memory_bench();
       if (bench_render) return cmd_render_bench(bench.repeats, bench_aa == "msaa");
       return cmd_bench(bench);
     }

@@ -127,17 +127,14 @@ class Agent {
   /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
   /// within moves too: one flight can wrap or reflect for a very long time.
   void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
-  /// Moves end early (Stopped) once the trajectory holds `rows` rows; log_full() says so.
-  void set_log_limit(std::size_t rows) { log_limit_ = rows; }
-  bool log_full() const { return log_full_; }
+  /// Called within moves too (every 4096 pieces of a flight, every 1024 physics steps):
+  /// the trial hands the rows logged so far to its sink there, and answers true when the
+  /// logs have reached their limit (the move then ends Stopped).
+  void set_log_check(std::function<bool()> check) { log_check_ = std::move(check); }
 
  protected:
   bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
-  // True (and log_full() from then on) when the trajectory has reached its limit.
-  bool log_at_limit(const std::vector<TrajectoryPoint>* traj) {
-    if (traj && traj->size() >= log_limit_) log_full_ = true;
-    return log_full_;
-  }
+  bool log_at_limit() { return log_check_ && log_check_(); }
   const std::atomic<bool>* cancel_ = nullptr;
   /// Reports the pick-ups along the straight segment p0 + u d, u in [0, length], flown
   /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
@@ -147,8 +144,7 @@ class Agent {
   bool picking_up() const { return pickup_radius_ > 0; }
 
  private:
-  std::size_t log_limit_ = static_cast<std::size_t>(-1);
-  bool log_full_ = false;
+  std::function<bool()> log_check_;
   double pickup_radius_ = 0;
   std::function<void(const Pickup&)> pickup_;
   std::vector<RewardId> near_;

@@ -6,10 +6,12 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <string_view>
 
 #include "levysim/metrics.hpp"
+#include "levysim/trial.hpp"
 #include "levysim/world.hpp"
 
 namespace levysim {
@@ -40,8 +42,28 @@ void write_file_atomic(const std::string& path, const std::string& content);
 /// summary.json's content.
 nlohmann::ordered_json summary_json(const World& world, const TrialResult& result);
 
+/// Writes a run folder as the trial runs (TrialOptions::log_sink): trajectory.csv,
+/// flights.csv and events.csv stream to their temporary files chunk by chunk, so memory
+/// stays bounded however long the run. finish() writes the rest, rewards.csv and, last,
+/// summary.json, and publishes every file. Destroyed without finish() (the run threw), it
+/// publishes nothing and leaves no temporary file.
+class RunWriter final : public LogSink {
+ public:
+  RunWriter(const std::string& dir, const World& world);
+  void trajectory(std::span<const TrajectoryPoint> rows,
+                  std::span<const VehicleSample> vehicle) override;
+  void flights(std::span<const FlightRecord> rows) override;
+  void events(std::span<const Event> rows) override;
+  void finish(const World& world, const TrialResult& result);
+
+ private:
+  std::string dir_;
+  bool vehicle_;
+  AtomicFile trajectory_, flights_, events_;
+};
+
 /// Writes the run folder (created if needed): summary.json always; the CSV logs when
-/// `full_logs`.
+/// `full_logs` (from the result in memory, through a RunWriter).
 void write_run(const std::string& dir, const World& world, const TrialResult& result,
                bool full_logs);
 
