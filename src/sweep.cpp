@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <sched.h>
+#include <unistd.h>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -182,6 +183,43 @@ std::string xml_escape(const std::string& s) {
 }
 
 }  // namespace
+
+void check_gate_inputs(const std::string& baseline_csv, const std::string& junit) {
+  if (!baseline_csv.empty()) {
+    CsvTable t;
+    try {
+      t = read_summary(baseline_csv);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(fmt::format("--baseline {}", e.what()));
+    }
+    for (const char* m : {"efficiency", "rewards_collected", "time"})
+      for (const char* part : {"_mean", "_ci95"}) {
+        const std::string col = std::string(m) + part;
+        const int c = t.column(col);
+        if (c < 0)
+          throw std::invalid_argument(fmt::format(
+              "--baseline {}: not a levysim summary.csv (no {} column)", baseline_csv, col));
+        for (std::size_t r = 0; r < t.rows.size(); ++r) {
+          const auto& row = t.rows[r];
+          const std::string v = c < static_cast<int>(row.size()) ? row[c] : "";
+          char* end = nullptr;
+          if (!v.empty()) std::strtod(v.c_str(), &end);
+          if (!v.empty() && end != v.c_str() + v.size())
+            throw std::invalid_argument(fmt::format("--baseline {}:{}: {} '{}' is not a number",
+                                                    baseline_csv, r + 2, col, v.substr(0, 40)));
+        }
+      }
+  }
+  if (!junit.empty()) {
+    const fs::path p(junit);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    if (fs::is_directory(p))
+      throw std::invalid_argument(fmt::format("--junit {}: is a folder", junit));
+    if (!fs::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0)
+      throw std::invalid_argument(fmt::format(
+          "--junit {}: the folder {} does not exist or is not writable", junit, dir.string()));
+  }
+}
 
 std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
                                              const std::string& baseline_csv, double tolerance,
@@ -643,6 +681,21 @@ std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& 
   return todo;
 }
 
+void detail::check_complete(const SweepOptions& o, const SweepPlan& plan, Db& db) {
+  const auto done = db.done();
+  std::int64_t missing = 0;
+  for (std::size_t p = 0; p < plan.points.size(); ++p)
+    for (int t = 0; t < o.trials; ++t)
+      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index &&
+          !done.count({static_cast<std::int64_t>(p), t}))
+        ++missing;
+  if (missing > 0)
+    throw std::runtime_error(fmt::format(
+        "{}: {} trials of this sweep were handed out but never stored; run it again with "
+        "--resume",
+        plan.out, missing));
+}
+
 // The folder and its database, refusing to overwrite a sweep that is not being resumed.
 std::unique_ptr<Db> detail::create_sweep_db(const SweepOptions& o, const SweepPlan& plan) {
   fs::create_directories(plan.out);
@@ -848,6 +901,7 @@ SweepSummary run_sweep(const SweepOptions& o) {
   sum.run_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   sum.ran = written;
   sum.interrupted = o.cancel && o.cancel->load();
+  if (!sum.interrupted) check_complete(o, plan, *db);
   write_outputs(*db, plan.spec, plan.points, o.axes, plan.out, world_to_json(plan.base));
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;

@@ -309,6 +309,10 @@ std::vector<TrialId> open_sweep(const SweepOptions& o, const SweepPlan& plan, Db
 /// existing sweep unless resuming.
 std::unique_ptr<Db> create_sweep_db(const SweepOptions& o, const SweepPlan& plan);
 
+/// Throws std::runtime_error when any trial of this shard is not in sweep.db: a sweep never
+/// reports success over missing trials (a worker that died, a lost message).
+void check_complete(const SweepOptions& o, const SweepPlan& plan, Db& db);
+
 /// Runs one trial to its row. Returns false when it was interrupted (not to be stored).
 bool run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>* cancel, Row& row);
 

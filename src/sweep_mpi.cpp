@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -373,15 +374,24 @@ SweepSummary run_sweep_mpi(const SweepOptions& o) {
   sum.rank = mpi.rank;
   sum.ranks = mpi.size;
   sum.workers = workers;
-  if (mpi.rank == 0) {
-    const auto t1 = Clock::now();
-    schedule(o, plan, *db, todo, threads, workers, mpi.size, sum);
-    sum.run_time = std::chrono::duration<double>(Clock::now() - t1).count();
-    sum.interrupted = cancelled(o);
-    write_outputs(*db, plan.spec, plan.points, o.axes, plan.out, world_to_json(plan.base));
-  } else {
-    work(o, plan, mpi.rank, threads);
-    sum.interrupted = cancelled(o);
+  // A failure on any rank from here on (a full disk on rank 0, a broken message) would
+  // leave the others waiting for ever: say why, then end every rank.
+  try {
+    if (mpi.rank == 0) {
+      const auto t1 = Clock::now();
+      schedule(o, plan, *db, todo, threads, workers, mpi.size, sum);
+      sum.run_time = std::chrono::duration<double>(Clock::now() - t1).count();
+      sum.interrupted = cancelled(o);
+      if (!sum.interrupted) check_complete(o, plan, *db);
+      write_outputs(*db, plan.spec, plan.points, o.axes, plan.out, world_to_json(plan.base));
+    } else {
+      work(o, plan, mpi.rank, threads);
+      sum.interrupted = cancelled(o);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "levysim: MPI rank %d: %s; stopping every rank\n", mpi.rank, e.what());
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, 1);
   }
   sum.wall_time = std::chrono::duration<double>(Clock::now() - t0).count();
   return sum;

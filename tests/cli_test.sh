@@ -63,6 +63,13 @@ check "sweep gate passes on the same code" 0 "$bin" sweep worlds/paper_two_clust
 grep -q 'failures="0"' "$tmp/gate.xml" || { echo "FAIL gate junit"; fail=1; }
 sed 's/^0,1.5,4,[0-9.e+-]*,/0,1.5,4,1,/' "$tmp/sw/summary.csv" > "$tmp/fast.csv"
 check "sweep gate fails on a regression" 1 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sw3" --quiet --baseline "$tmp/fast.csv"
+check "gate baseline missing" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --out "$tmp/gm" --quiet --baseline "$tmp/nope.csv"
+[ ! -e "$tmp/gm/sweep.db" ] || { echo "FAIL a sweep ran before its missing --baseline was seen"; fail=1; }
+sed 's/^0,1.5,4,[0-9.e+-]*,/0,1.5,4,fast,/' "$tmp/sw/summary.csv" > "$tmp/garbled.csv"
+check "gate baseline garbled" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/gg" --quiet --baseline "$tmp/garbled.csv"
+grep -q "is not a number" "$tmp/err" || { echo "FAIL garbled baseline message: $(cat "$tmp/err")"; fail=1; }
+check "gate junit folder missing" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/gj" --quiet --baseline "$tmp/sw/summary.csv" --junit "$tmp/no/such/gate.xml"
+[ ! -e "$tmp/gj/sweep.db" ] || { echo "FAIL a sweep ran before its bad --junit was seen"; fail=1; }
 check "sweep shard 0/2" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sh0" --quiet --shard 0/2
 check "sweep shard 1/2" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --out "$tmp/sh1" --quiet --shard 1/2
 check "merge" 0 "$bin" merge "$tmp/shm" "$tmp/sh0" "$tmp/sh1"

@@ -85,6 +85,15 @@ rc=$?
 grep -q "already holds a sweep" again.out || fail "no message for an existing sweep"
 [ "$(rows np2)" = "$before" ] || fail "the refused run changed sweep.db"
 
+# Rank 0 fails to store (a full disk, through a test hook) while a worker waits for
+# replies: every rank ends within seconds with the reason, not a deadlock in finalize.
+# (timeout only guards against that hang; it is not a sleep.)
+LEVYSIM_FAULT_STORAGE_AFTER=3 timeout 120 "${mpi[@]}" -np 2 "$bin" sweep "$world" "${spec[@]}" \
+  --out full >full.out 2>&1
+rc=$?
+[ "$rc" != 0 ] && [ "$rc" != 124 ] || fail "rank 0 failing to store: exit $rc (124: it hung)"
+grep -q "storing trials failed" full.out || fail "no message when rank 0 cannot store: $(tail -3 full.out)"
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures MPI check(s) failed"
   exit 1

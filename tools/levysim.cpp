@@ -344,6 +344,10 @@ int cmd_sweep(const SweepArgs& a) {
       throw std::invalid_argument(fmt::format("--shard {}: expected i/n, e.g. 0/4", a.shard));
     o.shard_index = i, o.shard_count = n;
   }
+  // The gate's files are checked before any trial runs, not after the whole sweep.
+  check_gate_inputs(a.baseline, a.junit);
+  if (!a.junit.empty() && a.baseline.empty())
+    throw std::invalid_argument("--junit writes the gate's report: it needs --baseline");
   catch_interrupts();
   for (const auto& g : a.grid) o.axes.push_back(parse_grid_axis(g));
   o.force = a.force;

@@ -103,6 +103,11 @@ struct GateCheck {
 /// tolerance |old mean|: beyond both confidence intervals and the allowed slack.
 /// Points missing from either side are reported as regressions. Writes a JUnit XML
 /// report to `junit` when it is not empty. Throws std::runtime_error on unreadable files.
+/// The gate's inputs, checked before a sweep runs: the baseline is a readable levysim
+/// summary.csv whose gated columns hold numbers, and the JUnit file's folder exists and is
+/// writable. Throws std::invalid_argument naming the option.
+void check_gate_inputs(const std::string& baseline_csv, const std::string& junit);
+
 std::vector<GateCheck> compare_with_baseline(const std::string& summary_csv,
                                              const std::string& baseline_csv, double tolerance,
                                              const std::string& junit = "");
