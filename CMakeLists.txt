@@ -100,6 +100,9 @@ target_compile_options(levysim_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
 add_executable(levysim_run_fuzz_replay fuzz/run_fuzz.cpp fuzz/replay.cpp)
 target_link_libraries(levysim_run_fuzz_replay PRIVATE levysim)
 target_compile_options(levysim_run_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
+add_executable(levysim_sweepdb_fuzz_replay fuzz/sweepdb_fuzz.cpp fuzz/replay.cpp)
+target_link_libraries(levysim_sweepdb_fuzz_replay PRIVATE levysim SQLite::SQLite3)
+target_compile_options(levysim_sweepdb_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
 if(LEVYSIM_FUZZ)
   # Only the readers and what they need, so the instrumented build stays small and fast.
   set(LEVYSIM_FUZZ_SOURCES src/world_io.cpp src/world.cpp src/vehicle.cpp src/wind.cpp
@@ -115,6 +118,12 @@ if(LEVYSIM_FUZZ)
     target_compile_definitions(${target} PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  # The sweep.db reader is header-only (src/sweep_internal.hpp) over SQLite.
+  add_executable(levysim_sweepdb_fuzz fuzz/sweepdb_fuzz.cpp)
+  target_include_directories(levysim_sweepdb_fuzz PRIVATE include)
+  target_link_libraries(levysim_sweepdb_fuzz PRIVATE Eigen3::Eigen fmt::fmt
+    nlohmann_json::nlohmann_json SQLite::SQLite3)
+  target_link_options(levysim_sweepdb_fuzz PRIVATE -fsanitize=fuzzer)
 endif()
 
 option(LEVYSIM_TESTS "Build the tests" ON)

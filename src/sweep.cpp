@@ -551,19 +551,12 @@ SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::str
     auto r = db.all();
     rows.insert(rows.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
   }
-  nlohmann::ordered_json spec, world;
-  try {
-    spec = nlohmann::ordered_json::parse(spec_text);
-    world = nlohmann::ordered_json::parse(world_text);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(
-        fmt::format("{}: the stored sweep is unreadable: {}", shards.front(), e.what()));
-  }
-  std::vector<GridAxis> axes;
-  for (const auto& a : spec["grid"])
-    axes.push_back({a["key"].get<std::string>(), a["values"].get<std::vector<std::string>>()});
+  const StoredSweep stored = parse_stored_sweep(spec_text, world_text, shards.front());
+  const auto& spec = stored.spec;
+  const auto& world = stored.world;
+  const auto& axes = stored.axes;
   const auto points = grid_points(axes);
-  const int trials = spec["trials"].get<int>();
+  const int trials = stored.trials;
   check_rows(rows, points.size(), trials, "merge");
   SweepSummary sum;
   sum.total = sum.ran = static_cast<std::int64_t>(rows.size());

@@ -72,10 +72,28 @@ inline std::vector<double> decode_clusters(const std::string& s) {
   return v;
 }
 
+// A prepared statement, finalized whatever happens (an exception mid-read included: a
+// statement left open makes sqlite3_close fail and leak the connection).
+struct StmtDeleter {
+  void operator()(sqlite3_stmt* st) const { sqlite3_finalize(st); }
+};
+using Stmt = std::unique_ptr<sqlite3_stmt, StmtDeleter>;
+
 class Db {
  public:
   /// Opens (creating) a sweep's database for writing.
   explicit Db(const std::string& path) : path_(path) {
+    try {
+      open_for_writing();
+    } catch (...) {
+      sqlite3_close(db_);  // the destructor does not run for a constructor that throws
+      throw;
+    }
+  }
+
+ private:
+  void open_for_writing() {
+    const std::string& path = path_;
     if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK)
       throw std::runtime_error(fmt::format("{}: cannot open: {}", path, sqlite3_errmsg(db_)));
     exec("PRAGMA journal_mode=WAL");
@@ -91,17 +109,16 @@ class Db {
         cols + ", failure TEXT, wall_time REAL, clusters TEXT, PRIMARY KEY (point, trial))");
     // A sweep.db from before per-cluster times cannot take new rows.
     bool has_clusters = false;
-    sqlite3_stmt* st = prepare("SELECT name FROM pragma_table_info('trials')");
-    while (sqlite3_step(st) == SQLITE_ROW)
-      has_clusters |=
-          std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 0))) == "clusters";
-    sqlite3_finalize(st);
+    const Stmt st = prepare("SELECT name FROM pragma_table_info('trials')");
+    while (sqlite3_step(st.get()) == SQLITE_ROW) has_clusters |= text(st.get(), 0) == "clusters";
     if (!has_clusters)
       throw std::runtime_error(fmt::format(
           "{}: written by an older levysim (no per-cluster times); run the sweep again into a "
           "new folder",
           path));
   }
+
+ public:
   struct ReadOnly {};
   /// Opens an existing database without writing anything, not even WAL files (a merge's
   /// inputs stay as they were).
@@ -115,9 +132,12 @@ class Db {
     }
     uri += "?immutable=1";
     if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) !=
-        SQLITE_OK)
+        SQLITE_OK) {
+      const std::string why = sqlite3_errmsg(db_);
+      sqlite3_close(db_);  // a handle comes back even when opening fails
       throw std::invalid_argument(
-          fmt::format("{}: cannot open as a sweep database: {}", path, sqlite3_errmsg(db_)));
+          fmt::format("{}: cannot open as a sweep database: {}", path, why));
+    }
     try {
       prepare_check("SELECT point, trial, seed, status, failure, wall_time, clusters FROM trials");
       prepare_check("SELECT value FROM meta");
@@ -144,27 +164,23 @@ class Db {
   }
 
   std::string meta(const std::string& key) {
-    std::string out;
-    sqlite3_stmt* st = prepare("SELECT value FROM meta WHERE key = ?");
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    if (sqlite3_step(st) == SQLITE_ROW)
-      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    return out;
+    const Stmt st = prepare("SELECT value FROM meta WHERE key = ?");
+    sqlite3_bind_text(st.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    return sqlite3_step(st.get()) == SQLITE_ROW ? text(st.get(), 0) : std::string();
   }
   void set_meta(const std::string& key, const std::string& value) {
-    sqlite3_stmt* st = prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 2, value.c_str(), -1, SQLITE_TRANSIENT);
-    step_done(st);
+    const Stmt st = prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+    sqlite3_bind_text(st.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st.get(), 2, value.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(st.get()) != SQLITE_DONE)
+      throw std::runtime_error(fmt::format("{}: {}", path_, sqlite3_errmsg(db_)));
   }
 
   std::set<std::pair<std::int64_t, std::int64_t>> done() {
     std::set<std::pair<std::int64_t, std::int64_t>> out;
-    sqlite3_stmt* st = prepare("SELECT point, trial FROM trials");
-    while (sqlite3_step(st) == SQLITE_ROW)
-      out.emplace(sqlite3_column_int64(st, 0), sqlite3_column_int64(st, 1));
-    sqlite3_finalize(st);
+    const Stmt st = prepare("SELECT point, trial FROM trials");
+    while (sqlite3_step(st.get()) == SQLITE_ROW)
+      out.emplace(sqlite3_column_int64(st.get(), 0), sqlite3_column_int64(st.get(), 1));
     return out;
   }
 
@@ -182,7 +198,8 @@ class Db {
     std::string q = "INSERT INTO trials VALUES (?, ?, ?, ?";
     for (std::size_t i = 0; i < kMetrics.size(); ++i) q += ", ?";
     q += ", ?, ?, ?)";
-    sqlite3_stmt* st = prepare(q);
+    const Stmt stmt = prepare(q);
+    sqlite3_stmt* st = stmt.get();
     for (const auto& r : rows) {
       int k = 1;
       sqlite3_bind_int64(st, k++, r.point);
@@ -197,7 +214,6 @@ class Db {
       if (sqlite3_step(st) != SQLITE_DONE) {
         // The message before the rollback: after it SQLite says "not an error".
         const std::string why = sqlite3_errmsg(db_);
-        sqlite3_finalize(st);
         exec("ROLLBACK");
         throw std::runtime_error(
             fmt::format("{}: storing trials failed: {}; the sweep stops (finished trials are "
@@ -206,7 +222,6 @@ class Db {
       }
       sqlite3_reset(st);
     }
-    sqlite3_finalize(st);
     exec("COMMIT");
   }
 
@@ -215,7 +230,8 @@ class Db {
     std::string q = "SELECT point, trial, seed, status";
     for (const auto& m : kMetrics) q += ", " + m;
     q += ", failure, wall_time, clusters FROM trials ORDER BY point, trial";
-    sqlite3_stmt* st = prepare(q);
+    const Stmt stmt = prepare(q);
+    sqlite3_stmt* st = stmt.get();
     while (sqlite3_step(st) == SQLITE_ROW) {
       Row r;
       r.point = sqlite3_column_int64(st, 0);
@@ -235,28 +251,76 @@ class Db {
       r.clusters = decode_clusters(cl ? reinterpret_cast<const char*>(cl) : "");
       out.push_back(std::move(r));
     }
-    sqlite3_finalize(st);
     return out;
   }
 
  private:
-  sqlite3_stmt* prepare(const std::string& q) {
+  static std::string text(sqlite3_stmt* st, int column) {
+    const unsigned char* t = sqlite3_column_text(st, column);
+    return t ? reinterpret_cast<const char*>(t) : "";  // NULL reads as empty
+  }
+  Stmt prepare(const std::string& q) {
     sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr) != SQLITE_OK)
-      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
-    return st;
+    if (sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+      sqlite3_finalize(st);
+      throw std::runtime_error(fmt::format("{}: {}", path_, sqlite3_errmsg(db_)));
+    }
+    return Stmt(st);
   }
-  void step_done(sqlite3_stmt* st) {
-    const int rc = sqlite3_step(st);
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE)
-      throw std::runtime_error(fmt::format("sweep.db: {}", sqlite3_errmsg(db_)));
-  }
-  void prepare_check(const std::string& q) { sqlite3_finalize(prepare(q)); }
+  void prepare_check(const std::string& q) { prepare(q); }
   sqlite3* db_ = nullptr;
   std::string path_;
   std::int64_t stored_ = 0;
 };
+
+/// What a sweep.db says its sweep is: read back as input, every field checked.
+struct StoredSweep {
+  nlohmann::ordered_json spec, world;
+  std::vector<GridAxis> axes;
+  std::size_t points = 1;
+  int trials = 0;
+};
+
+/// Parses the spec and the resolved world stored in a sweep.db. Throws
+/// std::invalid_argument naming `where` when either is malformed.
+inline StoredSweep parse_stored_sweep(const std::string& spec_text, const std::string& world_text,
+                                      const std::string& where) {
+  StoredSweep s;
+  try {
+    s.spec = nlohmann::ordered_json::parse(spec_text);
+    s.world = nlohmann::ordered_json::parse(world_text);
+    if (!s.spec.is_object() || !s.world.is_object())
+      throw std::invalid_argument("the spec and the world must be JSON objects");
+    const auto& t = s.spec.at("trials");
+    if (!t.is_number_integer() || t.get<std::int64_t>() < 1 || t.get<std::int64_t>() > 1000000000)
+      throw std::invalid_argument("trials must be a whole number from 1 to 1e9");
+    s.trials = t.get<int>();
+    const auto& grid = s.spec.at("grid");
+    if (!grid.is_array()) throw std::invalid_argument("grid must be a list of axes");
+    double points = 1;
+    for (const auto& a : grid) {
+      GridAxis axis{a.at("key").get<std::string>(), a.at("values").get<std::vector<std::string>>()};
+      if (axis.values.empty()) throw std::invalid_argument("a grid axis has no values");
+      points *= static_cast<double>(axis.values.size());
+      if (points > static_cast<double>(kMaxGridPoints))
+        throw std::invalid_argument("more grid points than a sweep may have");
+      s.axes.push_back(std::move(axis));
+    }
+    s.points = static_cast<std::size_t>(points);
+    if (s.world.contains("rewards") && !s.world["rewards"].is_object())
+      throw std::invalid_argument("the world's rewards are not an object");
+    if (s.world.contains("rewards") && s.world["rewards"].contains("clusters") &&
+        !s.world["rewards"]["clusters"].is_array())
+      throw std::invalid_argument("the world's clusters are not a list");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(
+        fmt::format("{}: the stored sweep is unreadable: {}", where, e.what()));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(
+        fmt::format("{}: the stored sweep is unreadable: {}", where, e.what()));
+  }
+  return s;
+}
 
 /// Trials this process has started (for tests of how soon a failing sweep stops).
 std::int64_t trials_started();

@@ -45,6 +45,7 @@ set_tests_properties(audit PROPERTIES TIMEOUT 300)
 # Every input the fuzzer ever broke (fuzz/corpus/) and the shipped worlds, replayed.
 add_test(NAME fuzz_regression COMMAND levysim_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/worlds)
 add_test(NAME run_fuzz_regression COMMAND levysim_run_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/run_corpus)
+add_test(NAME sweepdb_fuzz_regression COMMAND levysim_sweepdb_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/sweepdb_corpus)
 
 # The MPI sweep across 2 and 3 ranks on this machine.
 if(LEVYSIM_MPI)
