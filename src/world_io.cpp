@@ -81,6 +81,12 @@ double degrees(double rad) {
   return d;
 }
 
+// What the user wrote, as a message quotes it: at most 40 characters (a 309-digit number or
+// a megabyte string is not echoed back whole).
+std::string clip(const std::string& s) {
+  return s.size() > 40 ? s.substr(0, 40) + "... (" + std::to_string(s.size()) + " characters)" : s;
+}
+
 // Errors raised while reading; formatted with locations at the end.
 struct ReadError {
   std::string key;
@@ -131,7 +137,7 @@ class Reader {
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, n, fmt::format("must be a number, got '{}'", s));
+      fail(key, n, fmt::format("must be a number, got '{}'", clip(s)));
     }
     return v;
   }
@@ -139,9 +145,9 @@ class Reader {
   std::int64_t integer(const YAML::Node& n, const std::string& key) {
     const double v = number(n, key);
     if (!std::isfinite(v) || v != std::floor(v))
-      fail(key, n, fmt::format("must be a whole number, got '{}'", n.Scalar()));
+      fail(key, n, fmt::format("must be a whole number, got '{}'", clip(n.Scalar())));
     if (std::abs(v) > 9.0e15)  // beyond this, doubles no longer hold every whole number
-      fail(key, n, fmt::format("must be at most 9e15 in size, got '{}'", n.Scalar()));
+      fail(key, n, fmt::format("must be at most 9e15 in size, got '{}'", clip(n.Scalar())));
     return static_cast<std::int64_t>(v);
   }
 
@@ -154,8 +160,7 @@ class Reader {
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || ec != std::errc() || end != s.data() + s.size())
       fail(key, n,
-           fmt::format("must be a whole number from 0 to 18446744073709551615, got '{}'",
-                       s.size() > 40 ? s.substr(0, 40) + "..." : s));
+           fmt::format("must be a whole number from 0 to 18446744073709551615, got '{}'", clip(s)));
     return v;
   }
 
@@ -187,7 +192,7 @@ class Reader {
       if (s == to_string(e)) return e;
       names.emplace_back(to_string(e));
     }
-    fail(key, n, fmt::format("must be one of {}, got '{}'", fmt::join(names, " | "), s));
+    fail(key, n, fmt::format("must be one of {}, got '{}'", fmt::join(names, " | "), clip(s)));
   }
 
   Vec3 vector(const YAML::Node& n, const std::string& key, int dims) {

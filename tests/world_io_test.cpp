@@ -171,7 +171,10 @@ TEST(WorldIo, MessagesNameWhatTheUserWroteWithoutSentinels) {
                                       "start=[0,0]", "rewards.clusters=[]"});
   EXPECT_NE(huge.find("area overflows"), std::string::npos) << huge;
   EXPECT_EQ(huge.find("9e18"), std::string::npos) << huge;
-  // A megabyte --set is not echoed back whole.
+  // A 309-digit number, or a megabyte --set, is not echoed back whole.
+  const std::string digits = error_for({"stop.max_flights=1" + std::string(308, '0')});
+  EXPECT_LT(digits.size(), 300u) << digits;
+  EXPECT_NE(digits.find("(309 characters)"), std::string::npos) << digits;
   const std::string big = error_for({"name=" + std::string(1 << 20, 'x') + "!"});
   EXPECT_LT(big.size(), 400u);
 }
