@@ -163,14 +163,18 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     s.p = search_position(sim_.state().p_W);
     const double step_len = (s.p - prev).norm();
     s.distance += step_len;
-    if (picking_up() && field_ && step_len > 0)
-      pick_up_along(*field_, prev, (s.p - prev) / step_len, step_len, s.t - sim_.dt(),
-                    s.distance - step_len, step_len / sim_.dt());
     if (!healthy(ref, believed)) {
       log(traj, s, mode);
       return LegOutcome::Failed;
     }
-    if (stop(prev, s.p)) {
+    step_hit_ = kNone;
+    const bool stopping = stop(prev, s.p);
+    // Pick-ups on this step's segment; a reward detected on it (met at the same point when
+    // collect_radius = r_d) is Mode B's to approach and collect, as for the exact searcher.
+    if (picking_up() && field_ && step_len > 0)
+      pick_up_along(*field_, prev, (s.p - prev) / step_len, step_len, s.t - sim_.dt(),
+                    s.distance - step_len, step_len / sim_.dt(), step_hit_);
+    if (stopping) {
       log(traj, s, mode);
       return LegOutcome::Interrupted;
     }
@@ -237,7 +241,7 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       const Hit hit = cached && near_leg(a) && near_leg(b)
                           ? field.first_entry_among(candidates_, a, u, len, sense.radius, hidden_)
                           : field.first_entry(a, u, len, sense.radius, hidden_);
-      if (hit) res.hit = hit;
+      if (hit) res.hit = hit, step_hit_ = hit.id;
       return static_cast<bool>(hit);
     };
     bool left = false;

@@ -102,6 +102,26 @@ TEST(QuadrotorTrial, ShortFlightIsByteIdenticalForTheSameSeed) {
   fs::remove_all(tmp);
 }
 
+TEST(QuadrotorTrial, PathPickUpsLeaveTheDetectedRewardToModeB) {
+  // With collect: path and collect_radius = r_d a reward enters both balls on the same
+  // physics step: it is detected (Mode B approaches and collects it), not silently picked
+  // up in Mode A with no detection at all.
+  const World w = paper("paper_two_clusters",
+                        {"search.collect=path", "search.collect_radius=10", "stop.max_time=800"});
+  const TrialResult r = run_trial(w, 1);
+  int detects = 0;
+  std::vector<int> collected(r.rewards.size(), 0);
+  for (const auto& e : r.events) {
+    if (e.kind == EventKind::Collect) collected[static_cast<std::size_t>(e.reward)] = 1;
+    if (e.kind == EventKind::Detect) {
+      ++detects;
+      EXPECT_EQ(collected[static_cast<std::size_t>(e.reward)], 0) << "t = " << e.t;
+    }
+  }
+  EXPECT_GT(detects, 0);
+  EXPECT_GT(r.rewards_collected, 0);
+}
+
 TEST(QuadrotorTrial, SkimmingTheGroundFastIsNoCrash) {
   // Flown 2 cm above its collision radius over a ground plane, the vehicle touches the
   // ground while cruising at 2 m/s, with no speed to speak of into it: no crash (the old

@@ -83,6 +83,7 @@ class QuadrotorAgent final : public Agent {
   std::vector<VehicleSample>* samples_ = nullptr;
   std::vector<Hidden> hidden_;
   const RewardField* field_ = nullptr;  // the trial's, for pick-ups on every step
+  RewardId step_hit_ = kNone;           // the reward detected on the current step, if any
   std::vector<RewardId> candidates_;    // rewards near the current leg
   std::optional<WindField> wind_;
   BodyState nav_;             // the believed state (position, velocity)
