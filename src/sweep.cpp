@@ -531,10 +531,21 @@ SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::str
   std::string spec_text, world_text;
   std::vector<Row> rows;
   std::set<std::string> seen_shards;
+  std::vector<std::pair<std::string, std::size_t>> shard_rows;  // each shard's file and rows
   int shard_count = 0;
   for (const auto& dir : shards) {
     const std::string path = (fs::path(dir) / "sweep.db").string();
     if (!fs::exists(path)) throw std::invalid_argument(fmt::format("{}: no sweep.db", dir));
+    // Committed trials can still sit in the write-ahead log of a shard that was killed (or
+    // is running): a read-only open would not see them, and reading them would write the
+    // shard's folder. Refuse, and say how to fold them in.
+    std::error_code ec;
+    const auto wal = fs::path(path + "-wal");
+    if (fs::exists(wal) && fs::file_size(wal, ec) > 0)
+      throw std::invalid_argument(fmt::format(
+          "{}: sweep.db-wal holds trials not yet folded into sweep.db (the shard was killed, "
+          "or is still running): finish it, or run it again with --resume, then merge",
+          dir));
     Db db(path, Db::ReadOnly{});  // inputs are never modified
     const std::string spec = db.meta("spec");
     if (spec.empty()) throw std::invalid_argument(fmt::format("{}: sweep.db holds no sweep", dir));
@@ -549,6 +560,7 @@ SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::str
     const auto slash = shard.find('/');
     if (slash != std::string::npos) shard_count = std::atoi(shard.c_str() + slash + 1);
     auto r = db.all();
+    shard_rows.push_back({path, r.size()});
     rows.insert(rows.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
   }
   const StoredSweep stored = parse_stored_sweep(spec_text, world_text, shards.front());
@@ -557,7 +569,16 @@ SweepSummary merge_sweeps(const std::vector<std::string>& shards, const std::str
   const auto& axes = stored.axes;
   const auto points = grid_points(axes);
   const int trials = stored.trials;
-  check_rows(rows, points.size(), trials, "merge");
+  // Checked shard by shard, so that a message names the sweep.db that is broken.
+  {
+    std::size_t at = 0;
+    for (const auto& [path, n] : shard_rows) {
+      const std::vector<Row> part(rows.begin() + static_cast<std::ptrdiff_t>(at),
+                                  rows.begin() + static_cast<std::ptrdiff_t>(at + n));
+      check_rows(part, points.size(), trials, path);
+      at += n;
+    }
+  }
   SweepSummary sum;
   sum.total = sum.ran = static_cast<std::int64_t>(rows.size());
   std::set<std::pair<std::int64_t, std::int64_t>> have;

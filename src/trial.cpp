@@ -87,7 +87,6 @@ class Trial {
     if (stopped_) return true;
     if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed))
       return stop(Status::Interrupted);
-    if (opt_.full_logs && check_logs()) return stop(Status::LogLimit);
     const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
     bool done = false;
     switch (w_.stop.when) {
@@ -103,6 +102,8 @@ class Trial {
     }
     if (done) return stop(Status::Completed);
     if (s_.t >= w_.stop.max_time) return stop(Status::MaxTime);
+    // Last: a trial that met its stop rule on this check reports that, not the log limit.
+    if (opt_.full_logs && check_logs()) return stop(Status::LogLimit);
     return false;
   }
 

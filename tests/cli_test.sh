@@ -130,8 +130,12 @@ grep -q "arrival_order names cluster 7" "$tmp/err" || { echo "FAIL corrupt arriv
 [ ! -e "$tmp/png_bad/top.png" ] || { echo "FAIL a corrupt run was half rendered"; fail=1; }
 sed -i 's/"status": "[a-z_]*"/"status": 5/' "$tmp/bad_run/summary.json"
 check "table of a corrupt summary" 2 "$bin" table "$tmp/bad_run"
+cp -r "$tmp/sh1" "$tmp/wal_shard"
+printf 'not yet checkpointed' > "$tmp/wal_shard/sweep.db-wal"
+check "merge of a shard with a pending WAL" 2 "$bin" merge "$tmp/shw" "$tmp/sh0" "$tmp/wal_shard"
+grep -q "sweep.db-wal holds trials" "$tmp/err" || { echo "FAIL pending WAL not refused: $(cat "$tmp/err")"; fail=1; }
 check "merge of a corrupt shard" 2 "$bin" merge "$tmp/shb" "$tmp/sh0" "$tmp/bad_shard"
-grep -q "outside this sweep's grid\|not one levysim writes" "$tmp/err" || { echo "FAIL corrupt shard message: $(cat "$tmp/err")"; fail=1; }
+grep -q "bad_shard/sweep.db: trials row" "$tmp/err" || { echo "FAIL corrupt shard not named: $(cat "$tmp/err")"; fail=1; }
 if [ "$mpi" = OFF ]; then
   # Without MPI, the threaded sweep works, and a launcher's environment is refused: N
   # copies of one sweep would fight over its folder.
