@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(levysim VERSION 0.1.0 LANGUAGES CXX)
+project(levysim VERSION 0.6.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +32,16 @@ if(LEVYSIM_MPI AND NOT MPI_CXX_FOUND)
 endif()
 
 set(LEVYSIM_WARNINGS -Wall -Wextra -Wpedantic)
+
+# The version every result records (include/levysim/version.hpp.in).
+find_package(Git QUIET)
+set(LEVYSIM_GIT_DESCRIBE "")
+if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=10
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE LEVYSIM_GIT_DESCRIBE
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+configure_file(include/levysim/version.hpp.in ${PROJECT_BINARY_DIR}/generated/levysim/version.hpp @ONLY)
 
 # Sanitizers for every target (tools/test runs the suite under them in build-asan/):
 # no recovery, so any report fails the test that triggered it.
@@ -84,6 +94,7 @@ endif()
 message(STATUS "levysim: MPI sweeps ${LEVYSIM_MPI}")
 target_link_libraries(levysim PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PRIVATE yaml-cpp PkgConfig::OSMESA PkgConfig::BULLET PNG::PNG Freetype::Freetype SQLite::SQLite3 Threads::Threads)
 target_compile_options(levysim PRIVATE ${LEVYSIM_WARNINGS})
+target_include_directories(levysim PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 # Where vehicle presets are found when a world file has none beside it.
 target_compile_definitions(levysim PRIVATE LEVYSIM_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 

@@ -13,6 +13,7 @@
 
 #include "levysim/durable.hpp"
 #include "levysim/gl_context.hpp"
+#include "levysim/version.hpp"
 
 namespace levysim {
 
@@ -58,6 +59,13 @@ void write_png(const std::string& path, const Image& img) {
                PNG_FILTER_TYPE_DEFAULT);
   // zlib level 3: half the time of the default 6 for 6% more bytes on these plots.
   png_set_compression_level(png, 3);
+  // What made the picture, in its metadata.
+  const std::string software = "levysim " + version_string();
+  png_text text{};
+  text.compression = PNG_TEXT_COMPRESSION_NONE;
+  text.key = const_cast<char*>("Software");
+  text.text = const_cast<char*>(software.c_str());
+  png_set_text(png, info, &text, 1);
   png_write_info(png, info);
   png_set_filler(png, 0, PNG_FILLER_AFTER);  // drop our alpha byte: images are opaque
   std::vector<png_bytep> rows(static_cast<std::size_t>(img.height));

@@ -14,6 +14,7 @@
 
 #include "levysim/durable.hpp"
 #include "levysim/levy.hpp"
+#include "levysim/version.hpp"
 #include "levysim/world_io.hpp"
 
 namespace levysim {
@@ -263,6 +264,7 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
     out["mean_navigation_error"] = q.mean_navigation_error;
     out["real_time_factor"] = r.wall_time > 0 ? r.time / r.wall_time : 0.0;
   }
+  out["levysim_version"] = version_string();  // what produced this result
   out["world"] = world_to_json(w);
   return out;
 }

@@ -27,6 +27,7 @@
 #include "levysim/output.hpp"
 #include "levysim/rng.hpp"
 #include "levysim/trial.hpp"
+#include "levysim/version.hpp"
 #include "levysim/world_io.hpp"
 #include "sweep_internal.hpp"
 
@@ -347,6 +348,7 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
   }
   write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
   spec["points"] = points.size();
+  spec["levysim_version"] = version_string();
   spec["world_resolved"] = world;
   write_file_atomic((fs::path(out) / "sweep.json").string(), spec.dump(2) + "\n");
 }
@@ -676,6 +678,7 @@ std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& 
         plan.out));
   db.set_meta("spec", plan.spec.dump());
   db.set_meta("world_resolved", world_to_json(plan.base).dump());
+  db.set_meta("levysim_version", version_string());  // of the last process that ran trials
   check_rows(db.all(), plan.points.size(), o.trials, db.path());
   const std::string shard = fmt::format("{}/{}", o.shard_index, o.shard_count);
   if (!db.meta("shard").empty() && db.meta("shard") != shard)

@@ -44,10 +44,15 @@ grep -q -- "--set search.speed=-1: search.speed: must be > 0" "$tmp/err" || { ec
 check "missing world" 2 "$bin" run "$tmp/nope.yaml"
 check "bad option" 2 "$bin" run --logs sometimes
 check "help" 0 "$bin" --help
+check "version" 0 "$bin" --version
+grep -q "^levysim [0-9]*\.[0-9]*\.[0-9]*" "$tmp/out" || { echo "FAIL --version: $(cat "$tmp/out")"; fail=1; }
+version=$(sed 's/^levysim //' "$tmp/out")
+grep -q "\"levysim_version\": \"$version\"" "$tmp/lean/summary.json" || { echo "FAIL summary.json lacks levysim_version $version"; fail=1; }
 check "run help" 0 "$bin" run --help
 grep -q -- "--set" "$tmp/out" || { echo "FAIL run --help does not mention --set"; fail=1; }
 check "render" 0 "$bin" render "$tmp/paper_four_clusters_3d" --out "$tmp/png" --size 800x600 --theme dark --color-by time
 for f in top.png view3d.png charts.png; do [ -s "$tmp/png/$f" ] || { echo "FAIL render: no $f"; fail=1; }; done
+grep -aq "levysim $version" "$tmp/png/top.png" || { echo "FAIL top.png does not record the version"; fail=1; }
 check "run --render" 0 "$bin" run worlds/paper_single_cluster.yaml --set stop.max_time=500 --out "$tmp/rr" --render --render-out "$tmp/rr_png" --quiet
 [ -s "$tmp/rr_png/top.png" ] || { echo "FAIL run --render wrote no top.png"; fail=1; }
 check "render bad size" 2 "$bin" render "$tmp/paper_four_clusters_3d" --size 800 --out "$tmp/png2"

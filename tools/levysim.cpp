@@ -33,6 +33,7 @@
 #include <chrono>
 #include <csignal>
 #include "levysim/trial.hpp"
+#include "levysim/version.hpp"
 #include "levysim/world_io.hpp"
 
 namespace fs = std::filesystem;
@@ -556,6 +557,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "levysim: memoryless Lévy-walk search for sparse clustered rewards.\n"
       "Worlds are YAML files (see worlds/); outputs go to runs/<name>/seed-<N>/."};
+  app.set_version_flag("--version", "levysim " + version_string());
   app.require_subcommand(1);
 
   RunArgs run;
@@ -691,6 +693,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
