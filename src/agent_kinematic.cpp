@@ -27,19 +27,8 @@ const char* to_string(LegEnd e) {
 void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
                           double t0, double dist0, double speed, RewardId except) {
   if (!(length >= 0) || !std::isfinite(length)) return;
-  const double r = pickup_radius_, r2 = r * r;
-  field.near_segment(p0, d, length, r, near_);
-  order_.clear();
-  for (RewardId id : near_) {
-    if (id == except) continue;
-    const Vec3 w = field.offset_to(p0, id);
-    const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
-    if (perp2 > r2) continue;
-    const double half = std::sqrt(r2 - perp2);
-    if (along + half < 0 || along - half > length) continue;
-    order_.push_back({std::max(0.0, along - half), id});
-  }
-  std::sort(order_.begin(), order_.end());
+  field.entries_along(p0, d, length, pickup_radius_, order_, except);
+  // The sink may remove rewards as it goes: one still alive is reported.
   for (const auto& [u, id] : order_)
     if (field.alive(id)) pickup_({id, t0 + u / speed, p0 + u * d, dist0 + u});
 }

@@ -371,6 +371,33 @@ void RewardField::near_segment(const Vec3& a, const Vec3& d, double length, doub
   out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
+void RewardField::entries_along(const Vec3& a, const Vec3& d, double length, double r,
+                                std::vector<std::pair<double, RewardId>>& out,
+                                RewardId except) const {
+  out.clear();
+  const double r2 = r * r;
+  for_cells_near_segment(a, d, length, r, [&](std::size_t c, const Vec3& shift) {
+    for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+      if (!alive_[s] || ids_[s] == except) continue;
+      const Vec3 w(xs_[s] + shift.x() - a.x(), ys_[s] + shift.y() - a.y(),
+                   zs_[s] + shift.z() - a.z());
+      const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
+      if (perp2 > r2) continue;
+      const double hc = std::sqrt(r2 - perp2);
+      if (along + hc < 0 || along - hc > length) continue;  // behind the start, or beyond
+      out.push_back({std::max(0.0, along - hc), ids_[s]});
+    }
+  });
+  // Periodic images of one reward: keep its first entry only.
+  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) {
+    return x.second != y.second ? x.second < y.second : x.first < y.first;
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const auto& x, const auto& y) { return x.second == y.second; }),
+            out.end());
+  std::sort(out.begin(), out.end());
+}
+
 Hit RewardField::first_entry_among(std::span<const RewardId> ids, const Vec3& a, const Vec3& d,
                                    double length, double r, std::span<const Hidden> hidden) const {
   Hit best;

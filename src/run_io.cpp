@@ -81,20 +81,6 @@ double to_double(std::string_view s, const fs::path& p, std::size_t line) {
   return v;
 }
 
-// JSON nulls mean "not set" (e.g. an unbounded max_flight): drop them so the loader
-// applies its defaults.
-void drop_nulls(nlohmann::json& j) {
-  if (!j.is_object()) return;
-  for (auto it = j.begin(); it != j.end();) {
-    if (it->is_null()) {
-      it = j.erase(it);
-    } else {
-      drop_nulls(*it);
-      ++it;
-    }
-  }
-}
-
 double num_or_nan(const nlohmann::json& j) {
   return j.is_null() ? kNaN : j.get<double>();
 }
@@ -120,10 +106,8 @@ RunData load_run(const std::string& dir_text) {
   // is reported, never trusted.
   try {
     if (!s.is_object()) throw bad("not a JSON object");
-    auto world = s.at("world");
-    drop_nulls(world);
     try {
-      d.world = load_world_text(world.dump(), sp.string());
+      d.world = load_world_text(s.at("world").dump(), sp.string());
     } catch (const WorldError& e) {
       throw bad(fmt::format("its world does not load: {}", e.what()));
     }

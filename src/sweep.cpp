@@ -669,6 +669,18 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
   return plan;
 }
 
+namespace {
+// Every trial of this shard, in point-then-trial order: index point x trials + trial, taken
+// when it is shard_index modulo shard_count.
+template <class Visit>
+void for_shard_trials(const SweepOptions& o, const SweepPlan& plan, Visit&& visit) {
+  for (std::size_t p = 0; p < plan.points.size(); ++p)
+    for (int t = 0; t < o.trials; ++t)
+      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index)
+        visit(TrialId{static_cast<std::int64_t>(p), t});
+}
+}  // namespace
+
 std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& plan, Db& db,
                                         SweepSummary& sum) {
   if (!db.meta("spec").empty() && db.meta("spec") != plan.spec.dump())
@@ -687,13 +699,10 @@ std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& 
   const auto done = db.done();
   std::vector<TrialId> todo;
   sum.total = 0;
-  for (std::size_t p = 0; p < plan.points.size(); ++p)
-    for (int t = 0; t < o.trials; ++t)
-      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index) {
-        ++sum.total;
-        if (!done.count({static_cast<std::int64_t>(p), t}))
-          todo.push_back({static_cast<std::int64_t>(p), t});
-      }
+  for_shard_trials(o, plan, [&](TrialId id) {
+    ++sum.total;
+    if (!done.count({id.point, id.trial})) todo.push_back(id);
+  });
   sum.skipped = sum.total - static_cast<std::int64_t>(todo.size());
   return todo;
 }
@@ -701,11 +710,7 @@ std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& 
 void detail::check_complete(const SweepOptions& o, const SweepPlan& plan, Db& db) {
   const auto done = db.done();
   std::int64_t missing = 0;
-  for (std::size_t p = 0; p < plan.points.size(); ++p)
-    for (int t = 0; t < o.trials; ++t)
-      if ((static_cast<std::int64_t>(p) * o.trials + t) % o.shard_count == o.shard_index &&
-          !done.count({static_cast<std::int64_t>(p), t}))
-        ++missing;
+  for_shard_trials(o, plan, [&](TrialId id) { missing += !done.count({id.point, id.trial}); });
   if (missing > 0)
     throw std::runtime_error(fmt::format(
         "{}: {} trials of this sweep were handed out but never stored; run it again with "

@@ -219,16 +219,9 @@ class Trial {
       for (;;) {
         if (!approach(target, 0.0)) return;  // finished() reports it
         take(target);
-        if (std::find(sense_.hidden.begin(), sense_.hidden.end(), target) == sense_.hidden.end())
-          sense_.hidden.push_back(target);
+        if (!hidden(target)) sense_.hidden.push_back(target);
         if (finished()) return;
-        field_.within(s_.p, w_.search.detection_radius, seen_);
-        std::erase_if(seen_, [&](const Sighting& v) {
-          return std::find(sense_.hidden.begin(), sense_.hidden.end(), v.id) != sense_.hidden.end();
-        });
-        if (seen_.empty()) break;
-        sight_all(seen_);
-        target = pick(seen_);
+        if (!look_again(target)) break;
       }
       event(EventKind::ModeForage, kNone);
       return;
@@ -245,12 +238,25 @@ class Trial {
         }
       }
       if (finished()) return;
-      field_.within(s_.p, w_.search.detection_radius, seen_);
-      if (seen_.empty()) break;
-      sight_all(seen_);
-      target = pick(seen_);
+      if (!look_again(target)) break;
     }
     event(EventKind::ModeForage, kNone);
+  }
+
+  // Mode B's look again: the available rewards within r_d (alive, and in NDF not hidden)
+  // are sighted and one is picked uniformly into `target`. False when there are none.
+  bool look_again(RewardId& target) {
+    field_.within(s_.p, w_.search.detection_radius, seen_);
+    if (!sense_.hidden.empty())
+      std::erase_if(seen_, [&](const Sighting& v) { return hidden(v.id); });
+    if (seen_.empty()) return false;
+    sight_all(seen_);
+    target = pick(seen_);
+    return true;
+  }
+
+  bool hidden(RewardId id) const {
+    return std::find(sense_.hidden.begin(), sense_.hidden.end(), id) != sense_.hidden.end();
   }
 
   // Collects (DF) or visits (NDF) a reward where the searcher is now.

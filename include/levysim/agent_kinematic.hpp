@@ -147,7 +147,6 @@ class Agent {
   std::function<bool()> log_check_;
   double pickup_radius_ = 0;
   std::function<void(const Pickup&)> pickup_;
-  std::vector<RewardId> near_;
   std::vector<std::pair<double, RewardId>> order_;
 };
 

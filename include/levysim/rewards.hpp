@@ -88,6 +88,12 @@ class RewardField {
   void near_segment(const Vec3& p0, const Vec3& d, double length, double r,
                     std::vector<RewardId>& out) const;
 
+  /// Every alive reward whose ball of radius r the segment enters (the first_entry rule),
+  /// as (entry distance along the segment, id), sorted by distance then id; `except` is
+  /// left out. For pick-ups along a path (`search.collect: path`).
+  void entries_along(const Vec3& p0, const Vec3& d, double length, double r,
+                     std::vector<std::pair<double, RewardId>>& out, RewardId except = kNone) const;
+
   /// first_entry restricted to `ids` (same geometry, same tie rule); removed ones are
   /// skipped.
   Hit first_entry_among(std::span<const RewardId> ids, const Vec3& p0, const Vec3& d, double length,
