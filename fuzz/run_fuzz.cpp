@@ -14,7 +14,18 @@
 #include <fstream>
 #include <string>
 
-#include "levysim/run_io.hpp"
+#include "levysim/core/agent.hpp"
+#include "levysim/io/run_io.hpp"
+
+// The loader is fuzzed as a full build sees it: quadrotor worlds validate. (No trial runs
+// here, so the stub factory is never called; a build without the physics layer refuses
+// such worlds at agent.type instead.)
+static const bool kQuadrotorKnown = [] {
+  levysim::register_agent(levysim::AgentType::Quadrotor,
+                          [](const levysim::World&,
+                             std::uint64_t) -> std::unique_ptr<levysim::Agent> { return nullptr; });
+  return true;
+}();
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace fs = std::filesystem;

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <string>
 
-#include "../src/sweep_internal.hpp"
+#include "../src/sweep/sweep_internal.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace fs = std::filesystem;

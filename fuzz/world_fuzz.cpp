@@ -11,7 +11,18 @@
 #include <string>
 #include <vector>
 
-#include "levysim/world_io.hpp"
+#include "levysim/core/agent.hpp"
+#include "levysim/io/world_io.hpp"
+
+// The loader is fuzzed as a full build sees it: quadrotor worlds validate. (No trial runs
+// here, so the stub factory is never called; a build without the physics layer refuses
+// such worlds at agent.type instead.)
+static const bool kQuadrotorKnown = [] {
+  levysim::register_agent(levysim::AgentType::Quadrotor,
+                          [](const levysim::World&,
+                             std::uint64_t) -> std::unique_ptr<levysim::Agent> { return nullptr; });
+  return true;
+}();
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);

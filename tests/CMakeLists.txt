@@ -1,10 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The unit tests need every layer (tools/test builds them in full; the reduced builds are
+# checked by tests/reduced_build.sh).
+if(NOT LEVYSIM_PHYSICS OR NOT LEVYSIM_RENDER)
+  message(STATUS "levysim: unit tests need LEVYSIM_PHYSICS and LEVYSIM_RENDER; only the CLI checks are built")
+  return()
+endif()
 add_executable(levysim_tests
+  agents.cpp
   agent_kinematic_test.cpp
   agent_quadrotor_test.cpp
   controller_test.cpp
+  layers_test.cpp
   levy_test.cpp
   output_test.cpp
   physics_test.cpp
@@ -17,7 +25,8 @@ add_executable(levysim_tests
   wind_test.cpp
   world_io_test.cpp
 )
-target_link_libraries(levysim_tests PRIVATE levysim GTest::gtest GTest::gtest_main SQLite::SQLite3)
+target_link_libraries(levysim_tests PRIVATE levysim_sweep levysim_physics levysim_render levysim_io
+  levysim_core GTest::gtest GTest::gtest_main SQLite::SQLite3)
 target_compile_options(levysim_tests PRIVATE ${LEVYSIM_WARNINGS})
 # Tests of internals (the sweep's database and pool) include src/ directly.
 target_include_directories(levysim_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -58,6 +67,6 @@ find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE LEVYSIM_CXX_FILES CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp
-    ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
+    ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${LEVYSIM_CXX_FILES})
 endif()

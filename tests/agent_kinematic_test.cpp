@@ -1,10 +1,10 @@
-#include "levysim/agent_kinematic.hpp"
+#include "levysim/core/agent_kinematic.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
-#include "levysim/world_io.hpp"
+#include "levysim/io/world_io.hpp"
 
 namespace levysim {
 namespace {

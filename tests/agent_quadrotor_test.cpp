@@ -1,4 +1,4 @@
-#include "levysim/agent_quadrotor.hpp"
+#include "levysim/physics/agent_quadrotor.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "levysim/output.hpp"
-#include "levysim/trial.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/output.hpp"
+#include "levysim/io/world_io.hpp"
 #include "run_files.hpp"
 
 namespace levysim {

@@ -149,5 +149,24 @@ if [ "$mpi" = OFF ]; then
   grep -q "built without MPI" "$tmp/err" || { echo "FAIL no message for a launcher without MPI"; fail=1; }
 fi
 
+# Logging: run.log and sweep.log take every level; -q and --log-level govern stderr only.
+check "run -q" 0 "$bin" run --logs summary --out "$tmp/logged" -q --set stop.max_flights=20
+[ ! -s "$tmp/err" ] || { echo "FAIL run -q wrote to stderr: $(cat "$tmp/err")"; fail=1; }
+grep -q "debug   levysim $version: .* run --logs summary" "$tmp/logged/run.log" || { echo "FAIL run.log lacks the version and command: $(cat "$tmp/logged/run.log")"; fail=1; }
+grep -q "info    run: paper_two_clusters, seed 1" "$tmp/logged/run.log" || { echo "FAIL run.log lacks the info line"; fail=1; }
+grep -q "debug   run: status max_flights" "$tmp/logged/run.log" || { echo "FAIL run.log lacks the status"; fail=1; }
+check "run --log-level debug" 0 "$bin" --log-level debug run --logs summary --out "$tmp/logged" --force --set stop.max_flights=20
+grep -q "^run: status max_flights" "$tmp/err" || { echo "FAIL --log-level debug: $(cat "$tmp/err")"; fail=1; }
+[ "$(grep -c "levysim $version:" "$tmp/logged/run.log")" = 1 ] || { echo "FAIL --force kept the old run.log"; fail=1; }
+check "run -v after the subcommand" 0 "$bin" run -v --logs summary --out "$tmp/logged" --force --set stop.max_flights=20
+grep -q "^run: world " "$tmp/err" || { echo "FAIL -v: $(cat "$tmp/err")"; fail=1; }
+check "run --log-level off" 0 "$bin" run --log-level off --logs summary --out "$tmp/logged" --force --set stop.max_flights=20
+[ ! -s "$tmp/err" ] || { echo "FAIL --log-level off wrote to stderr"; fail=1; }
+check "bad --log-level" 2 "$bin" run --log-level loud --out "$tmp/never"
+[ ! -e "$tmp/never" ] || { echo "FAIL a bad --log-level made the output folder"; fail=1; }
+grep -q "info    sweep: 8 trials to run" "$tmp/sw/sweep.log" || { echo "FAIL sweep.log: $(cat "$tmp/sw/sweep.log")"; fail=1; }
+check "bench --startup" 0 "$bin" bench --startup --repeats 1
+grep -q "levysim validate (paper world)" "$tmp/out" || { echo "FAIL bench --startup: $(cat "$tmp/out")"; fail=1; }
+
 [ $fail = 0 ] && echo "cli: all passed"
 exit $fail

@@ -1,12 +1,12 @@
-#include "levysim/controller.hpp"
+#include "levysim/vehicle/controller.hpp"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-#include "levysim/quadrotor.hpp"
-#include "levysim/reference.hpp"
-#include "levysim/world.hpp"
+#include "levysim/core/world.hpp"
+#include "levysim/physics/quadrotor.hpp"
+#include "levysim/vehicle/reference.hpp"
 
 namespace levysim {
 namespace {

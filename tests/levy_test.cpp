@@ -1,4 +1,4 @@
-#include "levysim/levy.hpp"
+#include "levysim/core/levy.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-#include "levysim/output.hpp"
-#include "levysim/durable.hpp"
+#include "levysim/io/output.hpp"
+#include "levysim/io/durable.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -10,10 +10,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "levysim/agent_quadrotor.hpp"
-#include "levysim/rewards.hpp"
-#include "levysim/trial.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/rewards.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/world_io.hpp"
+#include "levysim/physics/agent_quadrotor.hpp"
 #include "run_files.hpp"
 
 namespace levysim {

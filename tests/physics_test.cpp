@@ -1,4 +1,4 @@
-#include "levysim/physics.hpp"
+#include "levysim/physics/physics.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "levysim/render.hpp"
+#include "levysim/render/render.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -6,9 +6,9 @@
 
 #include <filesystem>
 
-#include "levysim/output.hpp"
-#include "levysim/trial.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/output.hpp"
+#include "levysim/io/world_io.hpp"
 
 namespace levysim {
 namespace {

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "levysim/output.hpp"
-#include "levysim/trial.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/output.hpp"
 
 namespace levysim::test {
 

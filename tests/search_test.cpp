@@ -1,9 +1,9 @@
-#include "levysim/search.hpp"
+#include "levysim/core/search.hpp"
 
 #include <gtest/gtest.h>
 
-#include "levysim/agent_kinematic.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/agent_kinematic.hpp"
+#include "levysim/io/world_io.hpp"
 
 namespace levysim {
 namespace {

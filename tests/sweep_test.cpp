@@ -1,4 +1,4 @@
-#include "levysim/sweep.hpp"
+#include "levysim/sweep/sweep.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -11,10 +11,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "levysim/trial.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/world_io.hpp"
 #include "stats.hpp"
-#include "sweep_internal.hpp"
+#include "sweep/sweep_internal.hpp"
 
 namespace levysim {
 namespace {

@@ -1,4 +1,4 @@
-#include "levysim/trial.hpp"
+#include "levysim/core/trial.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "levysim/agent_kinematic.hpp"
-#include "levysim/levy.hpp"
-#include "levysim/output.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/agent_kinematic.hpp"
+#include "levysim/core/levy.hpp"
+#include "levysim/io/output.hpp"
+#include "levysim/io/world_io.hpp"
 #include "run_files.hpp"
 #include "stats.hpp"
 

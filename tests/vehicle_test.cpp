@@ -1,4 +1,4 @@
-#include "levysim/vehicle.hpp"
+#include "levysim/vehicle/vehicle.hpp"
 
 #include <gtest/gtest.h>
 

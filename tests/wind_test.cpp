@@ -1,10 +1,10 @@
-#include "levysim/wind.hpp"
+#include "levysim/vehicle/wind.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "levysim/trial.hpp"
-#include "levysim/world_io.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/world_io.hpp"
 #include "stats.hpp"
 
 namespace levysim {

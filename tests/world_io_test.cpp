@@ -1,4 +1,4 @@
-#include "levysim/world_io.hpp"
+#include "levysim/io/world_io.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,226 @@
+#pragma once
+/// @file agent.hpp
+/// What carries the searcher, as the trial sees it: the Agent interface, the types every
+/// agent shares (modes, move results, sensing, trajectory rows, vehicle samples), and the
+/// registry that makes an agent for a world's `agent.type`. The idealized searcher
+/// (agent_kinematic.hpp) is built in; the quadrotor (physics/agent_quadrotor.hpp) is added
+/// by register_quadrotor_agent() when the physics layer is linked.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "levysim/core/rewards.hpp"
+#include "levysim/core/world.hpp"
+
+namespace levysim {
+
+enum class Mode { Forage, Collect };
+const char* to_string(Mode m);
+
+/// How a straight move ended.
+enum class LegEnd {
+  Completed,  ///< the commanded length was flown
+  Detection,  ///< a reward came within the sensing radius
+  Boundary,   ///< a truncate wall cut it
+  Stopped,    ///< the trial's time limit cut it
+  Failed,     ///< the vehicle lost control or crashed (see Agent::failure)
+};
+const char* to_string(LegEnd e);
+
+/// One row of trajectory.csv: a vertex of the flown polyline. Two consecutive vertices
+/// with the same t and different positions mark a periodic wrap (no line between them).
+struct TrajectoryPoint {
+  double t;   ///< s
+  Vec3 p;     ///< m
+  Mode mode;  ///< the mode in which the searcher travelled to this vertex
+};
+
+/// The agent's changing state.
+struct AgentState {
+  Vec3 p = Vec3::Zero();  ///< position, m
+  double t = 0;           ///< s
+  double distance = 0;    ///< m travelled
+};
+
+/// What a move senses for. radius <= 0: no detection (Mode B approaches); the hidden list
+/// is kept up to date either way.
+struct Sensing {
+  double radius = 0;  ///< m (r_d)
+  /// NDF: visited rewards not yet left behind. Each is undetectable until the searcher
+  /// has been farther than restart_distance from it; then it leaves this list.
+  std::vector<RewardId> hidden;
+  double restart_distance = 0;  ///< m (r_o)
+};
+
+struct MoveResult {
+  LegEnd end = LegEnd::Completed;
+  double executed = 0;               ///< m flown
+  Hit hit;                           ///< the detection, with end == Detection
+  Vec3 displacement = Vec3::Zero();  ///< true ground displacement, m (unwrapped)
+  Vec3 believed = Vec3::Zero();      ///< displacement in the searcher's own frame, m
+};
+
+/// Distance from p along the unit vector d to the arena boundary (+inf if d never
+/// leaves it). `axes` receives a bit per axis whose wall is reached there.
+inline double distance_to_boundary(const World& w, const Vec3& p, const Vec3& d,
+                                   unsigned* axes = nullptr) {
+  double best = kInf;
+  unsigned mask = 0;
+  for (int i = 0; i < w.dimensions; ++i) {
+    double t = kInf;
+    if (d[i] > 0)
+      t = (w.arena.max[i] - p[i]) / d[i];
+    else if (d[i] < 0)
+      t = (w.arena.min[i] - p[i]) / d[i];
+    t = std::max(t, 0.0);
+    if (t < best)
+      best = t, mask = 1u << i;
+    else if (t == best && t < kInf)
+      mask |= 1u << i;
+  }
+  if (axes) *axes = mask;
+  return best;
+}
+
+/// A reward that came within the pick-up radius on the way (`search.collect: path`): where
+/// and when the searcher first came within that radius of it.
+struct Pickup {
+  RewardId id;
+  double t;         ///< s
+  Vec3 p;           ///< searcher position, m
+  double distance;  ///< m travelled by then
+};
+
+/// Why a vehicle's move failed: the trial's status follows the kind.
+enum class FailureKind {
+  None,
+  LostControl,  ///< tilt, spin, tracking error, non-finite state, left the arena
+  Crashed,      ///< hit something faster than agent.crash_speed
+};
+struct Failure {
+  FailureKind kind = FailureKind::None;
+  std::string message;  ///< "lost_control: tilted 95 degrees", "crashed: ..." (summary.json)
+};
+
+/// A flown vehicle's state at one trajectory row (trajectory.csv's vehicle columns).
+struct VehicleSample {
+  Eigen::Quaterniond q_WB;
+  Vec3 v_W;
+  Vec4 rotor_speeds;      ///< rad/s
+  double tracking_error;  ///< m, |p - p_ref| at this row
+  Vec3 believed_W;        ///< m, where the controller believes the vehicle is
+};
+
+/// A flown vehicle's totals over a trial (summary.json's `vehicle`).
+struct QuadrotorMetrics {
+  double energy = 0;               ///< J, rotor mechanical work
+  double mean_tracking_error = 0;  ///< m, |p - p_ref| over physics steps
+  double max_tracking_error = 0;   ///< m
+  double max_tilt = 0;             ///< rad
+  std::int64_t physics_steps = 0;
+  double mean_navigation_error = 0;  ///< m, |believed - true| over physics steps
+};
+
+/// What carries the searcher: the exact point (KinematicAgent) or a flown vehicle
+/// (QuadrotorAgent, physics/agent_quadrotor.hpp). The trial drives any agent through this
+/// interface only.
+class Agent {
+ public:
+  virtual ~Agent() = default;
+
+  /// Moves from s.p along unit d for `length` m (may be +inf) or until the time
+  /// `t_limit` (s), sensing as asked; reflect mirrors d, periodic wraps s.p. Appends
+  /// vertices to `trajectory` when it is not null. A reward leaves `sense.hidden` once
+  /// the searcher is farther than r_o from it.
+  virtual MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field,
+                          Sensing& sense, double t_limit, Mode mode,
+                          std::vector<TrajectoryPoint>* trajectory) = 0;
+
+  /// Mode B: goes towards the point s.p + offset until it is within `radius` of it,
+  /// sensing nothing, but releasing from `sense.hidden` every reward whose r_o ball the
+  /// path leaves.
+  virtual MoveResult approach(AgentState& s, const Vec3& offset, double radius,
+                              const RewardField& field, Sensing& sense, double t_limit,
+                              std::vector<TrajectoryPoint>* trajectory) = 0;
+
+  /// Why the last Failed move failed.
+  virtual Failure failure() const { return {}; }
+
+  /// Called once before the first move: logs the start row (the vehicle's, for a vehicle).
+  virtual void begin(const AgentState& s, std::vector<TrajectoryPoint>* trajectory) {
+    if (trajectory) trajectory->push_back({s.t, s.p, Mode::Forage});
+  }
+
+  /// Mode A: one flight of the policy, commanded as unit direction d and length (m, may
+  /// be +inf) at the search speed. The agent flies it as it can (the idealized searcher
+  /// adds its drift; a vehicle its wind); `believed` in the result is the displacement
+  /// the searcher thinks it made. By default: move() in Mode::Forage.
+  virtual MoveResult forage(AgentState& s, const Vec3& d, double length, const RewardField& field,
+                            Sensing& sense, double t_limit,
+                            std::vector<TrajectoryPoint>* trajectory) {
+    return move(s, d, length, field, sense, t_limit, Mode::Forage, trajectory);
+  }
+
+  /// A flown vehicle keeps one VehicleSample per trajectory row here (null: none). The
+  /// idealized searcher has no vehicle and ignores it.
+  virtual void set_vehicle_log(std::vector<VehicleSample>* /*log*/) {}
+  /// The vehicle's totals at the end of a trial; none for the idealized searcher.
+  virtual std::optional<QuadrotorMetrics> vehicle_metrics() const { return std::nullopt; }
+
+  /// Every move and approach from now on reports, through `sink` and in the order they
+  /// are met, the alive rewards whose ball of `radius` its path enters (the sink may
+  /// remove them from the field; removed ones are not reported). radius <= 0: none.
+  void set_pickup(double radius, std::function<void(const Pickup&)> sink) {
+    pickup_radius_ = radius;
+    pickup_ = std::move(sink);
+  }
+
+  /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
+  /// within moves too: one flight can wrap or reflect for a very long time.
+  void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
+  /// Called within moves too (every 4096 pieces of a flight, every 1024 physics steps):
+  /// the trial hands the rows logged so far to its sink there, and answers true when the
+  /// logs have reached their limit (the move then ends Stopped).
+  void set_log_check(std::function<bool()> check) { log_check_ = std::move(check); }
+
+ protected:
+  bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
+  bool log_at_limit() { return log_check_ && log_check_(); }
+  const std::atomic<bool>* cancel_ = nullptr;
+  /// Reports the pick-ups along the straight segment p0 + u d, u in [0, length], flown
+  /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
+  /// u_in = max(0, along - sqrt(r^2 - perp^2)), ties by id.
+  void pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
+                     double t0, double dist0, double speed, RewardId except = kNone);
+  bool picking_up() const { return pickup_radius_ > 0; }
+
+ private:
+  std::function<bool()> log_check_;
+  double pickup_radius_ = 0;
+  std::function<void(const Pickup&)> pickup_;
+  std::vector<std::pair<double, RewardId>> order_;
+};
+
+/// Makes the agent for a validated world; `seed` is the trial's (an agent's own random
+/// streams derive from it).
+using AgentFactory = std::unique_ptr<Agent> (*)(const World& world, std::uint64_t seed);
+
+/// Registers the factory for an agent type (AgentType::Kinematic is built in). Call it
+/// before running trials; it is safe to call from several threads, and again (the last
+/// call wins).
+void register_agent(AgentType type, AgentFactory make);
+/// True when trials of this agent type can run in this build.
+bool agent_available(AgentType type);
+/// The agent for world.agent.type. Throws std::invalid_argument when that type is not
+/// registered (validate() reports it first, at the key agent.type).
+std::unique_ptr<Agent> make_agent(const World& world, std::uint64_t seed);
+
+}  // namespace levysim

@@ -1,0 +1,53 @@
+#pragma once
+/// @file search.hpp
+/// Search policies: what the searcher does in Mode A (forage). Each returns the next
+/// straight flight; the trial (trial.hpp) flies it and runs Mode B (collect) on a
+/// detection. Policy parameters live in the World; the policy object holds only state.
+
+#include <optional>
+#include <vector>
+
+#include "levysim/core/levy.hpp"
+#include "levysim/core/world.hpp"
+
+namespace levysim {
+
+struct FlightPlan {
+  Vec3 direction;  ///< unit vector
+  double length;   ///< commanded length, m (may be +inf)
+};
+
+class SearchPolicy {
+ public:
+  explicit SearchPolicy(const World& world);
+
+  /// The next Mode A flight from p:
+  /// - levy: length from the truncated power law, uniform direction;
+  /// - brownian: exponential length with mean step_length, or a displacement with
+  ///   independent N(0, step_length^2) components;
+  /// - ballistic: an unbounded flight in a uniform direction;
+  /// - lawnmower: the next leg of a boustrophedon pattern (needs the pose: unlike the
+  ///   others it knows where it is and where it was interrupted).
+  /// On truncate walls a direction that leaves the arena at once is drawn again.
+  FlightPlan next_flight(const Vec3& p, Rng& rng);
+
+  /// A detection interrupted the current flight at p: the lawnmower resumes from there.
+  void interrupted(const Vec3& p);
+
+ private:
+  Vec3 draw_direction(const Vec3& p, Rng& rng) const;
+
+  const World& world_;
+  std::optional<PowerLaw> levy_;
+  std::vector<Vec3> waypoints_;
+  std::size_t next_waypoint_ = 0;
+  int waypoint_step_ = 1;
+  std::optional<Vec3> resume_;
+};
+
+/// Boustrophedon waypoints covering the arena from the corner nearest `start`: lanes
+/// along x, spaced at most 2 r_d in 2D and sqrt(2) r_d in 3D (a square lane grid whose
+/// cells' diagonals fit in the detection ball), so every point is within r_d of a lane.
+std::vector<Vec3> lawnmower_waypoints(const World& world, const Vec3& start);
+
+}  // namespace levysim

@@ -1,0 +1,51 @@
+#pragma once
+/// @file trial.hpp
+/// One trial: place the rewards, then alternate Mode A (forage: fly the policy's flights,
+/// sensing continuously) and Mode B (collect: while rewards lie within r_d, go to one
+/// picked uniformly, collect it, look again) until the stop rule.
+
+#include <atomic>
+#include <span>
+
+#include "levysim/core/metrics.hpp"
+#include "levysim/core/world.hpp"
+
+namespace levysim {
+
+/// Default row limit of a trial's full logs (trajectory rows, events), 20 million.
+inline constexpr std::size_t kMaxLogRows = 20'000'000;
+
+/// Takes a trial's full logs while it runs (TrialOptions::log_sink), in chunks of about
+/// kLogChunk rows: rows handed over are removed from the TrialResult, so a long run's
+/// memory stays bounded. What is left at the end (always fewer than a chunk, and the
+/// rewards) stays in the result. Throwing from a sink ends the trial with that exception.
+class LogSink {
+ public:
+  virtual ~LogSink() = default;
+  /// Trajectory rows; `vehicle` is empty or holds one sample per row (the quadrotor).
+  virtual void trajectory(std::span<const TrajectoryPoint> rows,
+                          std::span<const VehicleSample> vehicle) = 0;
+  virtual void flights(std::span<const FlightRecord> rows) = 0;
+  virtual void events(std::span<const Event> rows) = 0;
+};
+inline constexpr std::size_t kLogChunk = 16384;
+
+struct TrialOptions {
+  bool full_logs = true;  ///< keep trajectory, flights, events and reward outcomes
+  /// When set (by a signal handler, say), the trial ends at its next flight with status
+  /// `interrupted`.
+  const std::atomic<bool>* cancel = nullptr;
+  /// With full logs, the trial ends `log_limit` once the trajectory or the events reach
+  /// this many rows: about 40 bytes each in memory, so the default holds 0.8 GB per log.
+  /// (A ballistic flight in an empty periodic arena writes two rows per wrap for ever.)
+  std::size_t max_log_rows = kMaxLogRows;
+  /// With full logs: where the logs go as the trial runs (null: all kept in the result).
+  LogSink* log_sink = nullptr;
+};
+
+/// Runs one trial of a validated world. Deterministic: the same world and seed give the
+/// same result (wall_time aside). Rewards use the seed's Rewards stream, the policy its
+/// Search stream.
+TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions& options = {});
+
+}  // namespace levysim

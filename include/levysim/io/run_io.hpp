@@ -1,0 +1,44 @@
+#pragma once
+/// @file run_io.hpp
+/// A finished run as data: what the renderer consumes, read back from a run folder or
+/// taken from a TrialResult in memory. The renderer never sees the live simulator.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "levysim/core/metrics.hpp"
+#include "levysim/core/world.hpp"
+
+namespace levysim {
+
+struct RunData {
+  World world;
+  std::uint64_t seed = 0;
+  std::string status;
+  double time = 0, distance = 0;
+  std::int64_t rewards_collected = 0, rewards_total = 0;
+  std::vector<ClusterStats> clusters;
+  std::vector<std::int32_t> arrival_order;
+  std::vector<TrajectoryPoint> trajectory;
+  std::vector<Reward> rewards;
+  std::vector<double> collected_time;  ///< per reward, s; NaN: never
+  std::vector<double> tracking_error;  ///< quadrotor runs: per trajectory row, m
+};
+
+/// The in-memory equivalent of a run folder (needs full logs).
+RunData run_data(const World& world, const TrialResult& result);
+
+/// A run folder that cannot be read back: bad input (exit 2), like a bad world file.
+class RunError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Reads summary.json, trajectory.csv and rewards.csv of a run folder, validated like user
+/// input: every field present with the right type and range, cluster indices that exist,
+/// rows that agree with the summary. Throws RunError naming the file (and line) and what
+/// is wrong; never reads out of bounds on a hostile folder.
+RunData load_run(const std::string& dir);
+
+}  // namespace levysim

@@ -1,0 +1,61 @@
+#pragma once
+/// @file plugin.hpp
+/// The rendering layer behind one C entry point, so that a program maps OSMesa, LLVM and
+/// FreeType only when it draws. levysim's CLI loads the module `levysim_render.so` with
+/// dlopen() the first time it renders (about 0.1 s a process otherwise); a program that
+/// always renders links levysim::render and uses Renderer (render.hpp) directly.
+///
+/// The module and its loader come from one build: the entry point hands over the version
+/// it was built as, and the loader refuses a module of another version.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "levysim/io/run_io.hpp"
+#include "levysim/render/render.hpp"
+
+namespace levysim {
+
+/// What `levysim bench --render` measures (seconds, best of the repeats).
+struct RenderBenchResult {
+  double context_s;  ///< one-time: OSMesa context and font
+  double render_s;   ///< drawing the top view (GL, resolve, text)
+  double png_s;      ///< encoding and writing the PNG atomically
+  std::size_t points, rewards;
+  std::string backend;
+};
+
+/// A sweep's charts: efficiency (or `metric`) against the first axis, one line per value
+/// of the second axis if any, and a heatmap when both axes are numeric.
+struct SweepChartRequest {
+  std::string summary_csv;  ///< the content of summary.csv
+  std::string out_dir;      ///< efficiency.png (and efficiency_heatmap.png) go here
+  std::string metric = "efficiency";
+  std::string x_axis, series_axis;  ///< series_axis empty: one line
+  bool heatmap = false;             ///< also the heatmap over x_axis and series_axis
+};
+
+class RenderPlugin {
+ public:
+  virtual ~RenderPlugin() = default;
+  /// Every scene of a run into out_dir (created if needed); returns the paths written.
+  virtual std::vector<std::string> render_run(const RunData& run, const RenderOptions& options,
+                                              const std::string& out_dir) = 0;
+  /// The sweep's charts; returns the paths written.
+  virtual std::vector<std::string> sweep_charts(const SweepChartRequest& request) = 0;
+  /// Times the top view of `run` `repeats` times, writing it to png_path.
+  virtual RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
+                                  bool antialias) = 0;
+};
+
+/// The module's entry point, `levysim_render_plugin_v1`.
+struct RenderPluginEntry {
+  const char* version;   ///< version_string() of the build that made the module
+  RenderPlugin* plugin;  ///< lives as long as the module stays loaded
+};
+using RenderPluginEntryFn = RenderPluginEntry (*)();
+
+}  // namespace levysim
+
+extern "C" levysim::RenderPluginEntry levysim_render_plugin_v1();

@@ -1,0 +1,94 @@
+#pragma once
+/// @file vehicle.hpp
+/// A quadrotor's parameters and the maps between rotor speeds and the body wrench.
+///
+/// Rotors in an X: rotor i sits at angle 45 + 90 i degrees from the body +x axis, at
+/// distance `arm`: 0 front-left, 1 rear-left, 2 rear-right, 3 front-right. Thrust
+/// T_i = kf w_i^2 along body +z; reaction torque about body z is km w_i^2 times
+/// yaw_sign_i, with rotors 0 and 2 spinning counter-clockwise seen from above
+/// (yaw_sign -1) and 1 and 3 clockwise (+1).
+/// Wrench from thrusts: F = sum T_i; tau_x = sum y_i T_i; tau_y = -sum x_i T_i;
+/// tau_z = (km/kf) sum yaw_sign_i T_i.
+
+#include <array>
+#include <string>
+
+#include "levysim/core/types.hpp"
+
+namespace levysim {
+
+struct VehicleParams {
+  std::string name = "crazyflie";
+  double mass = 0.027;                    ///< kg
+  Vec3 inertia{1.4e-5, 1.4e-5, 2.17e-5};  ///< principal moments, kg m^2
+  double arm = 0.0397;                    ///< centre to rotor, m
+  double kf = 2.88e-8;                    ///< thrust, N / (rad/s)^2
+  double km = 1.71873e-10;                ///< yaw torque, N m / (rad/s)^2 (0.005964552 m x kf)
+  double motor_time_constant = 0.072;     ///< first-order lag, s
+  double rotor_speed_min = 0;             ///< rad/s
+  double rotor_speed_max = 2274;          ///< rad/s
+  Vec3 drag{3e-4, 3e-4, 6e-4};            ///< quadratic body drag, N / (m/s)^2, body axes
+  double collision_radius = 0.06;         ///< m, for ground contact
+  /// Rotor (induced) drag: F_B = -(sum w_i) rotor_drag (.) v_air_B, in the rotor plane
+  /// (x, y) and along the axis (z); N / ((rad/s) (m/s)).
+  Vec3 rotor_drag{9.1785e-7, 9.1785e-7, 10.311e-7};
+
+  /// Rotor speed that holds the vehicle in hover: sqrt(m g / (4 kf)).
+  double hover_speed(double g) const;
+  double max_thrust() const { return 4 * kf * rotor_speed_max * rotor_speed_max; }
+  /// Rotor positions in body axes, m.
+  std::array<Vec3, 4> rotor_positions() const;
+};
+
+/// The presets shipped in worlds/vehicles/ (docs/model.md, section 7), also built in.
+VehicleParams crazyflie();
+VehicleParams hummingbird();
+
+/// Collective thrust (N) and body torque (N m).
+struct Wrench {
+  double thrust = 0;
+  Vec3 torque_B = Vec3::Zero();
+};
+
+/// Allocation: the wrench of four rotor thrusts, and its inverse with saturation.
+class Mixer {
+ public:
+  explicit Mixer(const VehicleParams& v);
+
+  /// A * T (thrusts in N).
+  Wrench wrench(const Vec4& thrusts) const;
+  Wrench wrench_from_speeds(const Vec4& w) const;
+
+  /// Rotor speeds (rad/s) that produce `want` if the rotors can; otherwise the closest
+  /// wrench in this order of priority: collective thrust (clamped to the feasible
+  /// range), then roll and pitch torque, then yaw torque, each scaled down only as far
+  /// as needed.
+  Vec4 rotor_speeds(const Wrench& want) const;
+
+  const Eigen::Matrix4d& allocation() const { return A_; }
+
+ private:
+  bool feasible(const Vec4& t) const;
+  Vec4 thrusts(double F, const Vec3& tau) const;
+  Eigen::Matrix4d A_, A_inv_;
+  double kf_, t_min_, t_max_;
+};
+
+/// First-order motor lag over dt, exact: w += (w_cmd - w)(1 - exp(-dt / tau)),
+/// clamped to the speed limits.
+Vec4 motor_step(const Vec4& w, const Vec4& w_cmd, double dt, const VehicleParams& v);
+/// The same with the factor 1 - exp(-dt / tau) computed once (motor_factor).
+Vec4 motor_step_with(const Vec4& w, const Vec4& w_cmd, double factor, const VehicleParams& v);
+double motor_factor(double dt, const VehicleParams& v);
+
+/// Quadratic parasitic drag in body axes: -c_i v_i |v| for air-relative velocity v_B.
+Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
+
+/// Rotor drag for rotor speeds w and air-relative velocity v_B (body axes), N.
+Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v);
+
+/// Rotor mechanical (shaft) power sum(Q_i w_i) = km sum(w_i^3), W. A battery supplies more:
+/// this is before motor, driver and electronics losses, which levysim does not model.
+double rotor_power(const Vec4& w, const VehicleParams& v);
+
+}  // namespace levysim

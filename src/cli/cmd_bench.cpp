@@ -1,0 +1,239 @@
+// levysim bench: the searcher, the quadrotor, rendering, memory and start-up, each
+// against a baseline measured in the same process.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <optional>
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "bench.hpp"
+#include "cli.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/output.hpp"
+#include "levysim/io/world_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace levysim::cli {
+
+namespace {
+
+int cmd_quadrotor_bench(int repeats) {
+#ifndef LEVYSIM_HAVE_PHYSICS
+  (void)repeats;
+  throw std::invalid_argument(
+      "bench --quadrotor: this levysim was built without the physics layer (LEVYSIM_PHYSICS=OFF)");
+#else
+  fmt::print("levysim bench --quadrotor: 1000 s of flight at 1 kHz, best of {}, one thread\n",
+             repeats);
+  const QuadrotorBenchResult r = run_quadrotor_bench(300, std::max(repeats, 1));
+  fmt::print("  (a) bare Bullet world, one free rigid body: {:.3f} us/step\n", r.bare_step_us);
+  fmt::print("  (b) full quadrotor trial step:              {:.3f} us/step\n", r.full_step_us);
+  fmt::print("  ratio (b)/(a):                              {:.2f}\n",
+             r.full_step_us / r.bare_step_us);
+  fmt::print("  real-time factor of (b) at 1 kHz:           {:.0f}\n", r.real_time_factor);
+  return 0;
+#endif
+}
+
+int cmd_render_bench(int repeats, bool antialias) {
+  const std::string png = (fs::temp_directory_path() / "levysim_render_bench.png").string();
+  fmt::print(
+      "levysim bench --render: 1600x1200 top view, 1,000,000 trajectory points, 5000 rewards\n");
+  RenderPlugin& plugin = render_plugin();
+  const RenderBenchResult r =
+      plugin.bench(render_bench_run(1000000, 5000), repeats, png, antialias);
+  fmt::print("  backend: {}\n", r.backend);
+  fmt::print("  context creation (once): {:.3f} s\n", r.context_s);
+  fmt::print("  render (best of {}):      {:.3f} s\n", repeats, r.render_s);
+  fmt::print("  PNG encode + write:      {:.3f} s\n", r.png_s);
+  fmt::print("  render + write:          {:.3f} s  ({})\n", r.render_s + r.png_s, png);
+  return 0;
+}
+
+// Peak resident memory (MB) of a full-log quadrotor run of `hours` of flight, measured in a
+// child process (fork, wait4), with the logs streamed (the CLI's way) or kept in memory.
+double run_peak_rss_mb(double hours, bool streamed) {
+  const World w = load_world(default_world_named("quadrotor_two_clusters"),
+                             {"search.foraging=non_destructive", "stop.when=max_time",
+                              fmt::format("stop.max_time={}", hours * 3600)});
+  const fs::path dir = fs::temp_directory_path() /
+                       fmt::format("levysim_bench_memory.{}.{}", ::getpid(), streamed ? 1 : 0);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("bench --memory: fork failed");
+  if (pid == 0) {
+    int code = 0;
+    try {
+      std::optional<RunWriter> writer;
+      if (streamed) writer.emplace(dir.string(), w);
+      const TrialResult r =
+          run_trial(w, 1, TrialOptions{.full_logs = true, .log_sink = writer ? &*writer : nullptr});
+      if (writer)
+        writer->finish(w, r);
+      else
+        write_run(dir.string(), w, r, true);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "bench --memory: {}\n", e.what());
+      code = 1;
+    }
+    std::_Exit(code);
+  }
+  int status = 0;
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("bench --memory: the measured run failed");
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+}
+
+int cmd_memory_bench() {
+  fmt::print(
+      "levysim bench --memory: peak RSS of quadrotor runs with full logs (50 Hz rows,\n"
+      "quadrotor_two_clusters, non-destructive so it flies the whole time), one child each\n");
+  const double h1 = run_peak_rss_mb(1, true);
+  fmt::print("  1 h of flight, logs streamed:      {:.1f} MB\n", h1);
+  const double h10 = run_peak_rss_mb(10, true);
+  fmt::print("  10 h of flight, logs streamed:     {:.1f} MB\n", h10);
+  const double m1 = run_peak_rss_mb(1, false);
+  fmt::print("  1 h of flight, logs kept in memory: {:.1f} MB (the baseline: no sink)\n", m1);
+  return 0;
+}
+
+int cmd_bench(const BenchOptions& o) {
+  fmt::print(
+      "levysim bench: Lévy search (mu 2, r_d 1, l_max 1000) in a periodic Poisson field,\n"
+      "{} flights, best of {}, one thread\n",
+      o.flights, o.repeats);
+  const BenchResult r = run_bench(o);
+  fmt::print("  baseline (draw length + direction only): {:.3g} flights/s\n",
+             r.baseline_flights_per_s);
+  fmt::print("  full search:                            {:.3g} flights/s, {:.3g} m/s searched\n",
+             r.flights_per_s, r.metres_per_s);
+  fmt::print("  ratio full / baseline time per flight:  {:.2f}\n",
+             r.baseline_flights_per_s / r.flights_per_s);
+  fmt::print("  {} rewards, {:.4f} detections per flight\n", r.rewards, r.detections_per_flight);
+  return 0;
+}
+
+// Wall time of one child process running argv (stdout and stderr to /dev/null), in s;
+// throws if it does not exit 0.
+double time_process(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("bench --startup: fork failed");
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(args[0], args.data());
+    std::_Exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(fmt::format("bench --startup: `{}` failed", fmt::join(argv, " ")));
+  return s;
+}
+
+int cmd_startup_bench(int repeats) {
+  const std::string self = executable_dir() + "/levysim";
+  const std::string world = default_world();
+  const fs::path out =
+      fs::temp_directory_path() / fmt::format("levysim_bench_startup.{}", ::getpid());
+  struct Case {
+    std::string name;
+    std::vector<std::string> argv;
+    std::vector<double> times;
+  };
+  std::vector<Case> cases{
+      {"/bin/true", {"/bin/true"}, {}},
+      {"levysim --help", {self, "--help"}, {}},
+      {"levysim validate (paper world)", {self, "validate", world}, {}},
+      {"levysim run, 200 flights",
+       {self, "run", world, "--logs", "summary", "--set", "stop.max_flights=200", "--out",
+        out.string(), "--force", "-q"},
+       {}},
+  };
+  const int n = std::max(repeats, 5) * 5;
+  fmt::print(
+      "levysim bench --startup: wall time of a whole process, median of {} runs each,\n"
+      "interleaved; the world is {}\n",
+      n, world);
+  for (int i = 0; i < n; ++i)
+    for (auto& c : cases) c.times.push_back(time_process(c.argv));
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double t_true = median(cases[0].times), t_help = median(cases[1].times);
+  for (const auto& c : cases) {
+    const double t = median(c.times);
+    fmt::print("  {:<32} {:7.2f} ms   x{:<6.1f} /bin/true   x{:.2f} --help\n", c.name, t * 1e3,
+               t / t_true, t / t_help);
+  }
+  // What every start paid when the renderer was linked in: mapping the module now.
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    render_plugin();
+    fmt::print("  loading the render module (only when drawing): {:.2f} ms in this process\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+  } catch (const std::invalid_argument& e) {
+    fmt::print("  the render module: {}\n", e.what());
+  }
+  return 0;
+}
+
+class BenchCommand final : public Command {
+ public:
+  explicit BenchCommand(CLI::App& app)
+      : Command(app.add_subcommand(
+            "bench", "Measure speed against a baseline run in the same process (README, Speed)")) {
+    app_->add_option("--flights", o_.flights, "Flights per timed run")->check(CLI::PositiveNumber);
+    app_->add_option("--repeats", o_.repeats, "Timed runs; the best counts")
+        ->check(CLI::PositiveNumber);
+    app_->add_flag("--memory", memory_,
+                   "Measure the peak memory of 1 h and 10 h quadrotor runs with full logs");
+    app_->add_flag("--quadrotor", quad_,
+                   "Time the quadrotor step against a bare Bullet rigid body instead");
+    app_->add_option("--antialias", aa_, "With --render: msaa or none")
+        ->check(CLI::IsMember({"msaa", "none"}));
+    app_->add_flag("--render", render_, "Time rendering a 1M-point, 5000-reward top view instead");
+    app_->add_flag("--startup", startup_,
+                   "Time whole processes: validate and a short run against --help and /bin/true");
+  }
+  int run() override {
+    if (quad_) return cmd_quadrotor_bench(o_.repeats);
+    if (memory_) return cmd_memory_bench();
+    if (render_) return cmd_render_bench(o_.repeats, aa_ == "msaa");
+    if (startup_) return cmd_startup_bench(o_.repeats);
+    return cmd_bench(o_);
+  }
+
+ private:
+  BenchOptions o_;
+  bool render_ = false, quad_ = false, memory_ = false, startup_ = false;
+  std::string aa_ = "msaa";
+};
+
+}  // namespace
+
+std::unique_ptr<Command> add_bench(CLI::App& app) {
+  return std::make_unique<BenchCommand>(app);
+}
+
+}  // namespace levysim::cli

@@ -1,0 +1,213 @@
+#include "levysim/core/agent_kinematic.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace levysim {
+
+namespace {
+std::array<std::atomic<AgentFactory>, 2>& factories() {
+  static std::array<std::atomic<AgentFactory>, 2> f{};
+  return f;
+}
+std::unique_ptr<Agent> make_kinematic(const World& w, std::uint64_t seed) {
+  return std::make_unique<KinematicAgent>(w, seed);
+}
+std::size_t slot(AgentType t) {
+  return t == AgentType::Kinematic ? 0 : 1;
+}
+}  // namespace
+
+void register_agent(AgentType type, AgentFactory make) {
+  factories()[slot(type)].store(make);
+}
+
+bool agent_available(AgentType type) {
+  return type == AgentType::Kinematic || factories()[slot(type)].load() != nullptr;
+}
+
+std::unique_ptr<Agent> make_agent(const World& world, std::uint64_t seed) {
+  AgentFactory f = factories()[slot(world.agent.type)].load();
+  if (!f && world.agent.type == AgentType::Kinematic) f = make_kinematic;
+  if (!f)
+    throw std::invalid_argument(fmt::format(
+        "agent.type: {}: not available in this build of levysim", to_string(world.agent.type)));
+  return f(world, seed);
+}
+
+const char* to_string(Mode m) {
+  return m == Mode::Forage ? "forage" : "collect";
+}
+
+const char* to_string(LegEnd e) {
+  switch (e) {
+    case LegEnd::Completed:
+      return "completed";
+    case LegEnd::Detection:
+      return "detection";
+    case LegEnd::Boundary:
+      return "boundary";
+    case LegEnd::Stopped:
+      return "stopped";
+    case LegEnd::Failed:
+      return "failed";
+  }
+  return "?";
+}
+
+KinematicAgent::KinematicAgent(const World& world, std::uint64_t seed)
+    : world_(world),
+      speed_(world.search.speed),
+      drift_(world.search.drift_velocity != Vec3::Zero() || world.search.drift_noise > 0),
+      drift_rng_(seed, Stream::Wind) {}
+
+MoveResult KinematicAgent::forage(AgentState& s, const Vec3& d, double length,
+                                  const RewardField& field, Sensing& sense, double t_limit,
+                                  std::vector<TrajectoryPoint>* traj) {
+  const double v = world_.search.speed;
+  Vec3 dir = d;
+  if (drift_) {
+    Vec3 u = world_.search.drift_velocity;
+    for (int i = 0; i < world_.dimensions && world_.search.drift_noise > 0; ++i)
+      u[i] += world_.search.drift_noise * drift_rng_.normal();
+    const Vec3 g = v * d + u;
+    const double gs = g.norm();
+    if (gs > 0) dir = g / gs;
+    length = length / v * gs;
+    set_ground_speed(std::max(gs, 1e-12));
+  }
+  const double t0 = s.t;
+  MoveResult m = move(s, dir, length, field, sense, t_limit, Mode::Forage, traj);
+  m.believed = v * (s.t - t0) * d;
+  return m;
+}
+
+void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
+                          double t0, double dist0, double speed, RewardId except) {
+  if (!(length >= 0) || !std::isfinite(length)) return;
+  field.entries_along(p0, d, length, pickup_radius_, order_, except);
+  // The sink may remove rewards as it goes: one still alive is reported.
+  for (const auto& [u, id] : order_)
+    if (field.alive(id)) pickup_({id, t0 + u / speed, p0 + u * d, dist0 + u});
+}
+
+MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double radius,
+                                    const RewardField& field, Sensing& sense, double t_limit,
+                                    std::vector<TrajectoryPoint>* traj) {
+  const double dist = offset.norm();
+  if (dist <= radius) return {};
+  // Relative sensing: the approach goes straight at the reward at cruise speed, whatever
+  // the drift of the flights.
+  // Blind, but the restart rule follows the path.
+  Sensing blind{0.0, {}, sense.restart_distance};
+  blind.hidden.swap(sense.hidden);
+  const double keep = speed_;
+  speed_ = world_.search.speed;
+  const MoveResult m =
+      move(s, offset / dist, dist - radius, field, blind, t_limit, Mode::Collect, traj);
+  speed_ = keep;
+  sense.hidden.swap(blind.hidden);
+  return m;
+}
+
+MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
+                                Sensing& sense, double t_limit, Mode mode,
+                                std::vector<TrajectoryPoint>* traj) {
+  const double speed = speed_;
+  const auto& arena = world_.arena;
+  MoveResult res;
+  double remaining = length;
+  for (std::uint64_t pieces = 1;; ++pieces) {
+    // A flight can wrap or reflect millions of times: an interrupt and the log limit act
+    // inside it, every 4096 pieces.
+    if (pieces % 4096 == 0 && (cancelled() || log_at_limit())) {
+      res.end = LegEnd::Stopped;
+      return res;
+    }
+    unsigned axes = 0;
+    const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
+    const double to_limit = std::max(0.0, (t_limit - s.t) * speed);
+    double leg = std::min({remaining, to_wall, to_limit});
+
+    // Each visited reward's restart ball: hidden until the searcher leaves it (r_o >= r_d,
+    // so no detection of it can come earlier on this leg).
+    hidden_.clear();
+    if (!sense.hidden.empty()) {
+      const double r_o2 = sense.restart_distance * sense.restart_distance;
+      std::erase_if(sense.hidden, [&](RewardId id) {
+        const Vec3 w = field.offset_to(s.p, id);
+        if (w.squaredNorm() > r_o2) return true;
+        const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
+        hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
+        return false;
+      });
+    }
+    if (sense.radius > 0) {
+      const Hit hit = field.first_entry(s.p, d, leg, sense.radius, hidden_);
+      if (hit) {
+        // Rewards left beyond r_o before the detection are released too: the next leg
+        // starts from the detection (or from Mode B), perhaps back inside their ball.
+        for (const auto& h : hidden_)
+          if (hit.t > h.until) std::erase(sense.hidden, h.id);
+        // Pick-ups before the detection point; the detected reward itself (met at the
+        // same point when collect_radius = r_d) is Mode B's to approach and collect.
+        if (picking_up()) pick_up_along(field, s.p, d, hit.t, s.t, s.distance, speed, hit.id);
+        s.p += hit.t * d;
+        s.t += hit.t / speed;
+        s.distance += hit.t;
+        res.executed += hit.t;
+        res.displacement += hit.t * d;
+        res.end = LegEnd::Detection;
+        res.hit = hit;
+        if (traj) traj->push_back({s.t, s.p, mode});
+        return res;
+      }
+    }
+    for (const auto& h : hidden_)
+      if (leg > h.until) std::erase(sense.hidden, h.id);
+
+    if (picking_up()) pick_up_along(field, s.p, d, leg, s.t, s.distance, speed);
+    s.p += leg * d;
+    s.t += leg / speed;
+    s.distance += leg;
+    res.executed += leg;
+    res.displacement += leg * d;
+    remaining -= leg;
+    const bool at_wall = leg == to_wall;
+    if (at_wall) {
+      // Land exactly on the wall, so the next leg starts there and not a hair outside.
+      for (int i = 0; i < world_.dimensions; ++i)
+        if (axes & (1u << i)) s.p[i] = d[i] > 0 ? arena.max[i] : arena.min[i];
+    }
+    if (traj && leg > 0) traj->push_back({s.t, s.p, mode});
+    if (remaining <= 0) {
+      res.end = LegEnd::Completed;
+      return res;
+    }
+    if (leg == to_limit) {
+      res.end = LegEnd::Stopped;
+      s.t = t_limit;  // not a rounding hair short of it
+      return res;
+    }
+    switch (arena.boundary) {
+      case Boundary::Truncate:
+        res.end = LegEnd::Boundary;
+        return res;
+      case Boundary::Reflect:
+        for (int i = 0; i < world_.dimensions; ++i)
+          if (axes & (1u << i)) d[i] = -d[i];
+        break;
+      case Boundary::Periodic:
+        for (int i = 0; i < world_.dimensions; ++i)
+          if (axes & (1u << i)) s.p[i] = d[i] > 0 ? arena.min[i] : arena.max[i];
+        if (traj) traj->push_back({s.t, s.p, mode});
+        break;
+    }
+  }
+}
+
+}  // namespace levysim

@@ -1,0 +1,389 @@
+#include "levysim/core/world.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "levysim/core/agent.hpp"
+#include "levysim/core/rewards.hpp"
+
+namespace levysim {
+
+double World::arena_measure() const {
+  double m = 1.0;
+  for (int i = 0; i < dimensions; ++i) m *= arena.max[i] - arena.min[i];
+  return m;
+}
+
+std::int64_t World::poisson_count() const {
+  if (rewards.poisson_density == 0) return 0;  // even in an arena whose area overflows
+  const double n = std::round(rewards.poisson_density * arena_measure());
+  return std::isfinite(n) && n < 9e18 ? static_cast<std::int64_t>(n) : INT64_MAX;
+}
+
+std::int64_t World::total_rewards() const {
+  // Summed in double and saturated, so absurd counts (two clusters of 5e18) cannot
+  // overflow.
+  double n = static_cast<double>(rewards.points.size()) + static_cast<double>(poisson_count());
+  for (const auto& c : rewards.clusters)
+    n += static_cast<double>(std::max<std::int64_t>(0, c.count));
+  return n < 9e18 ? static_cast<std::int64_t>(n) : INT64_MAX;
+}
+
+double mean_free_path(double density, double r, int dimensions) {
+  if (!(density > 0)) return kInf;
+  return dimensions == 2 ? 1.0 / (2.0 * density * r) : 1.0 / (std::numbers::pi * density * r * r);
+}
+
+namespace {
+
+class Checker {
+ public:
+  explicit Checker(std::vector<Problem>& out) : out_(out) {}
+  void fail(std::string key, std::string message) {
+    out_.push_back({std::move(key), std::move(message)});
+  }
+  bool finite(const std::string& key, double v) {
+    if (std::isfinite(v)) return true;
+    fail(key, fmt::format("must be a finite number, got {}", v));
+    return false;
+  }
+  void positive(const std::string& key, double v) {
+    if (finite(key, v) && !(v > 0)) fail(key, fmt::format("must be > 0, got {}", v));
+  }
+  void inside(const std::string& key, const Vec3& p, const World& w) {
+    for (int i = 0; i < w.dimensions; ++i) {
+      if (!finite(key, p[i])) return;
+      if (p[i] < w.arena.min[i] || p[i] > w.arena.max[i]) {
+        fail(key, fmt::format("lies outside the arena (axis {}: {} not in [{}, {}])", "xyz"[i],
+                              p[i], w.arena.min[i], w.arena.max[i]));
+        return;
+      }
+    }
+  }
+
+ private:
+  std::vector<Problem>& out_;
+};
+
+}  // namespace
+
+bool inside_arena(const World& w, const Vec3& p) {
+  for (int i = 0; i < w.dimensions; ++i)
+    if (!(p[i] >= w.arena.min[i] && p[i] <= w.arena.max[i])) return false;
+  return true;
+}
+
+std::vector<Problem> validate(World& w) {
+  std::vector<Problem> problems;
+  Checker c(problems);
+
+  if (w.name.empty() || w.name.size() > 100 || w.name[0] == '.' ||
+      w.name.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos)
+    c.fail("name",
+           "must be 1 to 100 characters of letters, digits, '_', '-' or '.', not starting "
+           "with '.' (it names the output folder)");
+  if (w.dimensions != 2 && w.dimensions != 3) {
+    c.fail("dimensions", fmt::format("must be 2 or 3, got {}", w.dimensions));
+    return problems;  // every vector check below depends on it
+  }
+  for (int i = w.dimensions; i < 3; ++i) w.arena.min[i] = w.arena.max[i] = w.start[i] = 0.0;
+
+  bool arena_ok = true;
+  for (int i = 0; i < w.dimensions; ++i) {
+    if (!c.finite("arena.min", w.arena.min[i]) || !c.finite("arena.max", w.arena.max[i])) {
+      arena_ok = false;
+    } else if (!(w.arena.max[i] > w.arena.min[i])) {
+      c.fail("arena.max", fmt::format("must exceed arena.min on every axis (axis {}: {} <= {})",
+                                      "xyz"[i], w.arena.max[i], w.arena.min[i]));
+      arena_ok = false;
+    }
+  }
+
+  if (arena_ok && !std::isfinite(w.arena_measure())) {
+    c.fail("arena.max", fmt::format("the arena's {} overflows a double: make it smaller",
+                                    w.dimensions == 2 ? "area" : "volume"));
+    arena_ok = false;
+  }
+
+  auto& s = w.search;
+  c.positive("search.detection_radius", s.detection_radius);
+  // The checks against r_d, and those of defaults derived from it, need a valid r_d: with
+  // a bad one they would only repeat its error with a sentinel (-1) in the message.
+  const bool rd_ok = std::isfinite(s.detection_radius) && s.detection_radius > 0;
+  c.positive("search.collect_radius", s.collect_radius);
+  c.positive("search.speed", s.speed);
+  if (c.finite("search.mu", s.mu) && !(s.mu > 1.0 && s.mu <= 3.0))
+    c.fail("search.mu", fmt::format("must be in (1, 3], got {}", s.mu));
+  if (std::isfinite(s.detection_radius)) {
+    if (s.min_flight < 0) s.min_flight = s.detection_radius;
+    if (s.restart_distance < 0) s.restart_distance = s.detection_radius;
+    if (s.step_length < 0) s.step_length = s.detection_radius;
+  }
+  if (rd_ok) {
+    c.positive("search.min_flight", s.min_flight);
+    c.positive("search.step_length", s.step_length);
+  }
+  if (rd_ok && (std::isnan(s.max_flight) || !(s.max_flight > s.min_flight)))
+    c.fail("search.max_flight",
+           fmt::format("must exceed search.min_flight ({}), got {}", s.min_flight, s.max_flight));
+  if (rd_ok && c.finite("search.restart_distance", s.restart_distance) &&
+      s.restart_distance < s.detection_radius)
+    c.fail("search.restart_distance",
+           fmt::format("must be >= search.detection_radius ({}), got {}: a visited reward must be "
+                       "left behind before it can be detected again",
+                       s.detection_radius, s.restart_distance));
+  if (rd_ok && s.collect_radius > s.detection_radius)
+    c.fail("search.collect_radius",
+           fmt::format("must not exceed search.detection_radius ({}), got {}", s.detection_radius,
+                       s.collect_radius));
+
+  if (arena_ok) {
+    c.inside("start", w.start, w);
+    double extent = 0;
+    for (int i = 0; i < w.dimensions; ++i)
+      extent = std::max(extent, w.arena.max[i] - w.arena.min[i]);
+    if (s.detection_radius >= extent)
+      c.fail("search.detection_radius",
+             fmt::format("covers the whole arena ({} m >= {} m): nothing would be searched",
+                         s.detection_radius, extent));
+  }
+
+  for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
+    const auto& cl = w.rewards.clusters[k];
+    const std::string key = fmt::format("rewards.clusters[{}]", k);
+    if (arena_ok) c.inside(key + ".center", cl.center, w);
+    c.positive(key + ".radius", cl.radius);
+    if (cl.count < 0) c.fail(key + ".count", fmt::format("must be >= 0, got {}", cl.count));
+    // Placing must terminate quickly: refuse a cluster that hardly touches the arena.
+    if (arena_ok && cl.count > 0 && std::isfinite(cl.radius) && cl.radius > 0 &&
+        inside_arena(w, cl.center)) {
+      const double keep = cluster_acceptance(w, cl);
+      if (keep < 1e-4)
+        c.fail(key + ".radius",
+               fmt::format("only about {:.2g} of its draws would fall inside the arena (the "
+                           "arena is a thin strip across the cluster); placing {} rewards would "
+                           "take too long: move its center, change its radius or widen the arena",
+                           keep, cl.count));
+    }
+  }
+  for (std::size_t k = 0; k < w.rewards.points.size(); ++k)
+    if (arena_ok) c.inside(fmt::format("rewards.points[{}]", k), w.rewards.points[k], w);
+  if (c.finite("rewards.poisson.density", w.rewards.poisson_density) &&
+      w.rewards.poisson_density < 0)
+    c.fail("rewards.poisson.density",
+           fmt::format("must be >= 0, got {}", w.rewards.poisson_density));
+  if (arena_ok && w.total_rewards() > kMaxRewards)
+    c.fail("rewards",
+           fmt::format("places {} rewards, more than the limit of {}",
+                       w.total_rewards() == INT64_MAX ? std::string("over 9e18")
+                                                      : std::to_string(w.total_rewards()),
+                       kMaxRewards));
+
+  c.positive("stop.max_time", w.stop.max_time);
+  if (w.stop.max_flights <= 0)
+    c.fail("stop.max_flights", fmt::format("must be > 0, got {}", w.stop.max_flights));
+  if (w.stop.when == StopWhen::AllClustersFound && w.rewards.clusters.empty())
+    c.fail("stop.when", "is all_clusters_found but the world has no clusters");
+  // Wind and navigation act on the flown vehicle; the idealized searcher has drift.
+  if (w.agent.type == AgentType::Kinematic) {
+    if (w.wind.any())
+      c.fail("wind",
+             "acts on the quadrotor; the idealized searcher drifts with search.drift instead");
+    if (w.navigation.source != NavSource::GroundTruth)
+      c.fail("navigation.source",
+             "applies to the quadrotor; the idealized searcher knows nothing but drifts");
+  }
+  c.finite("search.drift.velocity",
+           w.search.drift_velocity.x() + w.search.drift_velocity.y() + w.search.drift_velocity.z());
+  if (!(w.search.drift_noise >= 0)) c.fail("search.drift.noise", "must be >= 0");
+  if (w.search.drift_velocity.norm() >= w.search.speed)
+    c.fail("search.drift.velocity",
+           fmt::format("must be slower than search.speed ({} m/s)", w.search.speed));
+  {
+    auto& wd = w.wind;
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(wd.mean[i])) c.fail("wind.mean", "must be finite");
+    if (wd.airspeed <= 0) wd.airspeed = w.search.speed;
+    const double h =
+        w.dimensions == 2
+            ? w.arena.altitude - (std::isfinite(w.arena.ground_z) ? w.arena.ground_z : 0.0)
+            : (std::isfinite(w.arena.ground_z) ? w.start.z() - w.arena.ground_z : 10.0);
+    if (wd.turbulence != Turbulence::None) {
+      Vec3 sigma, L;
+      dryden_low_altitude(
+          wd.turbulence == Turbulence::Custom ? Turbulence::Moderate : wd.turbulence, h, sigma, L);
+      if (wd.turbulence != Turbulence::Custom && wd.sigma == Vec3::Zero()) wd.sigma = sigma;
+      for (int i = 0; i < 3; ++i) {
+        if (!(wd.length_scale[i] > 0)) wd.length_scale[i] = L[i];
+        if (!(wd.sigma[i] >= 0) || !std::isfinite(wd.sigma[i]))
+          c.fail("wind.sigma", "must be >= 0 and finite");
+      }
+      c.positive("wind.length_scale", wd.length_scale.minCoeff());
+    }
+    for (std::size_t k = 0; k < wd.gusts.size(); ++k) {
+      c.positive(fmt::format("wind.gusts[{}].duration", k), wd.gusts[k].duration);
+      c.finite(fmt::format("wind.gusts[{}].start", k), wd.gusts[k].start);
+    }
+    c.positive("wind.sine.period", wd.sine_period);
+    const double peak = wd.mean.norm() + 3 * wd.sigma.norm() + wd.sine_amplitude.norm();
+    if (peak > 50)
+      c.fail("wind", fmt::format("reaches {:.0f} m/s: beyond any small vehicle", peak));
+  }
+  if (!(w.navigation.velocity_noise >= 0)) c.fail("navigation.velocity_noise", "must be >= 0");
+  if (!(w.navigation.bias_walk >= 0)) c.fail("navigation.bias_walk", "must be >= 0");
+  if (w.agent.type == AgentType::Quadrotor) {
+    const auto& a = w.agent;
+    if (w.arena.boundary == Boundary::Periodic)
+      c.fail("arena.boundary", "periodic needs the kinematic agent: a vehicle cannot wrap around");
+    c.positive("agent.physics_rate", a.physics_rate);
+    c.positive("agent.control_rate", a.control_rate);
+    c.positive("agent.log_rate", a.log_rate);
+    c.positive("agent.acceleration", a.acceleration);
+    if (a.control_rate > a.physics_rate)
+      c.fail("agent.control_rate",
+             fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
+    if (a.log_rate > a.physics_rate)
+      c.fail("agent.log_rate",
+             fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
+    if (a.physics_rate > 100000) c.fail("agent.physics_rate", "must be at most 100000 Hz");
+    const auto& v = a.vehicle;
+    c.positive("agent.vehicle.mass", v.mass);
+    c.positive("agent.vehicle.arm", v.arm);
+    c.positive("agent.vehicle.kf", v.kf);
+    c.positive("agent.vehicle.km", v.km);
+    c.positive("agent.vehicle.collision_radius", v.collision_radius);
+    for (int i = 0; i < 3; ++i) c.positive("agent.vehicle.inertia", v.inertia[i]);
+    if (!(v.motor_time_constant >= 0)) c.fail("agent.vehicle.motor_time_constant", "must be >= 0");
+    if (!(v.rotor_speed_max > v.rotor_speed_min) || v.rotor_speed_min < 0)
+      c.fail("agent.vehicle.rotor_speed_max", "must exceed rotor_speed_min >= 0");
+    else if (v.max_thrust() <= v.mass * 9.81)
+      c.fail("agent.vehicle.rotor_speed_max",
+             fmt::format("gives {:.3g} N of thrust, not enough to lift {:.3g} N", v.max_thrust(),
+                         v.mass * 9.81));
+    for (int i = 0; i < 3; ++i) {
+      if (!(v.drag[i] >= 0)) c.fail("agent.vehicle.drag", "must be >= 0");
+      if (!(v.rotor_drag[i] >= 0)) c.fail("agent.vehicle.rotor_drag", "must be >= 0");
+    }
+    if (w.dimensions == 2 && std::isfinite(w.arena.ground_z) &&
+        w.arena.altitude <= w.arena.ground_z + v.collision_radius)
+      c.fail("arena.altitude", "must clear the ground plane by the vehicle's collision radius");
+    if (w.dimensions == 3 && std::isfinite(w.arena.ground_z) &&
+        w.start.z() <= w.arena.ground_z + v.collision_radius)
+      c.fail("start", "must clear the ground plane by the vehicle's collision radius");
+    if (w.search.speed > 20) c.fail("search.speed", "above 20 m/s is beyond these vehicles");
+  }
+  // The lawnmower's pattern is built before the trial: bound its size first.
+  if (w.search.policy == Policy::Lawnmower && arena_ok && rd_ok) {
+    const double spacing = (w.dimensions == 2 ? 2.0 : std::sqrt(2.0)) * s.detection_radius;
+    double waypoints = 2;
+    for (int i = 1; i < w.dimensions; ++i)
+      waypoints *= std::max(1.0, std::ceil((w.arena.max[i] - w.arena.min[i]) / spacing));
+    if (waypoints > 1e6)
+      c.fail("search.policy",
+             fmt::format("lawnmower: the pattern would have {:.3g} waypoints, more than the limit "
+                         "of 1e6 (a larger detection radius or a smaller arena)",
+                         waypoints));
+  }
+  if (w.search.policy == Policy::Lawnmower && w.search.foraging == Foraging::NonDestructive)
+    c.fail("search.policy", "lawnmower supports destructive foraging only");
+  if (w.search.collect != CollectRule::Picked && w.search.foraging == Foraging::NonDestructive)
+    c.fail("search.collect",
+           "applies to destructive foraging only (non-destructive visits take the picked reward)");
+  // Last, so every other problem is reported too: a build without the physics layer
+  // (LEVYSIM_PHYSICS=OFF) refuses quadrotor worlds here, before any work.
+  if (!agent_available(w.agent.type))
+    c.fail("agent.type", fmt::format("'{}' is not available: this levysim was built without it "
+                                     "(the quadrotor needs LEVYSIM_PHYSICS=ON)",
+                                     to_string(w.agent.type)));
+  return problems;
+}
+
+const char* to_string(Boundary b) {
+  switch (b) {
+    case Boundary::Truncate:
+      return "truncate";
+    case Boundary::Reflect:
+      return "reflect";
+    case Boundary::Periodic:
+      return "periodic";
+  }
+  return "?";
+}
+const char* to_string(Policy p) {
+  switch (p) {
+    case Policy::Levy:
+      return "levy";
+    case Policy::Brownian:
+      return "brownian";
+    case Policy::Ballistic:
+      return "ballistic";
+    case Policy::Lawnmower:
+      return "lawnmower";
+  }
+  return "?";
+}
+const char* to_string(Foraging f) {
+  return f == Foraging::Destructive ? "destructive" : "non_destructive";
+}
+const char* to_string(CollectRule c) {
+  switch (c) {
+    case CollectRule::Picked:
+      return "picked";
+    case CollectRule::Arrival:
+      return "arrival";
+    case CollectRule::Path:
+      return "path";
+  }
+  return "?";
+}
+const char* to_string(StopWhen s) {
+  switch (s) {
+    case StopWhen::AllCollected:
+      return "all_collected";
+    case StopWhen::AllClustersFound:
+      return "all_clusters_found";
+    case StopWhen::MaxTime:
+      return "max_time";
+  }
+  return "?";
+}
+const char* to_string(ClusterShape c) {
+  return c == ClusterShape::Uniform ? "uniform" : "gaussian";
+}
+const char* to_string(StepDistribution s) {
+  return s == StepDistribution::Exponential ? "exponential" : "gaussian";
+}
+const char* to_string(AgentType a) {
+  return a == AgentType::Kinematic ? "kinematic" : "quadrotor";
+}
+
+const char* to_string(YawMode y) {
+  return y == YawMode::Hold ? "hold" : "along";
+}
+
+const char* to_string(NavSource n) {
+  return n == NavSource::GroundTruth ? "ground_truth"
+         : n == NavSource::Odometry  ? "odometry"
+                                     : "air_relative";
+}
+
+const char* to_string(Turbulence t) {
+  switch (t) {
+    case Turbulence::None:
+      return "none";
+    case Turbulence::Light:
+      return "light";
+    case Turbulence::Moderate:
+      return "moderate";
+    case Turbulence::Severe:
+      return "severe";
+    case Turbulence::Custom:
+      return "custom";
+  }
+  return "?";
+}
+
+}  // namespace levysim

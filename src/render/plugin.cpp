@@ -1,0 +1,74 @@
+// The rendering module's entry point (plugin.hpp): the CLI dlopen()s this.
+#include "levysim/render/plugin.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+#include "levysim/version.hpp"
+
+namespace levysim {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class Plugin final : public RenderPlugin {
+ public:
+  std::vector<std::string> render_run(const RunData& run, const RenderOptions& options,
+                                      const std::string& out_dir) override {
+    Renderer r(options);
+    return r.render_all(run, out_dir);
+  }
+
+  std::vector<std::string> sweep_charts(const SweepChartRequest& q) override {
+    RenderOptions ro;
+    ro.width = 1200, ro.height = 900;
+    Renderer r(ro);
+    std::vector<std::string> written;
+    const auto line = (std::filesystem::path(q.out_dir) / (q.metric + ".png")).string();
+    write_png(line, r.sweep_chart(q.summary_csv, q.metric, q.x_axis, q.series_axis));
+    written.push_back(line);
+    if (q.heatmap) {
+      const auto heat = (std::filesystem::path(q.out_dir) / (q.metric + "_heatmap.png")).string();
+      write_png(heat, r.sweep_heatmap(q.summary_csv, q.metric, q.x_axis, q.series_axis));
+      written.push_back(heat);
+    }
+    return written;
+  }
+
+  RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
+                          bool antialias) override {
+    RenderBenchResult out{};
+    out.points = run.trajectory.size();
+    out.rewards = run.rewards.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    RenderOptions ro;
+    ro.antialias = antialias;
+    Renderer renderer{ro};
+    out.context_s = seconds_since(t0);
+    out.render_s = out.png_s = 1e300;
+    for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
+      const auto t1 = std::chrono::steady_clock::now();
+      const Image img = renderer.top_view(run);
+      const double r = seconds_since(t1);
+      const auto t2 = std::chrono::steady_clock::now();
+      write_png(png_path, img);
+      out.png_s = std::min(out.png_s, seconds_since(t2));
+      out.render_s = std::min(out.render_s, r);
+    }
+    out.backend = renderer.context().description();
+    return out;
+  }
+};
+
+}  // namespace
+}  // namespace levysim
+
+extern "C" __attribute__((visibility("default"))) levysim::RenderPluginEntry
+levysim_render_plugin_v1() {
+  static levysim::Plugin plugin;
+  static const std::string version = levysim::version_string();
+  return {version.c_str(), &plugin};
+}

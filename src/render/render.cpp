@@ -1,0 +1,973 @@
+#include "levysim/render/render.hpp"
+
+#include "levysim/io/csv.hpp"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numbers>
+
+namespace levysim {
+namespace {
+
+struct Palette {
+  Rgba background, arena, grid, frame, text, muted;
+  Rgba forage, collect, remaining, collected, start, end, detection;
+};
+
+Palette palette(Theme t) {
+  if (t == Theme::Dark)
+    return {{17, 19, 24},    {26, 29, 36},    {52, 57, 68},   {120, 126, 138}, {230, 230, 230},
+            {150, 155, 165}, {78, 161, 255},  {255, 92, 92},  {138, 143, 152}, {95, 211, 95},
+            {0, 200, 190},   {255, 255, 255}, {235, 235, 235}};
+  return {{255, 255, 255}, {247, 247, 247}, {222, 222, 222}, {90, 90, 90},    {30, 30, 30},
+          {110, 110, 110}, {31, 119, 180},  {214, 39, 40},   {150, 150, 150}, {44, 160, 44},
+          {0, 128, 128},   {0, 0, 0},       {40, 40, 40}};
+}
+
+// Colours for cluster outlines and arrival markers (tab10 without red and blue).
+Rgba cluster_color(std::size_t k) {
+  static const Rgba c[] = {{255, 127, 14}, {148, 103, 189}, {140, 86, 75},  {227, 119, 194},
+                           {188, 189, 34}, {23, 190, 207},  {127, 127, 127}};
+  return c[k % std::size(c)];
+}
+
+// Viridis, piecewise linear through five of its stops.
+Rgba viridis(double u) {
+  static const double s[5][3] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  u = std::clamp(u, 0.0, 1.0) * 4;
+  const int i = std::min(3, static_cast<int>(u));
+  const double f = u - i;
+  auto mix = [&](int k) {
+    return static_cast<std::uint8_t>(std::lround(s[i][k] * (1 - f) + s[i + 1][k] * f));
+  };
+  return {mix(0), mix(1), mix(2), 255};
+}
+
+// Ticks at 1, 2 or 5 times a power of ten, about `count` of them over [lo, hi].
+std::vector<double> nice_ticks(double lo, double hi, int count) {
+  const double raw = (hi - lo) / std::max(1, count);
+  if (!(raw > 0) || !std::isfinite(raw)) return {lo};
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  const double step = (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * mag;
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step)
+    t.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+  return t;
+}
+
+std::string tick_label(double v) {
+  return fmt::format("{:g}", v);
+}
+
+// Vertices and colours for one GL draw call.
+struct Batch {
+  std::vector<float> xyz;
+  std::vector<std::uint8_t> rgba;
+  void add(double x, double y, double z, Rgba c) {
+    xyz.insert(xyz.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+    rgba.insert(rgba.end(), {c.r, c.g, c.b, c.a});
+  }
+  void line(double x0, double y0, double x1, double y1, Rgba c, double z = 0) {
+    add(x0, y0, z, c);
+    add(x1, y1, z, c);
+  }
+  void draw(GLenum mode) const {
+    if (xyz.empty()) return;
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    glVertexPointer(3, GL_FLOAT, 0, xyz.data());
+    glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba.data());
+    glDrawArrays(mode, 0, static_cast<GLsizei>(xyz.size() / 3));
+  }
+  // Several GL_LINE_STRIPs from one array.
+  void draw_strips(const std::vector<GLint>& first, const std::vector<GLsizei>& count) const {
+    if (xyz.empty()) return;
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    glVertexPointer(3, GL_FLOAT, 0, xyz.data());
+    glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba.data());
+    glMultiDrawArrays(GL_LINE_STRIP, first.data(), count.data(),
+                      static_cast<GLsizei>(first.size()));
+  }
+  void clear() {
+    xyz.clear();
+    rgba.clear();
+  }
+};
+
+void disc(Batch& tri, double x, double y, double r, Rgba c, double z = 0) {
+  constexpr int n = 10;
+  for (int i = 0; i < n; ++i) {
+    const double a0 = 2 * std::numbers::pi * i / n, a1 = 2 * std::numbers::pi * (i + 1) / n;
+    tri.add(x, y, z, c);
+    tri.add(x + r * std::cos(a0), y + r * std::sin(a0), z, c);
+    tri.add(x + r * std::cos(a1), y + r * std::sin(a1), z, c);
+  }
+}
+
+// A segment as a quad with square caps: full coverage however short it is (GL lines
+// shorter than a pixel can vanish under the diamond-exit rule).
+void thick_line(Batch& tri, double x0, double y0, double x1, double y1, double width, Rgba c) {
+  double dx = x1 - x0, dy = y1 - y0;
+  const double len = std::hypot(dx, dy);
+  if (len > 0)
+    dx /= len, dy /= len;
+  else
+    dx = 1, dy = 0;
+  const double h = width / 2;
+  const double ax = x0 - dx * h, ay = y0 - dy * h, bx = x1 + dx * h, by = y1 + dy * h;
+  const double nx = -dy * h, ny = dx * h;
+  tri.add(ax + nx, ay + ny, 0, c), tri.add(bx + nx, by + ny, 0, c), tri.add(bx - nx, by - ny, 0, c);
+  tri.add(ax + nx, ay + ny, 0, c), tri.add(bx - nx, by - ny, 0, c), tri.add(ax - nx, ay - ny, 0, c);
+}
+
+void circle(Batch& lines, double x, double y, double r, Rgba c, bool dashed = false) {
+  const int n = std::clamp(static_cast<int>(r * 0.8), 48, 720);
+  for (int i = 0; i < n; ++i) {
+    if (dashed && (i / 3) % 2) continue;
+    const double a0 = 2 * std::numbers::pi * i / n, a1 = 2 * std::numbers::pi * (i + 1) / n;
+    lines.line(x + r * std::cos(a0), y + r * std::sin(a0), x + r * std::cos(a1),
+               y + r * std::sin(a1), c);
+  }
+}
+
+// Orthographic pixel coordinates, y down: the same frame the text is drawn in.
+void pixel_projection(int w, int h) {
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(0, w, h, 0, -1, 1);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+}
+
+void clear(Rgba c) {
+  glClearColor(c.r / 255.f, c.g / 255.f, c.b / 255.f, 1.f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+// A periodic wrap: two vertices at the same time on opposite edges.
+bool is_wrap(const TrajectoryPoint& a, const TrajectoryPoint& b) {
+  return a.t == b.t && a.p != b.p;
+}
+
+Rgba trajectory_color(const TrajectoryPoint& v, const Palette& pal, ColorBy by, double t_end) {
+  if (by == ColorBy::Time) return viridis(t_end > 0 ? v.t / t_end : 0);
+  return v.mode == Mode::Forage ? pal.forage : pal.collect;
+}
+
+std::string title_of(const RunData& r) {
+  const auto& s = r.world.search;
+  std::string policy = to_string(s.policy);
+  if (s.policy == Policy::Levy) policy = fmt::format("Lévy μ = {:g}", s.mu);
+  return fmt::format("{}  ·  seed {}  ·  {}  ·  {}D", r.world.name, r.seed, policy,
+                     r.world.dimensions);
+}
+
+std::string subtitle_of(const RunData& r) {
+  return fmt::format("{} at t = {:.0f} s  ·  {}/{} rewards  ·  {:.0f} m travelled  ·  r_d = {:g} m",
+                     r.status, r.time, r.rewards_collected, r.rewards_total, r.distance,
+                     r.world.search.detection_radius);
+}
+
+struct LegendItem {
+  enum Kind { Line, Dot, Ring, Square } kind;
+  Rgba color;
+  std::string label;
+};
+
+}  // namespace
+
+Renderer::Renderer(const RenderOptions& o) : opt_(o) {
+  if (o.width < 200 || o.height < 150 || o.width > 16384 || o.height > 16384)
+    throw RenderError(fmt::format("image size {}x{} is out of range (200x150 to 16384x16384)",
+                                  o.width, o.height));
+  gl_ = make_osmesa_context();
+  font_ = std::make_unique<Font>(o.font);
+}
+
+Renderer::~Renderer() = default;
+
+namespace {
+
+// Legend panel at (x, y) downwards; s scales it with the image (1 at 1600 px wide).
+void draw_legend_geometry(const std::vector<LegendItem>& items, double x, double y, Batch& lines,
+                          Batch& tris, double s = 1) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const double cy = y + 34.0 * s * static_cast<double>(i);
+    const auto& it = items[i];
+    switch (it.kind) {
+      case LegendItem::Line:
+        thick_line(tris, x, cy, x + 36 * s, cy, 3 * s, it.color);
+        break;
+      case LegendItem::Dot:
+        disc(tris, x + 18 * s, cy, 5 * s, it.color);
+        break;
+      case LegendItem::Ring:
+        circle(lines, x + 18 * s, cy, 10 * s, it.color);
+        break;
+      case LegendItem::Square:
+        thick_line(tris, x + 18 * s, cy, x + 18 * s, cy, 12 * s, it.color);  // a 12 px square
+        break;
+    }
+  }
+}
+
+void draw_legend_text(Font& font, Image& img, const std::vector<LegendItem>& items, double x,
+                      double y, Rgba text, double s = 1) {
+  for (std::size_t i = 0; i < items.size(); ++i)
+    font.draw(img, x + 48 * s, y + 34.0 * s * static_cast<double>(i) + 7 * s, items[i].label,
+              static_cast<int>(std::lround(20 * s)), text);
+}
+
+std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, ColorBy by) {
+  std::vector<LegendItem> items;
+  if (by == ColorBy::Mode) {
+    items.push_back({LegendItem::Line, pal.forage, "Lévy foraging (A)"});
+    items.push_back({LegendItem::Line, pal.collect, "local collection (B)"});
+  }
+  items.push_back({LegendItem::Dot, pal.remaining, "reward, remaining"});
+  items.push_back({LegendItem::Dot, pal.collected, "reward, collected"});
+  for (std::size_t k = 0; k < r.world.rewards.clusters.size() && k < 6; ++k)
+    items.push_back({LegendItem::Ring, cluster_color(k), fmt::format("cluster {}", k)});
+  items.push_back({LegendItem::Dot, pal.start, "start"});
+  items.push_back({LegendItem::Square, pal.end, "end"});
+  items.push_back({LegendItem::Ring, pal.detection, "detection radius"});
+  return items;
+}
+
+bool collected_by_end(const RunData& r, std::size_t i) {
+  return i < r.collected_time.size() && !std::isnan(r.collected_time[i]);
+}
+
+}  // namespace
+
+TopLayout top_layout(const World& w, int W, int H) {
+  // Title band, legend panel on the right, axis margins.
+  const double s = W / 1600.0;
+  const double top = 96 * s, bottom = 90 * s, left = 100 * s, right = 300 * s;
+  const auto& a = w.arena;
+  const double span_x = a.max.x() - a.min.x(), span_y = a.max.y() - a.min.y();
+  TopLayout L;
+  L.scale = std::min((W - left - right) / span_x, (H - top - bottom) / span_y);
+  L.px0 = left + ((W - left - right) - span_x * L.scale) / 2;
+  L.py0 = top + ((H - top - bottom) - span_y * L.scale) / 2;
+  L.min = a.min;
+  L.max = a.max;
+  return L;
+}
+
+Image Renderer::top_view(const RunData& r) {
+  const int W = opt_.width, H = opt_.height;
+  const Palette pal = palette(opt_.theme);
+  const auto& a = r.world.arena;
+  const double s = W / 1600.0;  // layout scale against the default size
+  const double top = 96 * s, left = 100 * s, right = 300 * s;
+  const double span_x = a.max.x() - a.min.x();
+  const TopLayout L = top_layout(r.world, W, H);
+  const double scale = L.scale;
+  auto X = [&](double x) { return L.x(x); };
+  auto Y = [&](double y) { return L.y(y); };
+
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+
+  Batch tris, lines;
+  // Arena and grid.
+  const double x0 = X(a.min.x()), x1 = X(a.max.x()), y0 = Y(a.max.y()), y1 = Y(a.min.y());
+  tris.add(x0, y0, 0, pal.arena), tris.add(x1, y0, 0, pal.arena), tris.add(x1, y1, 0, pal.arena);
+  tris.add(x0, y0, 0, pal.arena), tris.add(x1, y1, 0, pal.arena), tris.add(x0, y1, 0, pal.arena);
+  tris.draw(GL_TRIANGLES);
+  tris.clear();
+  const auto xt = nice_ticks(a.min.x(), a.max.x(), 8), yt = nice_ticks(a.min.y(), a.max.y(), 8);
+  for (double v : xt) lines.line(X(v), y0, X(v), y1 + 8 * s, pal.grid);
+  for (double v : yt) lines.line(x0 - 8 * s, Y(v), x1, Y(v), pal.grid);
+  glLineWidth(static_cast<float>(1.0 * s));
+  lines.draw(GL_LINES);
+  lines.clear();
+  lines.line(x0, y0, x1, y0, pal.frame), lines.line(x1, y0, x1, y1, pal.frame);
+  lines.line(x1, y1, x0, y1, pal.frame), lines.line(x0, y1, x0, y0, pal.frame);
+  for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k) {
+    const auto& c = r.world.rewards.clusters[k];
+    circle(lines, X(c.center.x()), Y(c.center.y()), c.radius * scale, cluster_color(k));
+  }
+  glLineWidth(static_cast<float>(1.5 * s));
+  lines.draw(GL_LINES);
+  lines.clear();
+
+  // Rewards: remaining under collected, both under the path.
+  const double dot = std::clamp(scale * 0.25, 1.2, 3.0) * s;
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t i = 0; i < r.rewards.size(); ++i) {
+      const bool got = collected_by_end(r, i);
+      if (got != (pass == 1)) continue;
+      disc(tris, X(r.rewards[i].position.x()), Y(r.rewards[i].position.y()), dot,
+           got ? pal.collected : pal.remaining);
+    }
+  tris.draw(GL_TRIANGLES);
+  tris.clear();
+
+  // The path, decimated in screen space: vertices closer than a pixel to the last one
+  // drawn are skipped. Besides saving time this matters for densely logged paths (the
+  // quadrotor's 50 Hz rows): GL's diamond-exit rule leaves gaps between sub-pixel
+  // segments, and the line would come out dotted.
+  const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  // One line strip per stretch between periodic wraps, flat-shaded so that each segment
+  // takes the colour of the vertex it reaches (the mode it was flown in): half the
+  // vertices of independent lines, which matters for million-point paths.
+  Batch path;
+  path.xyz.reserve(3 * r.trajectory.size());
+  path.rgba.reserve(4 * r.trajectory.size());
+  std::vector<GLint> first;
+  std::vector<GLsizei> count;
+  const TrajectoryPoint* last = nullptr;
+  double lx = 0, ly = 0;
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+    const auto& v = r.trajectory[i];
+    const double x = X(v.p.x()), y = Y(v.p.y());
+    const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end);
+    if (!last || is_wrap(*last, v)) {
+      first.push_back(static_cast<GLint>(path.xyz.size() / 3));
+      count.push_back(0);
+    } else {
+      const double dx = x - lx, dy = y - ly;
+      const bool keep = i + 1 == r.trajectory.size() || r.trajectory[i + 1].mode != v.mode ||
+                        last->mode != v.mode || is_wrap(v, r.trajectory[i + 1]);
+      if (dx * dx + dy * dy < 1.0 && !keep) continue;
+    }
+    path.add(x, y, 0, c);
+    ++count.back();
+    last = &v;
+    lx = x, ly = y;
+  }
+  // The path is opaque: without blending llvmpipe writes samples without reading them.
+  glDisable(GL_BLEND);
+  glShadeModel(GL_FLAT);
+  glLineWidth(static_cast<float>(1.0 * s));
+  path.draw_strips(first, count);
+  glShadeModel(GL_SMOOTH);
+  glEnable(GL_BLEND);
+
+  // Markers: start, end, detection radius at the end, scale bar.
+  if (!r.trajectory.empty()) {
+    const auto& e = r.trajectory.back().p;
+    circle(lines, X(e.x()), Y(e.y()), r.world.search.detection_radius * scale, pal.detection, true);
+  }
+  // Scale bar: the largest 1, 2 or 5 times a power of ten within a fifth of the width.
+  double bar_m = std::pow(10.0, std::floor(std::log10(span_x / 5)));
+  for (double f : {5.0, 2.0})
+    if (bar_m * f <= span_x / 5) {
+      bar_m *= f;
+      break;
+    }
+  const double bx = x0 + 24 * s, by = y1 - 28 * s;
+  for (int k = 0; k < 3; ++k)
+    lines.line(bx, by - 1 + k * 0.7, bx + bar_m * scale, by - 1 + k * 0.7, pal.text);
+  lines.line(bx, by - 7 * s, bx, by + 7 * s, pal.text);
+  lines.line(bx + bar_m * scale, by - 7 * s, bx + bar_m * scale, by + 7 * s, pal.text);
+  glLineWidth(static_cast<float>(2.0 * s));
+  lines.draw(GL_LINES);
+  lines.clear();
+  disc(tris, X(r.world.start.x()), Y(r.world.start.y()), 9 * s, pal.start);
+  if (!r.trajectory.empty()) {
+    const auto& e = r.trajectory.back().p;
+    const double h = 7 * s;
+    tris.add(X(e.x()) - h, Y(e.y()) - h, 0, pal.end),
+        tris.add(X(e.x()) + h, Y(e.y()) - h, 0, pal.end);
+    tris.add(X(e.x()) + h, Y(e.y()) + h, 0, pal.end),
+        tris.add(X(e.x()) - h, Y(e.y()) - h, 0, pal.end);
+    tris.add(X(e.x()) + h, Y(e.y()) + h, 0, pal.end),
+        tris.add(X(e.x()) - h, Y(e.y()) + h, 0, pal.end);
+  }
+  tris.draw(GL_TRIANGLES);
+  tris.clear();
+
+  const auto items = legend_items(r, pal, opt_.color_by);
+  const double lgx = W - right + 30 * s, lgy = top + 40 * s;
+  draw_legend_geometry(items, lgx, lgy, lines, tris, s);
+  glLineWidth(1.0f);
+  lines.draw(GL_LINES);
+  tris.draw(GL_TRIANGLES);
+  if (opt_.color_by == ColorBy::Time) {
+    // Colour bar for time.
+    Batch bar;
+    const double cx = lgx, cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s,
+                 cw = 24 * s, ch = 220 * s;
+    for (int k = 0; k < 64; ++k) {
+      const Rgba c = viridis(1.0 - k / 63.0);
+      const double ya = cy + ch * k / 64, yb = cy + ch * (k + 1) / 64;
+      bar.add(cx, ya, 0, c), bar.add(cx + cw, ya, 0, c), bar.add(cx + cw, yb, 0, c);
+      bar.add(cx, ya, 0, c), bar.add(cx + cw, yb, 0, c), bar.add(cx, yb, 0, c);
+    }
+    bar.draw(GL_TRIANGLES);
+  }
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+
+  // Text.
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, left, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 78 * s, subtitle_of(r), fs, pal.muted);
+  for (double v : xt)
+    font_->draw(img, X(v), y1 + 32 * s, tick_label(v), fs, pal.text, Align::Center);
+  for (double v : yt)
+    font_->draw(img, x0 - 14 * s, Y(v) + 7 * s, tick_label(v), fs, pal.text, Align::Right);
+  font_->draw(img, (x0 + x1) / 2, y1 + 66 * s, "x (m)", fs, pal.text, Align::Center);
+  font_->draw(img, x0 - 66 * s, (y0 + y1) / 2, "y (m)", fs, pal.text, Align::Center, true);
+  font_->draw(img, bx + bar_m * scale / 2, by - 14 * s, fmt::format("{:g} m", bar_m), fs, pal.text,
+              Align::Center);
+  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
+  if (opt_.color_by == ColorBy::Time) {
+    const double cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s;
+    font_->draw(img, lgx, cy - 10 * s, "time (s)", fs, pal.text);
+    font_->draw(img, lgx + 34 * s, cy + 8 * s, fmt::format("{:.0f}", t_end), fs, pal.text);
+    font_->draw(img, lgx + 34 * s, cy + 226 * s, "0", fs, pal.text);
+  }
+  return img;
+}
+
+namespace {
+
+// Column-major 4x4 matrices for glLoadMatrixd.
+using Mat4 = std::array<double, 16>;
+
+Mat4 perspective(double fov_deg, double aspect, double n, double f) {
+  const double t = 1.0 / std::tan(fov_deg * std::numbers::pi / 360.0);
+  return {t / aspect,          0, 0, 0, 0, t, 0, 0, 0, 0, (f + n) / (n - f), -1, 0, 0,
+          2 * f * n / (n - f), 0};
+}
+
+Mat4 look_at(const Vec3& eye, const Vec3& target, const Vec3& up) {
+  const Vec3 f = (target - eye).normalized();
+  const Vec3 s = f.cross(up).normalized();
+  const Vec3 u = s.cross(f);
+  return {s.x(), u.x(), -f.x(), 0, s.y(),       u.y(),       -f.y(),     0,
+          s.z(), u.z(), -f.z(), 0, -s.dot(eye), -u.dot(eye), f.dot(eye), 1};
+}
+
+// Projects a world point to pixel coordinates (y down) with matrices P and V.
+Eigen::Vector3d project(const Mat4& P, const Mat4& V, const Vec3& p, int w, int h) {
+  const Eigen::Map<const Eigen::Matrix4d> Pm(P.data()), Vm(V.data());
+  const Eigen::Vector4d c = Pm * Vm * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
+  return {(c.x() / c.w() + 1) / 2 * w, (1 - c.y() / c.w()) / 2 * h, c.w()};
+}
+
+}  // namespace
+
+Image Renderer::perspective_view(const RunData& r) {
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  const auto& a = r.world.arena;
+  const bool is3d = r.world.dimensions == 3;
+  const Vec3 lo(a.min.x(), a.min.y(), is3d ? a.min.z() : 0.0),
+      hi(a.max.x(), a.max.y(), is3d ? a.max.z() : 0.0);
+  const Vec3 centre = (lo + hi) / 2;
+  const double radius = (hi - lo).norm() / 2;
+  const auto& cam = opt_.camera;
+  const double dist = cam.distance > 0
+                          ? cam.distance
+                          : radius / std::sin(cam.fov_deg * std::numbers::pi / 360.0) * 1.05;
+  const double az = cam.azimuth_deg * std::numbers::pi / 180,
+               el = cam.elevation_deg * std::numbers::pi / 180;
+  const Vec3 eye =
+      centre + dist * Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  const Mat4 P = perspective(cam.fov_deg, static_cast<double>(W) / H,
+                             std::max(dist - 2 * radius, dist * 0.01), dist + 2 * radius);
+  const Mat4 V = look_at(eye, centre, Vec3::UnitZ());
+
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  clear(pal.background);
+  glMatrixMode(GL_PROJECTION);
+  glLoadMatrixd(P.data());
+  glMatrixMode(GL_MODELVIEW);
+  glLoadMatrixd(V.data());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glDisable(GL_BLEND);
+
+  Batch lines, pts;
+  // Ground grid at the floor of the arena, and the arena box.
+  const double floor_z = lo.z();
+  for (double v : nice_ticks(lo.x(), hi.x(), 10))
+    lines.add(v, lo.y(), floor_z, pal.grid), lines.add(v, hi.y(), floor_z, pal.grid);
+  for (double v : nice_ticks(lo.y(), hi.y(), 10))
+    lines.add(lo.x(), v, floor_z, pal.grid), lines.add(hi.x(), v, floor_z, pal.grid);
+  glLineWidth(static_cast<float>(1.0 * s));
+  lines.draw(GL_LINES);
+  lines.clear();
+  if (is3d) {
+    for (int e = 0; e < 12; ++e) {
+      // The 12 edges of the box: pairs of corners differing in one axis.
+      const int axis = e / 4, k = e % 4;
+      Vec3 p0 = lo, p1 = lo;
+      const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
+      p0[o1] = p1[o1] = (k & 1) ? hi[o1] : lo[o1];
+      p0[o2] = p1[o2] = (k & 2) ? hi[o2] : lo[o2];
+      p1[axis] = hi[axis];
+      lines.add(p0.x(), p0.y(), p0.z(), pal.frame), lines.add(p1.x(), p1.y(), p1.z(), pal.frame);
+    }
+  } else {
+    const Vec3 c[4] = {
+        {lo.x(), lo.y(), 0}, {hi.x(), lo.y(), 0}, {hi.x(), hi.y(), 0}, {lo.x(), hi.y(), 0}};
+    for (int i = 0; i < 4; ++i)
+      lines.add(c[i].x(), c[i].y(), 0, pal.frame),
+          lines.add(c[(i + 1) % 4].x(), c[(i + 1) % 4].y(), 0, pal.frame);
+  }
+  lines.draw(GL_LINES);
+  lines.clear();
+
+  for (std::size_t i = 0; i < r.rewards.size(); ++i) {
+    const auto& p = r.rewards[i].position;
+    pts.add(p.x(), p.y(), p.z(), collected_by_end(r, i) ? pal.collected : pal.remaining);
+  }
+  glPointSize(static_cast<float>(3.0 * s));
+  pts.draw(GL_POINTS);
+  pts.clear();
+
+  const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+    const auto &u = r.trajectory[i - 1], &v = r.trajectory[i];
+    if (is_wrap(u, v)) continue;
+    const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end);
+    lines.add(u.p.x(), u.p.y(), u.p.z(), c), lines.add(v.p.x(), v.p.y(), v.p.z(), c);
+  }
+  glLineWidth(static_cast<float>(1.5 * s));
+  lines.draw(GL_LINES);
+  lines.clear();
+  pts.add(r.world.start.x(), r.world.start.y(), r.world.start.z(), pal.start);
+  if (!r.trajectory.empty()) {
+    const auto& e = r.trajectory.back().p;
+    pts.add(e.x(), e.y(), e.z(), pal.end);
+  }
+  glPointSize(static_cast<float>(14.0 * s));
+  pts.draw(GL_POINTS);
+  glDisable(GL_DEPTH_TEST);
+  auto items = legend_items(r, pal, opt_.color_by);
+  items.pop_back();  // no detection ring in this view
+  const double lgx = W - 300 * s, lgy = 136 * s;
+  pixel_projection(W, H);
+  lines.clear();
+  Batch tris;
+  draw_legend_geometry(items, lgx, lgy, lines, tris, s);
+  glLineWidth(1.0f);
+  lines.draw(GL_LINES);
+  tris.draw(GL_TRIANGLES);
+
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, 40 * s, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
+  font_->draw(img, 40 * s, 78 * s, subtitle_of(r), fs, pal.muted);
+  // Axis names at the ends of the three axes through the low corner.
+  for (int axis = 0; axis < (is3d ? 3 : 2); ++axis) {
+    Vec3 p = lo;
+    p[axis] = hi[axis];
+    const auto q = project(P, V, p, W, H);
+    font_->draw(img, q.x(), q.y(), fmt::format("{} = {:g} m", "xyz"[axis], hi[axis]), fs, pal.muted,
+                Align::Center);
+  }
+  const auto q = project(P, V, lo, W, H);
+  font_->draw(
+      img, q.x(), q.y() + 24 * s,
+      fmt::format("({:g}, {:g}{})", lo.x(), lo.y(), is3d ? fmt::format(", {:g}", lo.z()) : ""), fs,
+      pal.muted, Align::Center);
+  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
+  font_->draw(img, 40 * s, H - 30 * s,
+              fmt::format("camera: azimuth {:g}°, elevation {:g}°, distance {:.0f} m",
+                          cam.azimuth_deg, cam.elevation_deg, dist),
+              fs, pal.muted);
+  return img;
+}
+
+namespace {
+
+struct Panel {
+  double x0, y0, x1, y1;  // plot rectangle, px
+  double t_max, v_max;
+  double X(double t) const { return x0 + (x1 - x0) * (t_max > 0 ? t / t_max : 0); }
+  double Y(double v) const { return y1 - (y1 - y0) * (v_max > 0 ? v / v_max : 0); }
+};
+
+// Decimates a time series to pixel columns, keeping each column's first, lowest,
+// highest and last samples in time order: a million samples draw as a few thousand
+// with every extreme kept.
+std::vector<std::pair<double, double>> per_column(const std::vector<std::pair<double, double>>& pts,
+                                                  const Panel& p) {
+  std::vector<std::pair<double, double>> out;
+  std::size_t i = 0;
+  while (i < pts.size()) {
+    const long col = static_cast<long>(p.X(pts[i].first));
+    std::size_t j = i, lo = i, hi = i;
+    while (j < pts.size() && static_cast<long>(p.X(pts[j].first)) == col) {
+      if (pts[j].second < pts[lo].second) lo = j;
+      if (pts[j].second > pts[hi].second) hi = j;
+      ++j;
+    }
+    const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
+    for (int k = 0; k < 4; ++k)
+      if (k == 0 || keep[k] != keep[k - 1]) out.push_back(pts[keep[k]]);
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+Image Renderer::charts(const RunData& r) {
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  // Altitude for 3D worlds and for flown vehicles (whose 2D worlds have a flight height).
+  const bool altitude = r.world.dimensions == 3 || r.world.agent.type == AgentType::Quadrotor;
+  const double top = 130 * s, gap = 110 * s, bottom = 70 * s, left = 120 * s, right = 60 * s;
+  const double t_max = std::max(r.time, 1e-9);
+
+  // Series.
+  std::vector<std::pair<double, double>> rewards{{0, 0}}, dist{{0, 0}}, alt;
+  {
+    std::vector<double> t;
+    for (double c : r.collected_time)
+      if (!std::isnan(c)) t.push_back(c);
+    std::sort(t.begin(), t.end());
+    for (std::size_t i = 0; i < t.size(); ++i)
+      rewards.emplace_back(t[i], static_cast<double>(i + 1));
+    rewards.emplace_back(t_max, static_cast<double>(t.size()));
+    double d = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      if (i > 0 && !is_wrap(r.trajectory[i - 1], r.trajectory[i]))
+        d += (r.trajectory[i].p - r.trajectory[i - 1].p).norm();
+      dist.emplace_back(r.trajectory[i].t, d);
+      alt.emplace_back(r.trajectory[i].t, r.trajectory[i].p.z());
+    }
+  }
+  struct Spec {
+    std::string title, ylabel;
+    std::vector<std::pair<double, double>>* series;
+    double v_lo, v_hi;
+    Rgba color;
+    bool step;
+  };
+  std::vector<Spec> specs = {
+      {"Rewards collected over time", "rewards", &rewards, 0,
+       std::max(1.0, static_cast<double>(r.rewards_total)), pal.collected, true},
+      {"Distance travelled over time", "distance (m)", &dist, 0,
+       std::max(1.0, dist.back().second * 1.05), pal.forage, false}};
+  if (altitude) {
+    double lo = r.world.arena.min.z(), hi = r.world.arena.max.z();
+    if (r.world.dimensions == 2) {
+      lo = kInf, hi = -kInf;
+      for (const auto& q : alt) lo = std::min(lo, q.second), hi = std::max(hi, q.second);
+      if (alt.empty()) lo = hi = 0;
+      lo = std::floor(lo - 0.5), hi = std::ceil(hi + 0.5);
+    }
+    specs.push_back({"Altitude over time", "z (m)", &alt, lo, hi, pal.collect, false});
+  }
+  std::vector<std::pair<double, double>> err;
+  if (r.tracking_error.size() == r.trajectory.size() && !r.tracking_error.empty()) {
+    double hi = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      err.emplace_back(r.trajectory[i].t, r.tracking_error[i]);
+      hi = std::max(hi, r.tracking_error[i]);
+    }
+    specs.push_back({"Tracking error over time", "error (m)", &err, 0, std::max(0.01, hi * 1.1),
+                     pal.start, false});
+  }
+  const int n_panels = static_cast<int>(specs.size());
+  const double ph = (H - top - bottom - gap * (n_panels - 1)) / n_panels;
+
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  std::vector<Panel> panels;
+  std::vector<std::vector<double>> yticks;
+  const auto tt = nice_ticks(0, t_max, 8);
+  for (int k = 0; k < n_panels; ++k) {
+    const auto& sp = specs[static_cast<std::size_t>(k)];
+    Panel p{left,  top + k * (ph + gap), W - right, top + k * (ph + gap) + ph,
+            t_max, sp.v_hi - sp.v_lo};
+    panels.push_back(p);
+    Batch lines;
+    const auto yt = nice_ticks(sp.v_lo, sp.v_hi, 5);
+    yticks.push_back(yt);
+    for (double v : yt) lines.line(p.x0, p.Y(v - sp.v_lo), p.x1, p.Y(v - sp.v_lo), pal.grid);
+    for (double t : tt) lines.line(p.X(t), p.y0, p.X(t), p.y1, pal.grid);
+    glLineWidth(1.0f);
+    lines.draw(GL_LINES);
+    lines.clear();
+    lines.line(p.x0, p.y1, p.x1, p.y1, pal.frame), lines.line(p.x0, p.y0, p.x0, p.y1, pal.frame);
+    // Each cluster's first collection, dashed, and its first detection, dotted (the two
+    // differ when a cluster is sighted while collecting a neighbour).
+    for (std::size_t c = 0; c < r.clusters.size(); ++c) {
+      const double tc = r.clusters[c].first_collection_time;
+      const double td = r.clusters[c].first_detection_time;
+      if (!std::isnan(tc))
+        for (double y = p.y0; y < p.y1; y += 12 * s)
+          lines.line(p.X(tc), y, p.X(tc), std::min(p.y1, y + 6 * s), cluster_color(c));
+      if (!std::isnan(td) && td != tc)
+        for (double y = p.y0; y < p.y1; y += 8 * s)
+          lines.line(p.X(td), y, p.X(td), std::min(p.y1, y + 2 * s), cluster_color(c));
+    }
+    glLineWidth(static_cast<float>(1.5 * s));
+    lines.draw(GL_LINES);
+    lines.clear();
+    const auto pts = per_column(*sp.series, p);
+    Batch curve;
+    const double lw = 2.2 * s;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const double xa = p.X(pts[i - 1].first), xb = p.X(pts[i].first);
+      const double ya = p.Y(pts[i - 1].second - sp.v_lo), yb = p.Y(pts[i].second - sp.v_lo);
+      if (sp.step && pts.size() < static_cast<std::size_t>(p.x1 - p.x0)) {
+        thick_line(curve, xa, ya, xb, ya, lw, sp.color);
+        thick_line(curve, xb, ya, xb, yb, lw, sp.color);
+      } else {
+        thick_line(curve, xa, ya, xb, yb, lw, sp.color);
+      }
+    }
+    curve.draw(GL_TRIANGLES);
+  }
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(19 * s));
+  font_->draw(img, left, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 78 * s, subtitle_of(r), fs, pal.muted);
+  for (int k = 0; k < n_panels; ++k) {
+    const auto& p = panels[static_cast<std::size_t>(k)];
+    const auto& sp = specs[static_cast<std::size_t>(k)];
+    font_->draw(img, p.x0, p.y0 - 14 * s, sp.title, static_cast<int>(22 * s), pal.text);
+    for (double v : yticks[static_cast<std::size_t>(k)])
+      font_->draw(img, p.x0 - 10 * s, p.Y(v - sp.v_lo) + 7 * s, tick_label(v), fs, pal.text,
+                  Align::Right);
+    for (double t : tt)
+      font_->draw(img, p.X(t), p.y1 + 26 * s, tick_label(t), fs, pal.text, Align::Center);
+    font_->draw(img, p.x0 - 84 * s, (p.y0 + p.y1) / 2, sp.ylabel, fs, pal.text, Align::Center,
+                true);
+    if (k != 0) continue;
+    // First-arrival labels once, in the first panel, stacked in arrival order.
+    for (std::size_t rank = 0; rank < r.arrival_order.size(); ++rank) {
+      const auto c = static_cast<std::size_t>(r.arrival_order[rank]);
+      const double td = r.clusters[c].first_detection_time;
+      const double tc = r.clusters[c].first_collection_time;
+      const double ta = std::isnan(tc) ? td : tc;
+      const std::string label =
+          std::isnan(tc) ? fmt::format("cluster {} detected at {:.0f} s, none collected", c, td)
+                         : fmt::format("cluster {} first collected at {:.0f} s (detected {:.0f} s)",
+                                       c, tc, td);
+      // Near the right edge the label goes to the left of its marker.
+      const bool left = p.X(ta) + font_->width(label, fs) + 10 * s > p.x1;
+      font_->draw(img, p.X(ta) + (left ? -5 : 5) * s,
+                  p.y0 + 22 * s + 22 * s * static_cast<double>(rank), label, fs, cluster_color(c),
+                  left ? Align::Right : Align::Left);
+    }
+  }
+  font_->draw(img, (left + W - right) / 2, H - 14 * s, "time (s)", fs, pal.text, Align::Center);
+  return img;
+}
+
+namespace {
+
+// summary.csv with missing columns is a rendering error, not an I/O one.
+struct Csv {
+  CsvTable t;
+  int col(const std::string& n) const {
+    const int c = t.column(n);
+    if (c < 0) throw RenderError(fmt::format("summary.csv has no column '{}'", n));
+    return c;
+  }
+  double num(std::size_t r, const std::string& n) const {
+    col(n);
+    return t.number(r, n);
+  }
+};
+
+Csv parse_summary(const std::string& text) {
+  return Csv{parse_csv(text)};
+}
+
+}  // namespace
+
+Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& metric,
+                            const std::string& axis, const std::string& series_axis) {
+  const Csv c = parse_summary(summary_csv);
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  // Series: one per value of series_axis (or one), points (x, mean, ci).
+  std::map<std::string, std::vector<std::array<double, 3>>> series;
+  double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
+    const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
+                 ci = c.num(r, metric + "_ci95");
+    if (!std::isfinite(x) || !std::isfinite(m)) continue;
+    const double e = std::isfinite(ci) ? ci : 0;
+    series[series_axis.empty() ? "" : c.t.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
+        .push_back({x, m, e});
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, m - e), y1 = std::max(y1, m + e);
+  }
+  if (series.empty()) throw RenderError(fmt::format("no finite {} values to chart", metric));
+  if (x1 <= x0) x0 -= 0.5, x1 += 0.5;
+  const double pad = (y1 - y0) * 0.08 + 1e-12;
+  y0 -= pad, y1 += pad;
+  const double left = 130 * s, right = 300 * s, top = 110 * s, bottom = 100 * s;
+  auto X = [&](double x) { return left + (W - left - right) * (x - x0) / (x1 - x0); };
+  auto Y = [&](double y) { return H - bottom - (H - top - bottom) * (y - y0) / (y1 - y0); };
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  Batch grid, tris;
+  const auto xt = nice_ticks(x0, x1, 8), yt = nice_ticks(y0, y1, 6);
+  for (double v : xt) grid.line(X(v), top, X(v), H - bottom, pal.grid);
+  for (double v : yt) grid.line(left, Y(v), W - right, Y(v), pal.grid);
+  grid.line(left, H - bottom, W - right, H - bottom, pal.frame);
+  grid.line(left, top, left, H - bottom, pal.frame);
+  glLineWidth(1.0f);
+  grid.draw(GL_LINES);
+  std::size_t k = 0;
+  for (auto& [name, pts] : series) {
+    std::sort(pts.begin(), pts.end());
+    const Rgba col = series.size() == 1 ? pal.forage : cluster_color(k++);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const auto& p = pts[i];
+      thick_line(tris, X(p[0]), Y(p[1] - p[2]), X(p[0]), Y(p[1] + p[2]), 2 * s, col);  // 95% CI bar
+      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] - p[2]), X(p[0]) + 6 * s, Y(p[1] - p[2]), 2 * s,
+                 col);
+      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] + p[2]), X(p[0]) + 6 * s, Y(p[1] + p[2]), 2 * s,
+                 col);
+      if (i > 0)
+        thick_line(tris, X(pts[i - 1][0]), Y(pts[i - 1][1]), X(p[0]), Y(p[1]), 2.5 * s, col);
+      disc(tris, X(p[0]), Y(p[1]), 5 * s, col);
+    }
+  }
+  tris.draw(GL_TRIANGLES);
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, left, 50 * s, fmt::format("{} against {}", metric, axis),
+              static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 84 * s, "mean of each grid point with its 95% confidence interval", fs,
+              pal.muted);
+  for (double v : xt)
+    font_->draw(img, X(v), H - bottom + 30 * s, tick_label(v), fs, pal.text, Align::Center);
+  for (double v : yt)
+    font_->draw(img, left - 12 * s, Y(v) + 7 * s, tick_label(v), fs, pal.text, Align::Right);
+  font_->draw(img, (left + W - right) / 2, H - bottom + 66 * s, axis, fs, pal.text, Align::Center);
+  font_->draw(img, left - 90 * s, (top + H - bottom) / 2, metric, fs, pal.text, Align::Center,
+              true);
+  if (series.size() > 1) {
+    k = 0;
+    font_->draw(img, W - right + 30 * s, top + 10 * s, series_axis, fs, pal.text);
+    for (const auto& [name, pts] : series)
+      font_->draw(img, W - right + 30 * s, top + 40 * s + 28 * s * static_cast<double>(k), name, fs,
+                  cluster_color(k)),
+          ++k;
+  }
+  return img;
+}
+
+Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string& metric,
+                              const std::string& xa, const std::string& ya) {
+  const Csv c = parse_summary(summary_csv);
+  const int W = opt_.width, H = opt_.height;
+  const double s = W / 1600.0;
+  const Palette pal = palette(opt_.theme);
+  std::vector<double> xs, ys;
+  std::map<std::pair<double, double>, double> val;
+  double lo = kInf, hi = -kInf;
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
+    const double x = c.num(r, xa), y = c.num(r, ya), v = c.num(r, metric + "_mean");
+    xs.push_back(x), ys.push_back(y);
+    val[{x, y}] = v;
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  auto uniq = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  };
+  uniq(xs), uniq(ys);
+  if (xs.empty() || ys.empty()) throw RenderError("no grid points to draw");
+  if (!(hi > lo)) hi = lo + 1e-12;
+  const double left = 150 * s, right = 260 * s, top = 110 * s, bottom = 110 * s;
+  const double cw = (W - left - right) / static_cast<double>(xs.size()),
+               ch = (H - top - bottom) / static_cast<double>(ys.size());
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(pal.background);
+  Batch tris;
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    for (std::size_t j = 0; j < ys.size(); ++j) {
+      const auto it = val.find({xs[i], ys[j]});
+      const Rgba col = it == val.end() || !std::isfinite(it->second)
+                           ? pal.grid
+                           : viridis((it->second - lo) / (hi - lo));
+      const double cx = left + cw * static_cast<double>(i),
+                   cy = H - bottom - ch * static_cast<double>(j + 1);
+      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col);
+      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col), tris.add(cx, cy + ch, 0, col);
+    }
+  const double bx = W - right + 40 * s, bw = 28 * s;
+  for (int k = 0; k < 64; ++k) {
+    const Rgba col = viridis(1.0 - k / 63.0);
+    const double a = top + (H - top - bottom) * k / 64.0,
+                 b = top + (H - top - bottom) * (k + 1) / 64.0;
+    tris.add(bx, a, 0, col), tris.add(bx + bw, a, 0, col), tris.add(bx + bw, b, 0, col);
+    tris.add(bx, a, 0, col), tris.add(bx + bw, b, 0, col), tris.add(bx, b, 0, col);
+  }
+  tris.draw(GL_TRIANGLES);
+  Image img;
+  img.width = W, img.height = H;
+  img.rgba = gl_->end();
+  const int fs = static_cast<int>(std::lround(20 * s));
+  font_->draw(img, left, 50 * s, fmt::format("{} over {} and {}", metric, xa, ya),
+              static_cast<int>(30 * s), pal.text);
+  font_->draw(img, left, 84 * s, "mean of each grid point", fs, pal.muted);
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    if (xs.size() <= 12 || i % ((xs.size() + 11) / 12) == 0)
+      font_->draw(img, left + cw * (static_cast<double>(i) + 0.5), H - bottom + 30 * s,
+                  tick_label(xs[i]), fs, pal.text, Align::Center);
+  for (std::size_t j = 0; j < ys.size(); ++j)
+    font_->draw(img, left - 12 * s, H - bottom - ch * (static_cast<double>(j) + 0.5) + 7 * s,
+                tick_label(ys[j]), fs, pal.text, Align::Right);
+  font_->draw(img, (left + W - right) / 2, H - bottom + 70 * s, xa, fs, pal.text, Align::Center);
+  font_->draw(img, left - 100 * s, (top + H - bottom) / 2, ya, fs, pal.text, Align::Center, true);
+  font_->draw(img, bx + bw + 10 * s, top + 8 * s, fmt::format("{:.4g}", hi), fs, pal.text);
+  font_->draw(img, bx + bw + 10 * s, H - bottom, fmt::format("{:.4g}", lo), fs, pal.text);
+  return img;
+}
+
+std::vector<std::string> Renderer::render_all(const RunData& r, const std::string& out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw RenderError(fmt::format("{}: cannot create folder: {}", out_dir, ec.message()));
+  std::vector<std::string> out;
+  auto save = [&](const std::string& name, const Image& img) {
+    const std::string p = (std::filesystem::path(out_dir) / name).string();
+    write_png(p, img);
+    out.push_back(p);
+  };
+  save("top.png", top_view(r));
+  if (r.world.dimensions == 3 || opt_.view3d_for_2d) save("view3d.png", perspective_view(r));
+  save("charts.png", charts(r));
+  return out;
+}
+
+}  // namespace levysim
