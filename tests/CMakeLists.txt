@@ -4,7 +4,7 @@ include(GoogleTest)
 # The unit tests need every layer (tools/test builds them in full; the reduced builds are
 # checked by tests/reduced_build.sh).
 if(NOT LEVYSIM_PHYSICS OR NOT LEVYSIM_RENDER)
-  message(STATUS "levysim: unit tests need LEVYSIM_PHYSICS and LEVYSIM_RENDER; only the CLI checks are built")
+  message(STATUS "levysim: the tests need LEVYSIM_PHYSICS and LEVYSIM_RENDER; tests/reduced_build.sh checks this build")
   return()
 endif()
 add_executable(levysim_tests
@@ -67,6 +67,6 @@ find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE LEVYSIM_CXX_FILES CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp
-    ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
+    ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/python/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${LEVYSIM_CXX_FILES})
 endif()

@@ -79,6 +79,19 @@ TEST(AgentRegistry, TheIdealizedDriftIsTheAgentsOwnAndSeeded) {
   EXPECT_NEAR((m.believed - v * s.t * d).norm(), 0.0, 1e-12);
 }
 
+TEST(AgentRegistry, AVehicleDoesNotTakeTheIdealizedDrift) {
+  // Before the drift moved into KinematicAgent, this world crashed the trial; now it is
+  // refused at its key (a vehicle drifts through the wind and its navigation).
+  try {
+    load_world(world_path("quadrotor_two_clusters"), {"search.drift.velocity=[0.5,0]"});
+    FAIL() << "a quadrotor world with search.drift loaded";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("search.drift: applies to the idealized searcher"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(DataDir, FoundBesideTheExecutableAndOverriddenByTheEnvironment) {
   const fs::path root = fs::temp_directory_path() / "levysim_data_dir_test";
   fs::remove_all(root);
@@ -121,8 +134,8 @@ TEST(Log, TheFileTakesEveryLevelAndStderrOnlyItsOwn) {
   set_log_level(LogLevel::Info);
   EXPECT_EQ(err, "careful 3\n[rank 4] broken 5\n");
   const std::string file = slurp(p);
-  for (const char* line : {"debug   detail 1", "info    progress 2", "warning careful 3",
-                           "error   [rank 4] broken 5"})
+  for (const char* line :
+       {"debug   detail 1", "info    progress 2", "warning careful 3", "error   [rank 4] broken 5"})
     EXPECT_NE(file.find(line), std::string::npos) << line << " in\n" << file;
   EXPECT_EQ(file.find("after close"), std::string::npos);
   // A UTC timestamp leads each line.
@@ -135,6 +148,13 @@ TEST(Log, TheFileTakesEveryLevelAndStderrOnlyItsOwn) {
   const std::string both = slurp(p);
   EXPECT_NE(both.find("detail 1"), std::string::npos);
   EXPECT_NE(both.find("again"), std::string::npos);
+  // Errors that end a command are shown even with stderr's diagnostics off.
+  set_log_level(LogLevel::Off);
+  testing::internal::CaptureStderr();
+  log_warn("hidden");
+  log_error("shown");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "shown\n");
+  set_log_level(LogLevel::Info);
   EXPECT_THROW(parse_log_level("loud"), std::invalid_argument);
   EXPECT_EQ(parse_log_level("off"), LogLevel::Off);
   // Under a plain file, no folder can be made for it.

@@ -44,7 +44,11 @@ sed 's/^name: .*/name: elsewhere/' "$p/share/levysim/worlds/quadrotor_two_cluste
 "$p/bin/levysim" validate world.yaml >/dev/null || fail "a preset from the installed data"
 
 echo "-- examples/cpp against the installed package" >&2
-cmake -S "$src/examples/cpp" -B "$work/example" -DCMAKE_PREFIX_PATH="$p" >/dev/null
+# Configured as on a machine without Bullet, OSMesa, SQLite or MPI development files: the
+# package asks only for what the requested components link.
+PKG_CONFIG_LIBDIR=/nonexistent cmake -S "$src/examples/cpp" -B "$work/example" \
+  -DCMAKE_PREFIX_PATH="$p" -DCMAKE_DISABLE_FIND_PACKAGE_SQLite3=TRUE \
+  -DCMAKE_DISABLE_FIND_PACKAGE_MPI=TRUE -DCMAKE_DISABLE_FIND_PACKAGE_PNG=TRUE >/dev/null
 cmake --build "$work/example" >/dev/null
 out=$("$work/example/levysim_example")
 echo "$out" | grep -q "paper_two_clusters (seed 1, 2D, levy 2): completed" || fail "example: $out"
@@ -52,6 +56,13 @@ echo "$out" | grep -q "paper_two_clusters (seed 1, 2D, levy 2): completed" || fa
 if ldd "$work/example/levysim_example" | grep -qi -e bullet -e osmesa -e sqlite -e mpi; then
   fail "the example (core + io) pulls in Bullet, GL, SQLite or MPI"
 fi
+# A component whose dependency is missing fails softly, saying which package to install.
+mkdir "$work/needs_physics"
+printf 'cmake_minimum_required(VERSION 3.25)\nproject(p CXX)\nfind_package(levysim COMPONENTS physics)\nif(levysim_FOUND)\n  message(FATAL_ERROR "found without Bullet")\nendif()\n' \
+  >"$work/needs_physics/CMakeLists.txt"
+PKG_CONFIG_LIBDIR=/nonexistent cmake -S "$work/needs_physics" -B "$work/needs_physics/b" \
+  -DCMAKE_PREFIX_PATH="$p" >"$work/needs_physics.log" 2>&1 || fail "find_package(levysim COMPONENTS physics) without Bullet: $(tail -5 "$work/needs_physics.log")"
+grep -q "libbullet-dev" "$work/needs_physics.log" || fail "no word on the missing Bullet: $(cat "$work/needs_physics.log")"
 # The same trial as the CLI's: the example prints the CLI's summary lines.
 "$p/bin/levysim" run -q --out cli_run --logs summary
 "$p/bin/levysim" table cli_run | tail -1 | grep -q completed || fail "table"
@@ -65,10 +76,12 @@ depends=$(dpkg-deb -f "$deb" Depends)
 for d in libbullet libosmesa6 libyaml-cpp libsqlite3 libpng16 libfreetype6 fonts-dejavu-core; do
   echo "$depends" | grep -q "$d" || fail "Depends lacks $d: $depends"
 done
-# Every dependency is a package Debian has (and this machine, which built it, holds).
+# Every dependency is a package Debian has (this machine, which built it, holds it or a
+# package that provides it: libspdlog1.10 provides libspdlog1.10-fmt9).
+installed=$(dpkg-query -W -f='${db:Status-Abbrev} ${Package} ${Provides}\n' | awk '$1 == "ii"')
 for d in $(echo "$depends" | tr ',' '\n' | sed 's/(.*//; s/ //g'); do
-  dpkg-query -W -f='${Status}' "$d" 2>/dev/null | grep -q "install ok installed" ||
-    fail "dependency $d is not an installed Debian package"
+  echo "$installed" | tr ', ' '\n\n' | grep -qx "$d" ||
+    fail "dependency $d is neither an installed Debian package nor provided by one"
 done
 contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
 for f in ./usr/bin/levysim ./usr/lib/levysim/levysim_render.so \

@@ -234,7 +234,8 @@ class RunCommand final : public Command {
         ->add_option("--logs", run.logs,
                      "full: summary.json and CSV logs; summary: summary.json only")
         ->check(CLI::IsMember({"full", "summary"}));
-    run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing on success");
+    run_cmd->add_flag("--quiet,-q", run.quiet,
+                      "Print only warnings and errors (a vehicle failure is a warning)");
     run_cmd->add_flag("--force", run.force, "Overwrite an existing run in the output folder");
     run_cmd->add_flag("--render", run.render,
                       "Render the run to PNG at the end (see levysim render)");

@@ -85,7 +85,7 @@ int cmd_sweep(const SweepArgs& a) {
     const double el = std::chrono::duration<double>(now - t0).count();
     const double rate = el > 0 ? static_cast<double>(done - first_done) / el : 0;
     const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
-    if (tty && !a.quiet && log_level() <= LogLevel::Info) {
+    if (tty && !a.quiet && log_console_level() <= LogLevel::Info) {
       // A terminal gets a bar redrawn in place (not a log line).
       const int w = 30, fill = static_cast<int>(w * done / std::max<std::int64_t>(1, total));
       fmt::print(stderr, "\r[{}{}] {}/{} trials, {:.1f}/s, ETA {:.0f} s   ", std::string(fill, '#'),
@@ -193,7 +193,8 @@ class SweepCommand final : public Command {
     sweep_cmd->add_flag("--resume", sweep.resume,
                         "Continue a sweep: skip the trials already in sweep.db");
     sweep_cmd->add_flag("--force", sweep.force, "Start over in a folder that holds a sweep");
-    sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "No progress or summary");
+    sweep_cmd->add_flag("--quiet,-q", sweep.quiet,
+                        "No progress or summary: only warnings and errors");
     sweep_cmd->add_option(
         "--baseline", sweep.baseline,
         "A previous summary.csv: exit 1 if efficiency, rewards or time got significantly worse");

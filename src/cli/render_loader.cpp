@@ -28,29 +28,38 @@ RenderPlugin* load() {
   throw std::invalid_argument(
       "rendering is not available: this levysim was built with LEVYSIM_RENDER=OFF");
 #else
-  std::string tried;
+  std::string tried, problems;
   for (const fs::path& p : candidates()) {
     std::error_code ec;
     if (!fs::exists(p, ec)) {
       tried += (tried.empty() ? "" : ", ") + p.lexically_normal().string();
       continue;
     }
+    // A module that fails here is reported, and the next place is tried.
     void* h = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!h)
-      throw std::invalid_argument(
-          fmt::format("rendering is not available: cannot load {}: {}", p.string(), ::dlerror()));
+    if (!h) {
+      problems += fmt::format("; {}: {}", p.string(), ::dlerror());
+      continue;
+    }
     auto* entry = reinterpret_cast<RenderPluginEntryFn>(::dlsym(h, "levysim_render_plugin_v1"));
-    if (!entry)
-      throw std::invalid_argument(
-          fmt::format("rendering is not available: {} is not a levysim render module", p.string()));
+    if (!entry) {
+      problems += fmt::format("; {}: not a levysim render module", p.string());
+      ::dlclose(h);
+      continue;
+    }
     const RenderPluginEntry e = entry();
-    if (version_string() != e.version)
-      throw std::invalid_argument(fmt::format(
-          "rendering is not available: {} is from levysim {}, this binary is levysim {}; "
-          "reinstall them together",
-          p.string(), e.version, version_string()));
+    if (version_string() != e.version) {
+      problems += fmt::format("; {} is from levysim {}, this binary is levysim {}", p.string(),
+                              e.version, version_string());
+      ::dlclose(h);
+      continue;
+    }
     return e.plugin;  // the module stays loaded for the life of the process
   }
+  if (!problems.empty())
+    throw std::invalid_argument(fmt::format(
+        "rendering is not available{}; reinstall levysim and its render module together",
+        problems));
   throw std::invalid_argument(fmt::format(
       "rendering is not available: the render module is not installed (looked for {})", tried));
 #endif

@@ -195,6 +195,11 @@ std::vector<Problem> validate(World& w) {
     if (w.navigation.source != NavSource::GroundTruth)
       c.fail("navigation.source",
              "applies to the quadrotor; the idealized searcher knows nothing but drifts");
+  } else if (w.search.drift_velocity != Vec3::Zero() || w.search.drift_noise != 0) {
+    // The flown vehicle drifts through the wind and its navigation, never by decree.
+    c.fail("search.drift",
+           "applies to the idealized searcher; a vehicle drifts with the wind (wind.*) "
+           "under navigation.source");
   }
   c.finite("search.drift.velocity",
            w.search.drift_velocity.x() + w.search.drift_velocity.y() + w.search.drift_velocity.z());

@@ -93,6 +93,10 @@ void set_log_level(LogLevel level) {
   l.lowest = l.file ? LogLevel::Debug : level;
 }
 
+LogLevel log_console_level() {
+  return the().level.load(std::memory_order_relaxed);
+}
+
 LogLevel log_level() {
   return the().lowest.load(std::memory_order_relaxed);
 }
@@ -132,10 +136,13 @@ void close_log_file() {
 
 void log_message(LogLevel level, std::string_view message) {
   Logger& l = the();
-  if (level == LogLevel::Off || level < l.lowest.load(std::memory_order_relaxed)) return;
+  if (level == LogLevel::Off ||
+      (level < l.lowest.load(std::memory_order_relaxed) && level != LogLevel::Error))
+    return;
   const std::lock_guard lock(l.m);
-  // Each sink filters on its own level: stderr at the user's, the file at debug.
-  l.console->set_level(to_spd(l.level.load()));
+  // Each sink filters on its own level: stderr at the user's (errors always: a command
+  // never fails without saying why), the file at debug.
+  l.console->set_level(to_spd(std::min(l.level.load(), LogLevel::Error)));
   l.logger.log(to_spd(level), message);
   if (l.file) l.file->flush();  // a crash or kill leaves the log up to its last line
 }

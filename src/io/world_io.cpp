@@ -681,8 +681,9 @@ void set_data_dir(const std::string& dir) {
 
 std::string set_data_dir_from_executable(const std::string& exe_dir) {
   namespace fs = std::filesystem;
+  // A build tree first: its binary must never pick up an installed levysim beside it.
   for (const fs::path& d :
-       {fs::path(exe_dir) / LEVYSIM_DATA_REL, fs::path(exe_dir) / "share/levysim"}) {
+       {fs::path(exe_dir) / "share/levysim", fs::path(exe_dir) / LEVYSIM_DATA_REL}) {
     std::error_code ec;
     if (fs::is_directory(d / "worlds", ec)) {
       const std::string found = d.lexically_normal().string();

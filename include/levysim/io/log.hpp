@@ -26,6 +26,8 @@ const char* to_string(LogLevel level);
 void set_log_level(LogLevel level);
 /// The lowest level any destination takes now (lines below it are not even formatted).
 LogLevel log_level();
+/// What stderr shows (set_log_level's). Errors that end a command show even under Off.
+LogLevel log_console_level();
 /// Under MPI: every line names this rank (negative: none, the default).
 void set_log_rank(int rank);
 /// Also writes each line, debug included, to `path` (truncated first unless `append`;

@@ -42,8 +42,8 @@ World load_world_text(const std::string& text, const std::string& source,
 /// them equal). Set it once, before loading worlds.
 std::string data_dir();
 void set_data_dir(const std::string& dir);
-/// Finds the data folder relative to an executable's folder: `LEVYSIM_DATA_REL` from it
-/// (installed: <prefix>/bin/../share/levysim), else share/levysim in it (a build tree).
+/// Finds the data folder relative to an executable's folder: share/levysim in it (a build
+/// tree), else `LEVYSIM_DATA_REL` from it (installed: <prefix>/bin/../share/levysim).
 /// Sets and returns it; empty when neither holds worlds/.
 std::string set_data_dir_from_executable(const std::string& exe_dir);
 
