@@ -152,6 +152,38 @@ if(LEVYSIM_RENDER)
   target_compile_definitions(levysim_cli PRIVATE LEVYSIM_HAVE_RENDER)
   add_dependencies(levysim_cli levysim_render_module)
 endif()
+# The Python extension levysim._levysim (pip install . builds it through setup.py; the
+# package itself is python/levysim/). Debian's own interpreter, whatever is first on PATH.
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+if(Python_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(LEVYSIM_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND LEVYSIM_PHYSICS AND LEVYSIM_RENDER)
+  set(LEVYSIM_PYTHON_DEFAULT ON)
+endif()
+option(LEVYSIM_PYTHON "Build the Python extension (needs pybind11-dev, python3-dev)" ${LEVYSIM_PYTHON_DEFAULT})
+if(LEVYSIM_PYTHON)
+  if(NOT LEVYSIM_PHYSICS OR NOT LEVYSIM_RENDER)
+    message(FATAL_ERROR "LEVYSIM_PYTHON needs LEVYSIM_PHYSICS and LEVYSIM_RENDER")
+  endif()
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  # NO_EXTRAS: no LTO (its link-time notes would break the warning-clean build).
+  pybind11_add_module(levysim_python MODULE NO_EXTRAS python/src/module.cpp)
+  set_target_properties(levysim_python PROPERTIES OUTPUT_NAME _levysim
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/levysim)
+  target_include_directories(levysim_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(levysim_python PRIVATE levysim_sweep levysim_physics levysim_render
+    levysim_io levysim_core SQLite::SQLite3)
+  target_compile_options(levysim_python PRIVATE ${LEVYSIM_WARNINGS})
+  message(STATUS "levysim: Python extension for ${Python_EXECUTABLE}")
+endif()
+
 # A build tree looks like an installed tree to the binary: share/levysim/worlds.
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/levysim)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/worlds ${PROJECT_BINARY_DIR}/share/levysim/worlds SYMBOLIC)
@@ -245,6 +277,6 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # dpkg-shlibdeps sees the binary and the render module; the font is data, not a library.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libpng-dev, libfreetype-dev, openmpi-bin")
+  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libspdlog-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libpng-dev, libfreetype-dev, openmpi-bin")
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://example.invalid/levysim")
 include(CPack)

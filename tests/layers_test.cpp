@@ -8,8 +8,10 @@
 
 #include "levysim/core/agent.hpp"
 #include "levysim/core/agent_kinematic.hpp"
+#include "levysim/core/search.hpp"
 #include "levysim/core/trial.hpp"
 #include "levysim/io/log.hpp"
+#include "levysim/io/output.hpp"
 #include "levysim/io/world_io.hpp"
 #include "levysim/physics/agent_quadrotor.hpp"
 
@@ -160,6 +162,42 @@ TEST(Log, TheFileTakesEveryLevelAndStderrOnlyItsOwn) {
   // Under a plain file, no folder can be made for it.
   EXPECT_THROW(open_log_file((p / "x.log").string()), std::runtime_error);
   fs::remove(p);
+}
+
+}  // namespace
+}  // namespace levysim
+
+namespace levysim {
+namespace {
+
+TEST(OutsidePolicy, DrawingAsTheBuiltInReproducesTheRunAndBadFlightsAreRefused) {
+  const World w = load_world(world_path("paper_two_clusters"), {"stop.max_flights=300"});
+  const TrialResult base = run_trial(w, 5);
+  SearchPolicy same(w);
+  TrialOptions o;
+  o.policy = [&](const Vec3& p, Rng& rng) { return same.next_flight(p, rng); };
+  const TrialResult mine = run_trial(w, 5, o);
+  EXPECT_EQ(log_csv(w, mine, "flights"), log_csv(w, base, "flights"));
+  EXPECT_EQ(log_csv(w, mine, "events"), log_csv(w, base, "events"));
+  EXPECT_EQ(mine.time, base.time);
+  o.policy = [](const Vec3&, Rng&) { return FlightPlan{Vec3(1, 1, 0), 5.0}; };
+  EXPECT_THROW(run_trial(w, 5, o), std::invalid_argument);
+  o.policy = [](const Vec3&, Rng&) { return FlightPlan{Vec3(0.6, 0, 0.8), 5.0}; };
+  EXPECT_THROW(run_trial(w, 5, o), std::invalid_argument);  // z in a 2D world
+  o.policy = [](const Vec3&, Rng&) { return FlightPlan{Vec3(1, 0, 0), 0.0}; };
+  EXPECT_THROW(run_trial(w, 5, o), std::invalid_argument);
+}
+
+TEST(LogCsv, IsExactlyWhatTheRunFolderHolds) {
+  const World w = load_world(world_path("quadrotor_two_clusters"), {"stop.max_time=60"});
+  const TrialResult r = run_trial(w, 2);
+  const fs::path dir = fs::temp_directory_path() / "levysim_log_csv_test";
+  fs::remove_all(dir);
+  write_run(dir.string(), w, r, true);
+  for (const char* log : {"trajectory", "flights", "events", "rewards"})
+    EXPECT_EQ(log_csv(w, r, log), slurp(dir / (std::string(log) + ".csv"))) << log;
+  EXPECT_THROW(log_csv(w, r, "summary"), std::invalid_argument);
+  fs::remove_all(dir);
 }
 
 }  // namespace

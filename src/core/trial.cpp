@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "levysim/core/agent.hpp"
 #include "levysim/core/search.hpp"
@@ -131,7 +134,7 @@ class Trial {
       stop(Status::MaxFlights);
       return;
     }
-    const FlightPlan plan = policy_.next_flight(s_.p, rng_);
+    const FlightPlan plan = opt_.policy ? outside_flight() : policy_.next_flight(s_.p, rng_);
     FlightRecord rec{r_.flights, s_.t, s_.p, plan.length, 0.0, LegEnd::Completed};
     ++r_.flights;
     const double t0 = s_.t;
@@ -160,6 +163,23 @@ class Trial {
       sight(m.hit.id);
       collect_from(m.hit.id);
     }
+  }
+
+  // A flight from TrialOptions::policy, checked: a bad one would silently bend the model.
+  FlightPlan outside_flight() {
+    const FlightPlan f = opt_.policy(s_.p, rng_);
+    const double n = f.direction.norm();
+    if (!f.direction.allFinite() || !(std::abs(n - 1.0) <= 1e-9))
+      throw std::invalid_argument(fmt::format(
+          "policy: flight {}: the direction must be a unit vector, got |d| = {}", r_.flights, n));
+    if (w_.dimensions == 2 && f.direction.z() != 0.0)
+      throw std::invalid_argument(
+          fmt::format("policy: flight {}: a 2D world needs z = 0 in the direction, got {}",
+                      r_.flights, f.direction.z()));
+    if (!(f.length > 0))
+      throw std::invalid_argument(fmt::format(
+          "policy: flight {}: the length must be > 0 (or inf), got {}", r_.flights, f.length));
+    return f;
   }
 
   // Goes to reward id until it is within `radius` of it. False if the time ran out or the

@@ -104,7 +104,8 @@ void xyz(Buf& b, const Vec3& p) {
 
 // The logs stream to their file in blocks of about 1 MB, so a long run's CSV never
 // needs a second copy in memory.
-void spill(Buf& b, AtomicFile& f, std::size_t at = std::size_t{1} << 20) {
+template <class Out>
+void spill(Buf& b, Out& f, std::size_t at = std::size_t{1} << 20) {
   if (b.size() < at) return;
   f.write(std::string_view(b.data(), b.size()));
   b.clear();
@@ -116,8 +117,15 @@ const char* trajectory_header(bool vehicle) {
                  : "t,x,y,z,mode\n";
 }
 
+// Each log's rows go to an AtomicFile (run folders) or a StringOut (log_csv).
+struct StringOut {
+  std::string text;
+  void write(std::string_view v) { text.append(v); }
+};
+
+template <class Out>
 void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const VehicleSample> vehicle,
-                     bool with_vehicle, AtomicFile& out) {
+                     bool with_vehicle, Out& out) {
   Buf b;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& v = rows[i];
@@ -148,7 +156,8 @@ constexpr const char* kFlightsHeader =
     "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
     "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz\n";
 
-void flight_rows(std::span<const FlightRecord> rows, AtomicFile& out) {
+template <class Out>
+void flight_rows(std::span<const FlightRecord> rows, Out& out) {
   Buf b;
   for (const auto& f : rows) {
     fmt::format_to(std::back_inserter(b), "{},", f.index);
@@ -171,7 +180,8 @@ void flight_rows(std::span<const FlightRecord> rows, AtomicFile& out) {
 
 constexpr const char* kEventsHeader = "t,kind,reward,cluster,x,y,z\n";
 
-void event_rows(std::span<const Event> rows, AtomicFile& out) {
+template <class Out>
+void event_rows(std::span<const Event> rows, Out& out) {
   Buf b;
   for (const auto& e : rows) {
     num(b, e.t);
@@ -187,7 +197,8 @@ void event_rows(std::span<const Event> rows, AtomicFile& out) {
   spill(b, out, 0);
 }
 
-void rewards_csv(const TrialResult& r, AtomicFile& out) {
+template <class Out>
+void rewards_csv(const TrialResult& r, Out& out) {
   Buf b;
   fmt::format_to(std::back_inserter(b), "index,cluster,x,y,z,collected_time\n");
   for (std::size_t i = 0; i < r.rewards.size(); ++i) {
@@ -326,6 +337,27 @@ void write_run(const std::string& dir, const World& w, const TrialResult& r, boo
   }
   make_folder(dir);
   write_file_atomic((fs::path(dir) / "summary.json").string(), summary_json(w, r).dump(2) + "\n");
+}
+
+std::string log_csv(const World& w, const TrialResult& r, std::string_view log) {
+  StringOut out;
+  if (log == "trajectory") {
+    const bool vehicle = w.agent.type == AgentType::Quadrotor;
+    out.write(trajectory_header(vehicle));
+    trajectory_rows(std::span<const TrajectoryPoint>(r.trajectory), r.vehicle_log, vehicle, out);
+  } else if (log == "flights") {
+    out.write(kFlightsHeader);
+    flight_rows(std::span<const FlightRecord>(r.flights_log), out);
+  } else if (log == "events") {
+    out.write(kEventsHeader);
+    event_rows(std::span<const Event>(r.events), out);
+  } else if (log == "rewards") {
+    rewards_csv(r, out);
+  } else {
+    throw std::invalid_argument(
+        fmt::format("log_csv: '{}' is not a log (trajectory, flights, events or rewards)", log));
+  }
+  return std::move(out.text);
 }
 
 std::string format_summary(const World& w, const TrialResult& r) {

@@ -5,9 +5,12 @@
 /// picked uniformly, collect it, look again) until the stop rule.
 
 #include <atomic>
+#include <functional>
 #include <span>
 
 #include "levysim/core/metrics.hpp"
+#include "levysim/core/rng.hpp"
+#include "levysim/core/search.hpp"
 #include "levysim/core/world.hpp"
 
 namespace levysim {
@@ -41,6 +44,13 @@ struct TrialOptions {
   std::size_t max_log_rows = kMaxLogRows;
   /// With full logs: where the logs go as the trial runs (null: all kept in the result).
   LogSink* log_sink = nullptr;
+  /// Mode A's flights from outside levysim (a Python policy, say), in place of the
+  /// world's search.policy: called with the searcher's position (m) and the trial's own
+  /// Search stream (the one Mode B's picks also draw from), so it is as reproducible as a
+  /// built-in policy. It must return a unit direction (|d| within 1e-9 of 1, z = 0 in 2D)
+  /// and a length > 0 (m, may be +inf); anything else ends the trial with
+  /// std::invalid_argument. Detection, Mode B, walls and metrics stay levysim's.
+  std::function<FlightPlan(const Vec3& position, Rng& rng)> policy = nullptr;
 };
 
 /// Runs one trial of a validated world. Deterministic: the same world and seed give the

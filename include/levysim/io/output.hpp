@@ -67,6 +67,11 @@ class RunWriter final : public LogSink {
 void write_run(const std::string& dir, const World& world, const TrialResult& result,
                bool full_logs);
 
+/// The text of one of a run's CSV logs ("trajectory", "flights", "events" or "rewards"),
+/// exactly as write_run writes that file (the result must hold full logs, all in memory:
+/// no LogSink). Throws std::invalid_argument for another name.
+std::string log_csv(const World& world, const TrialResult& result, std::string_view log);
+
 /// A short human summary: per cluster, arrival time and distance; totals.
 std::string format_summary(const World& world, const TrialResult& result);
 

@@ -1,0 +1,286 @@
+"""The Python package against the CLI of the same build: same world and seed, same
+results (summary fields, files byte for byte), DataFrame dtypes, errors, policies that
+reproduce the built-in ones exactly, and interrupts."""
+
+import json
+import math
+import os
+import signal
+import threading
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import levysim
+
+LOGS = ["trajectory", "flights", "events", "rewards"]
+
+
+def without_timing(summary):
+    # The timing fields: wall_time, and the quadrotor's real_time_factor (time / wall_time).
+    s = dict(summary)
+    s.pop("wall_time")
+    s.pop("real_time_factor", None)
+    return s
+
+
+def test_version_is_the_clis(cli):
+    assert cli("--version").stdout.strip() == f"levysim {levysim.__version__}"
+
+
+def test_load_world_from_path_dict_and_overrides(worlds):
+    w = levysim.load_world(worlds / "paper_two_clusters.yaml",
+                           {"search.mu": 1.5, "rewards.clusters[1].count": 200})
+    d = w.to_dict()
+    assert d["search"]["mu"] == 1.5 and d["rewards"]["clusters"][1]["count"] == 200
+    # to_dict round-trips: the dict loads to the same world.
+    again = levysim.load_world(d)
+    assert again.to_dict() == d
+    assert (w.name, w.seed, w.dimensions) == ("paper_two_clusters", 1, 2)
+    # numpy scalars and arrays are accepted as override values.
+    w2 = levysim.load_world(worlds / "paper_two_clusters.yaml",
+                            {"search.mu": np.float64(2.5), "start": np.array([0.0, 0.0])})
+    assert w2.to_dict()["search"]["mu"] == 2.5 and w2.to_dict()["start"] == [0, 0]
+
+
+def test_bad_input_raises_world_error_with_the_clis_message(cli, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nsearch:\n  mu: 0.5\n")
+    with pytest.raises(levysim.WorldError) as e:
+        levysim.load_world(bad)
+    assert isinstance(e.value, ValueError)
+    out = cli("validate", bad, check=False)
+    assert out.returncode == 2
+    assert str(e.value) == out.stderr.strip()
+    with pytest.raises(levysim.WorldError, match="search.muu: unknown key; did you mean 'mu'"):
+        levysim.load_world(bad, {"search.muu": 2})
+    with pytest.raises(levysim.WorldError, match=r"<dict>:\d+:\d+: search.mu: must be in"):
+        levysim.load_world({"search": {"mu": 7}})
+    with pytest.raises(TypeError):
+        levysim.load_world(42)
+
+
+def test_validate_gives_the_derived_quantities(cli, worlds):
+    v = levysim.validate(worlds / "paper_two_clusters.yaml")
+    text = cli("validate", worlds / "paper_two_clusters.yaml").stdout
+    assert f"lambda/r_d {v['lambda_over_rd']:.4g}" in text
+    assert v["rewards"] == 1500 and len(v["clusters"]) == 2
+    assert v["mean_flight"] > v["min_flight"]
+
+
+@pytest.mark.parametrize("name,seed", [("paper_two_clusters", 3), ("viswanathan_nondestructive", 5),
+                                       ("paper_four_clusters_3d", 2),
+                                       ("quadrotor_two_clusters", 1)])
+def test_run_equals_the_cli_byte_for_byte(cli, worlds, tmp_path, name, seed):
+    sets = {"stop.max_time": 400.0} if name.startswith("quadrotor") else {"stop.max_flights": 400}
+    w = levysim.load_world(worlds / f"{name}.yaml", sets)
+    r = levysim.run(w, seed=seed)
+    args = [f"--set={k}={v}" for k, v in sets.items()]
+    cli("run", worlds / f"{name}.yaml", "--seed", seed, "--out", tmp_path / "cli", "-q", *args)
+    r.save(tmp_path / "py")
+    for log in LOGS:
+        assert (tmp_path / "py" / f"{log}.csv").read_bytes() == \
+            (tmp_path / "cli" / f"{log}.csv").read_bytes(), log
+    on_disk = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert without_timing(r.summary) == without_timing(on_disk)
+    assert r.summary == json.loads((tmp_path / "py" / "summary.json").read_text())
+    # The DataFrames hold exactly what the files hold.
+    for log in LOGS:
+        frame = getattr(r, log)
+        disk = pd.read_csv(tmp_path / "cli" / f"{log}.csv", keep_default_na=False,
+                           na_values=[""], float_precision="round_trip")
+        assert list(frame.columns) == list(disk.columns)
+        for c in frame.columns:
+            a, b = frame[c], disk[c]
+            if isinstance(a.dtype, pd.CategoricalDtype):
+                assert list(a.astype(str)) == list(b.astype(str)), (log, c)
+            else:
+                np.testing.assert_array_equal(a.astype("float64").to_numpy(),
+                                              b.astype("float64").to_numpy(), err_msg=f"{log}.{c}")
+
+
+def test_dataframe_dtypes(worlds):
+    r = levysim.run(levysim.load_world(worlds / "paper_two_clusters.yaml",
+                                       {"stop.max_flights": 100}))
+    assert r.trajectory["mode"].dtype == pd.CategoricalDtype(["forage", "collect"])
+    assert r.flights["index"].dtype == np.int64
+    assert isinstance(r.flights["end"].dtype, pd.CategoricalDtype)
+    assert r.events["reward"].dtype == pd.Int64Dtype()
+    assert r.events["kind"].dtype.categories[0] == "detect"
+    # The End event has no reward: NA, not a sentinel.
+    assert r.events["reward"].isna().iloc[-1]
+    assert r.rewards["cluster"].dtype == pd.Int64Dtype()
+    # Rewards never collected: NaN.
+    assert r.rewards["collected_time"].isna().sum() == \
+        r.summary["rewards_total"] - r.summary["rewards_collected"]
+    lean = levysim.run(levysim.load_world(worlds / "paper_two_clusters.yaml"), logs="summary")
+    with pytest.raises(ValueError, match="summary logs only"):
+        lean.trajectory
+
+
+def test_render_writes_the_clis_pngs(cli, worlds, tmp_path):
+    w = levysim.load_world(worlds / "paper_single_cluster.yaml", {"stop.max_time": 600.0})
+    r = levysim.run(w)
+    r.save(tmp_path / "run")
+    paths = r.render(tmp_path / "py", size=(640, 480), theme="dark")
+    cli("render", tmp_path / "run", "--out", tmp_path / "cli", "--size", "640x480",
+        "--theme", "dark")
+    assert sorted(os.path.basename(p) for p in paths) == ["charts.png", "top.png"]
+    for p in paths:
+        assert (tmp_path / "cli" / os.path.basename(p)).read_bytes() == open(p, "rb").read()
+    with pytest.raises(ValueError, match="theme"):
+        r.render(tmp_path / "x", theme="sepia")
+
+
+def test_sweep_equals_trials_csv_and_rows_rerun(cli, worlds, tmp_path):
+    path = worlds / "paper_single_cluster.yaml"
+    df = levysim.sweep(path, grid={"search.mu": [1.5, 2.5]}, trials=4, out=tmp_path / "py")
+    cli("sweep", path, "--grid", "search.mu=1.5,2.5", "--trials", 4, "--out", tmp_path / "cli",
+        "-q", "--no-charts")
+    assert (tmp_path / "py" / "trials.csv").read_bytes() == \
+        (tmp_path / "cli" / "trials.csv").read_bytes()
+    disk = pd.read_csv(tmp_path / "cli" / "trials.csv", float_precision="round_trip")
+    assert list(df.columns) == list(disk.columns) and len(df) == 8
+    assert df["seed"].dtype == np.uint64
+    assert df["flights"].dtype == pd.Int64Dtype()
+    np.testing.assert_array_equal(df["time"].to_numpy(), disk["time"].to_numpy())
+    # Any row is one levysim.run away.
+    row = df.iloc[5]
+    again = levysim.run(levysim.load_world(path, {"search.mu": float(row["search.mu"])}),
+                        seed=int(row["seed"]), logs="summary")
+    assert again.summary["time"] == row["time"]
+    # summarize gives summary.csv, number for number.
+    summary = pd.read_csv(tmp_path / "cli" / "summary.csv", float_precision="round_trip")
+    mine = levysim.summarize(df)
+    assert list(mine.columns) == list(summary.columns)
+    pd.testing.assert_frame_equal(mine.astype("float64"), summary.astype("float64"),
+                                  check_exact=True)
+    # Without out, the DataFrame is all that remains; the rows do not depend on threads.
+    df1 = levysim.sweep(path, grid={"search.mu": [1.5, 2.5]}, trials=4, threads=1)
+    pd.testing.assert_frame_equal(df1, df)
+    with pytest.raises(levysim.WorldError, match="search.mu"):
+        levysim.sweep(path, grid={"search.mu": [0.5]}, trials=1)
+    with pytest.raises(ValueError, match="trials"):
+        levysim.sweep(path, trials=0)
+
+
+def levy_like_builtin(world):
+    """The built-in Lévy policy, written from docs/model.md: length by inverse transform,
+    then a direction by rejection from the square (periodic arena: no redraw at walls)."""
+    s = world.to_dict()["search"]
+    mu, lmin, lmax = s["mu"], s["min_flight"], s["max_flight"]
+    a = lmin ** (1 - mu)
+    lmax = math.inf if lmax is None else lmax  # to_dict writes inf as null (JSON)
+    b = 0.0 if math.isinf(lmax) else lmax ** (1 - mu)
+    inv = 1.0 / (1.0 - mu)
+
+    def policy(position, rng):
+        x = a - rng.uniform() * (a - b)
+        length = 1.0 / x if inv == -1.0 else x ** inv
+        while True:
+            u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
+            q = u * u + v * v
+            if 1e-300 < q <= 1.0:
+                k = 1.0 / math.sqrt(q)
+                return np.array([u * k, v * k]), length
+
+    return policy
+
+
+@pytest.mark.parametrize("mu", [2.0, 1.6])
+def test_a_python_policy_drawing_as_the_builtin_reproduces_its_run(worlds, mu):
+    w = levysim.load_world(worlds / "viswanathan_nondestructive.yaml",
+                           {"search.mu": mu, "stop.max_flights": 3000})
+    builtin = levysim.run(w, seed=9)
+    mine = levysim.run(w, seed=9, policy=levy_like_builtin(w))
+    assert without_timing(mine.summary) == without_timing(builtin.summary)
+    pd.testing.assert_frame_equal(mine.flights, builtin.flights)
+    pd.testing.assert_frame_equal(mine.events, builtin.events)
+
+
+def test_a_ballistic_python_policy_reproduces_the_builtin(worlds):
+    w = levysim.load_world(worlds / "viswanathan_destructive.yaml",
+                           {"search.policy": "ballistic", "stop.max_flights": 500})
+    base = levysim.run(w, seed=4)
+
+    def ballistic(position, rng):
+        while True:
+            u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
+            q = u * u + v * v
+            if 1e-300 < q <= 1.0:
+                k = 1.0 / math.sqrt(q)
+                return np.array([u * k, v * k]), math.inf
+
+    mine = levysim.run(w, seed=4, policy=ballistic)
+    assert without_timing(mine.summary) == without_timing(base.summary)
+    pd.testing.assert_frame_equal(mine.trajectory, base.trajectory)
+
+
+def test_a_bad_policy_is_an_error_not_a_result(worlds):
+    w = levysim.load_world(worlds / "paper_two_clusters.yaml")
+    with pytest.raises(ValueError, match="unit vector"):
+        levysim.run(w, policy=lambda p, rng: (np.array([1.0, 1.0]), 5.0))
+    with pytest.raises(ValueError, match="length must be > 0"):
+        levysim.run(w, policy=lambda p, rng: (np.array([1.0, 0.0]), -1.0))
+    with pytest.raises(ValueError, match="length must be > 0"):
+        levysim.run(w, policy=lambda p, rng: (np.array([1.0, 0.0]), math.nan))
+
+    def broken(p, rng):
+        raise ZeroDivisionError("inside the policy")
+
+    with pytest.raises(ZeroDivisionError, match="inside the policy"):
+        levysim.run(w, policy=broken)
+    kept = []
+    levysim.run(levysim.load_world(w, {"stop.max_flights": 3}),
+                policy=lambda p, rng: (kept.append(rng), (np.array([0.0, -1.0]), 3.0))[1])
+    with pytest.raises(RuntimeError, match="finished trial"):
+        kept[0].uniform()
+
+
+def endless(worlds):
+    # A ballistic searcher in an empty periodic arena: only an interrupt ends it.
+    return levysim.load_world(worlds / "viswanathan_destructive.yaml",
+                              {"search.policy": "ballistic", "rewards.poisson.density": 0,
+                               "stop.max_time": 1e15, "stop.when": "max_time"})
+
+
+def interrupt_soon():
+    # SIGINT from another thread once the run is under way (no sleep in the test itself).
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_raises_keyboard_interrupt(worlds):
+    w = endless(worlds)
+    t = interrupt_soon()
+    with pytest.raises(KeyboardInterrupt):
+        levysim.run(w, logs="summary")
+    t.join()
+
+
+def test_ctrl_c_can_return_the_run_so_far(worlds):
+    w = endless(worlds)
+    t = interrupt_soon()
+    r = levysim.run(w, logs="summary", interrupt="return")
+    t.join()
+    assert r.status == "interrupted"
+    assert 0 < r.summary["time"] < 1e15
+
+
+def test_seed_and_option_checks(worlds):
+    w = levysim.load_world(worlds / "paper_two_clusters.yaml", {"stop.max_flights": 5})
+    assert levysim.run(w, seed=2**64 - 1).summary["seed"] == 2**64 - 1
+    with pytest.raises(ValueError, match="seed"):
+        levysim.run(w, seed=-1)
+    with pytest.raises(TypeError, match="seed"):
+        levysim.run(w, seed=1.5)
+    with pytest.raises(ValueError, match="logs"):
+        levysim.run(w, logs="some")
+
+
+def test_help_explains():
+    for f in (levysim.run, levysim.load_world, levysim.sweep, levysim.summarize,
+              levysim.validate):
+        assert f.__doc__ and len(f.__doc__) > 100, f.__name__
