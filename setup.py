@@ -3,7 +3,8 @@ CMake build (the same libraries as the CLI), the pure-Python API in python/levys
 copy of the shipped worlds as package data.
 
 LEVYSIM_CMAKE_BUILD_DIR reuses a configured build folder (tools/test passes its Release
-build, so only the extension is compiled); otherwise build/python is configured.
+build, so only the extension is compiled); otherwise build-python/ is configured. Either
+way the extension is built for the interpreter running pip (the one behind the venv).
 """
 
 import os
@@ -12,6 +13,7 @@ import re
 import shutil
 import subprocess
 import sys
+import sysconfig
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
@@ -36,21 +38,28 @@ class CopyWorlds(build_py):
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
-        build = pathlib.Path(os.environ.get("LEVYSIM_CMAKE_BUILD_DIR") or ROOT / "build" / "python")
+        build = pathlib.Path(os.environ.get("LEVYSIM_CMAKE_BUILD_DIR") or ROOT / "build-python")
         # The interpreter behind a venv: the one whose headers and ABI the module needs.
-        python = getattr(sys, "_base_executable", None) or sys.executable
-        if not (build / "CMakeCache.txt").exists():
-            subprocess.check_call(["cmake", "-S", str(ROOT), "-B", str(build),
-                                   "-DCMAKE_BUILD_TYPE=Release", "-DLEVYSIM_TESTS=OFF",
-                                   "-DLEVYSIM_PYTHON=ON", f"-DPython_EXECUTABLE={python}"])
+        python = os.path.realpath(getattr(sys, "_base_executable", None) or sys.executable)
+        cache = build / "CMakeCache.txt"
+        args = ["cmake", "-S", str(ROOT), "-B", str(build), "-DLEVYSIM_PYTHON=ON"]
+        if not cache.exists():
+            args += ["-DCMAKE_BUILD_TYPE=Release", "-DLEVYSIM_TESTS=OFF"]
+        # A build folder configured for another interpreter is pointed at this one (a
+        # module for the wrong ABI would only fail at import).
+        cached = re.search(r"^Python_EXECUTABLE:\w+=(.*)$",
+                           cache.read_text() if cache.exists() else "", re.M)
+        if not cached or os.path.realpath(cached.group(1)) != python:
+            args.append(f"-DPython_EXECUTABLE={python}")
+        subprocess.check_call(args)
         subprocess.check_call(["cmake", "--build", str(build), "--target", "levysim_python",
                                "-j", str(os.cpu_count() or 2)])
-        built = sorted((build / "python" / "levysim").glob("_levysim*.so"))
-        if not built:
-            raise RuntimeError(f"no _levysim module in {build}/python/levysim (LEVYSIM_PYTHON=OFF?)")
+        built = build / "python" / "levysim" / ("_levysim" + sysconfig.get_config_var("EXT_SUFFIX"))
+        if not built.exists():
+            raise RuntimeError(f"{built} was not built (is pybind11-dev installed?)")
         target = pathlib.Path(self.get_ext_fullpath(ext.name))
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(built[-1], target)
+        shutil.copyfile(built, target)
 
 
 setup(

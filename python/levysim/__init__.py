@@ -21,8 +21,11 @@ from __future__ import annotations
 import io as _io
 import json as _json
 import math as _math
+import numbers as _numbers
 import os as _os
 import pathlib as _pathlib
+import re as _re
+import shutil as _shutil
 import tempfile as _tempfile
 from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
@@ -33,6 +36,8 @@ from . import _levysim as _c
 
 __all__ = [
     "__version__",
+    "build_version",
+    "LogLimitError",
     "World",
     "WorldError",
     "Run",
@@ -45,8 +50,10 @@ __all__ = [
     "data_dir",
 ]
 
-#: The version of the C++ core this package was built from (as ``levysim --version``).
-__version__: str = _c.__version__
+#: The release (PEP 440), as the package metadata has it.
+__version__: str = _c.__version__.split(" ")[0]
+#: What ``levysim --version`` prints for the same build: the release and ``git describe``.
+build_version: str = _c.__version__
 
 WorldError = _c.WorldError
 WorldError.__doc__ = (
@@ -69,20 +76,71 @@ def data_dir() -> _pathlib.Path:
 _UINT64_MAX = 2**64 - 1
 _COUNTS = {"rewards_collected", "rewards_total", "visits", "flights"}
 
-# The categories of the logs' text columns, fixed so dtypes do not depend on the run.
-_MODES = ["forage", "collect"]
-_ENDS = ["completed", "detection", "boundary", "stopped", "failed"]
-_KINDS = [
-    "detect",
-    "mode_collect",
-    "approach",
-    "collect",
-    "visit",
-    "cluster_found",
-    "cluster_depleted",
-    "mode_forage",
-    "end",
-]
+# The categories of the logs' text columns, from the C++ names, fixed so that dtypes do not
+# depend on the run.
+_MODES = list(_c.MODES)
+_ENDS = list(_c.ENDS)
+_KINDS = list(_c.KINDS)
+
+
+class LogLimitError(RuntimeError):
+    """A run whose full logs reached their row limit (20 million) and stopped there, as the
+    CLI's exit 1: a partial result. ``e.run`` holds it; use ``logs="summary"`` for a run this
+    long."""
+
+    def __init__(self, message, run):
+        super().__init__(message)
+        self.run = run
+
+
+# YAML's flow syntax for values (what the CLI's --set takes): inf and nan as YAML writes
+# them, strings double-quoted (JSON's escapes are YAML's), numpy values as Python's.
+_PLAIN_KEY = _re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def _yaml_key(k) -> str:
+    if not isinstance(k, str) or not k:
+        raise TypeError(f"world keys are non-empty strings, got {k!r}")
+    return k if _PLAIN_KEY.match(k) else _json.dumps(k)
+
+
+def _yaml_value(v) -> str:
+    if isinstance(v, _np.ndarray):
+        v = v.tolist()
+    if isinstance(v, _np.generic):
+        v = v.item()
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, _numbers.Integral):
+        return str(int(v))
+    if isinstance(v, _numbers.Real):
+        v = float(v)
+        if _math.isnan(v):
+            return ".nan"
+        if _math.isinf(v):
+            return ".inf" if v > 0 else "-.inf"
+        return repr(v)
+    if isinstance(v, str):
+        return _json.dumps(v)
+    if isinstance(v, Mapping):
+        return "{" + ", ".join(f"{_yaml_key(k)}: {_yaml_value(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_yaml_value(x) for x in v) + "]"
+    raise TypeError(f"{v!r}: a world value is a number, string, boolean, list or dict")
+
+
+def _yaml_block(d: Mapping, indent: int = 0) -> list:
+    lines = []
+    for k, v in d.items():
+        key = " " * indent + _yaml_key(k) + ":"
+        if isinstance(v, Mapping) and v:
+            lines.append(key)
+            lines += _yaml_block(v, indent + 2)
+        else:
+            lines.append(f"{key} {_yaml_value(v)}")
+    return lines
 
 
 class World:
@@ -93,10 +151,8 @@ class World:
     same world back).
     """
 
-    def __init__(self, cxx, source: Union[str, dict], overrides: Sequence[str]):
+    def __init__(self, cxx):
         self._w = cxx
-        self._source = source  # a path, or the dict it was loaded from
-        self._overrides = list(overrides)
 
     @property
     def name(self) -> str:
@@ -118,7 +174,7 @@ class World:
         return f"<levysim.World {self.name!r}, {self.dimensions}D, seed {self.seed}>"
 
 
-def _override_strings(overrides: Optional[Mapping[str, Any]]) -> list:
+def _override_strings(overrides: Optional[Mapping[str, Any]], prefix: str = "") -> list:
     if overrides is None:
         return []
     if not isinstance(overrides, Mapping):
@@ -127,12 +183,15 @@ def _override_strings(overrides: Optional[Mapping[str, Any]]) -> list:
     for key, value in overrides.items():
         if not isinstance(key, str) or not key:
             raise TypeError(f"overrides: keys are key paths such as 'search.mu', got {key!r}")
-        if isinstance(value, _np.generic):
-            value = value.item()
-        if isinstance(value, _np.ndarray):
-            value = value.tolist()
-        # JSON is YAML's flow syntax: numbers, strings, booleans and lists as the CLI's --set.
-        out.append(f"{key}={_json.dumps(value)}")
+        path = prefix + key
+        if isinstance(value, Mapping):
+            # {"search": {"mu": 1.5}} sets search.mu only: a whole section given as a value
+            # would silently put every other key of it back to its default.
+            if not value:
+                raise ValueError(f"overrides: {path}: an empty dict sets nothing")
+            out += _override_strings(value, path + ".")
+        else:
+            out.append(f"{path}={_yaml_value(value)}")
     return out
 
 
@@ -140,20 +199,25 @@ def load_world(source: Union[str, _os.PathLike, Mapping[str, Any], World],
                overrides: Optional[Mapping[str, Any]] = None) -> World:
     """Loads and validates a world.
 
-    ``source`` is a path to a world file (YAML) or a dict with the same keys (a vehicle
-    preset named there is looked for in :func:`data_dir`). ``overrides`` maps key paths to
-    values, as the CLI's ``--set``: ``{"search.mu": 1.5, "rewards.clusters[1].count": 200}``.
+    ``source`` is a path to a world file (YAML), a dict with the same keys (a vehicle
+    preset named there is looked for in :func:`data_dir`), or a :class:`World` (to derive
+    one with other overrides). Values may be numbers (``math.inf`` too), strings,
+    booleans, lists and numpy values. ``overrides`` maps key paths to
+    values, as the CLI's ``--set``: ``{"search.mu": 1.5, "rewards.clusters[1].count": 200}``;
+    a nested dict ``{"search": {"mu": 1.5}}`` sets ``search.mu`` alone (never the whole
+    section).
     Raises :class:`WorldError` with the CLI's message on any invalid key or value.
     """
     sets = _override_strings(overrides)
     if isinstance(source, World):
-        source, sets = source._source, source._overrides + sets
+        # Its resolved keys (JSON is YAML), with the new overrides on top.
+        return World(_c.load_world_text(source._w.to_json(), f"<world {source.name}>", sets))
     if isinstance(source, (str, _os.PathLike)):
-        path = _os.fspath(source)
-        return World(_c.load_world(path, sets), path, sets)
+        return World(_c.load_world(_os.fspath(source), sets))
     if isinstance(source, Mapping):
-        text = _json.dumps(source, indent=1, allow_nan=False)
-        return World(_c.load_world_text(text, "<dict>", sets), dict(source), sets)
+        # As a YAML file: error messages give the line of the offending key in this text.
+        text = "\n".join(_yaml_block(source)) + "\n"
+        return World(_c.load_world_text(text, "<dict>", sets))
     raise TypeError(f"load_world: a path or a dict, got {type(source).__name__}")
 
 
@@ -175,6 +239,9 @@ def _read_csv(text: bytes, dtypes: dict, categories: dict) -> _pd.DataFrame:
                       na_values={k: [""] for k in dtypes if dtypes[k] in ("Int64", "float64")},
                       float_precision="round_trip")
     for col, cats in categories.items():
+        unknown = set(df[col].unique()) - set(cats)
+        if unknown:  # never silently NaN
+            raise RuntimeError(f"{col}: unexpected values {sorted(unknown)}")
         df[col] = _pd.Categorical(df[col], categories=cats)
     return df
 
@@ -248,10 +315,20 @@ class Run:
         """rewards.csv: every reward's position, cluster and first collection time."""
         return self._frame("rewards")
 
-    def save(self, directory: Union[str, _os.PathLike]) -> _pathlib.Path:
+    def save(self, directory: Union[str, _os.PathLike], force: bool = False) -> _pathlib.Path:
         """Writes the run folder the CLI writes (summary.json, and with full logs the four
-        CSV files), byte for byte, each file atomically. Returns the folder."""
+        CSV files), byte for byte, each file atomically. Returns the folder.
+
+        A folder that already holds a run is refused (``FileExistsError``) unless ``force``,
+        which first removes the old run's files, as ``levysim run --force`` does."""
         directory = _pathlib.Path(directory)
+        if (directory / "summary.json").exists():
+            if not force:
+                raise FileExistsError(f"{directory} already holds a run; pass force=True to "
+                                      "overwrite it")
+            for f in ("summary.json", "trajectory.csv", "flights.csv", "events.csv",
+                      "rewards.csv", "run.log"):
+                (directory / f).unlink(missing_ok=True)
         self._r.save(str(directory))
         return directory
 
@@ -269,7 +346,20 @@ class Run:
         o.theme, o.color_by, o.view3d, o.antialias = theme, color_by, bool(view3d), bool(antialias)
         if camera is not None:
             o.camera = [float(c) for c in camera]
-        return self._r.render(_os.fspath(directory), o)
+        if self.summary is not None and self._r.status and not self._has_logs():
+            raise ValueError("render needs logs='full' (it draws the logs)")
+        # Drawn from the saved files, as `levysim render` draws them (the quadrotor's vehicle
+        # columns are rounded in the CSV), so the PNGs are the CLI's byte for byte.
+        with _tempfile.TemporaryDirectory(prefix="levysim_render_") as tmp:
+            self._r.save(tmp)
+            return _c.render_folder(tmp, _os.fspath(directory), o)
+
+    def _has_logs(self) -> bool:
+        try:
+            self._r.log_csv("rewards")
+            return True
+        except ValueError:
+            return False
 
     def __repr__(self) -> str:
         s = self.summary
@@ -296,6 +386,9 @@ def run(world, seed: Optional[int] = None, logs: str = "full",
     to the world's. ``logs="full"`` keeps the trajectory, flights, events and rewards;
     ``"summary"`` only the summary (for long runs).
 
+    A run whose full logs reach their 20-million-row limit raises :class:`LogLimitError`
+    (the CLI's exit 1), with the partial run in ``e.run``.
+
     ``policy``: a custom Mode A policy ``f(position, rng) -> (direction, length)``, called
     before each flight with the searcher's position (a numpy array of ``dimensions``
     numbers, m) and the trial's own seeded stream ``rng`` (``rng.uniform()``,
@@ -305,9 +398,13 @@ def run(world, seed: Optional[int] = None, logs: str = "full",
     anything else raises ``ValueError``. Detection, Mode B, walls, metrics and logs stay
     levysim's; the world's ``search.policy`` is ignored.
 
+    summary.json then names it in ``custom_policy`` and omits the Lévy ``mu_estimate``.
+
     The trial runs with the GIL released. Ctrl-C stops it within moments: with
     ``interrupt="raise"`` (the default) ``KeyboardInterrupt`` propagates; with
-    ``interrupt="return"`` the run flown so far is returned with status ``interrupted``.
+    ``interrupt="return"`` the run flown so far is returned with status ``interrupted``
+    (but a Ctrl-C that lands inside a Python policy's own code raises: the flight it was
+    drawing does not exist).
     """
     w = _world(world)
     if logs not in ("full", "summary"):
@@ -316,8 +413,16 @@ def run(world, seed: Optional[int] = None, logs: str = "full",
         raise ValueError(f"interrupt: must be 'raise' or 'return', got {interrupt!r}")
     if policy is not None and not callable(policy):
         raise TypeError("policy: a function f(position, rng) -> (direction, length)")
-    r = _c.run(w._w, _seed(seed, w.seed), logs == "full", policy, interrupt)
-    return Run(r, w)
+    name = ""
+    if policy is not None:
+        name = "python: " + getattr(policy, "__module__", "?") + "." + \
+            getattr(policy, "__qualname__", type(policy).__qualname__)
+    r = Run(_c.run(w._w, _seed(seed, w.seed), logs == "full", policy, name, interrupt), w)
+    if r.status == "log_limit":
+        raise LogLimitError(f"run: the full logs reached their row limit at t = "
+                            f"{r.summary['time']:.1f} s and the run stopped there (status "
+                            "log_limit); use logs='summary' for a run this long", r)
+    return r
 
 
 def _axis(key: str, values) -> str:
@@ -331,13 +436,18 @@ def _axis(key: str, values) -> str:
             v = v.item()
         if isinstance(v, bool):
             texts.append("true" if v else "false")
-        elif isinstance(v, (int, float)):
-            texts.append(repr(v) if isinstance(v, float) else str(v))
-        elif isinstance(v, str) and "," not in v and v:
-            texts.append(v)
+        elif isinstance(v, _numbers.Integral):
+            texts.append(str(int(v)))
+        elif isinstance(v, _numbers.Real) and _math.isfinite(v):
+            texts.append(repr(float(v)))
+        elif isinstance(v, str) and _re.fullmatch(r"[A-Za-z_][A-Za-z0-9_\-]*", v) and \
+                v.lower() not in ("null", "true", "false", "yes", "no", "on", "off", "inf",
+                                  "nan"):
+            texts.append(v)  # a word: the same text in YAML and in trials.csv
         else:
-            raise ValueError(f"grid[{key!r}]: {v!r}: an axis takes numbers, booleans or "
-                             "words without commas")
+            raise ValueError(f"grid[{key!r}]: {v!r}: an axis takes numbers, booleans or plain "
+                             "words (a name such as 'ballistic'; lists, ':' and ',' are not "
+                             "axis values)")
     return f"{key}={','.join(texts)}"
 
 
@@ -356,21 +466,19 @@ def sweep(world, grid: Optional[Mapping[str, Sequence]] = None, trials: int = 10
     ``KeyboardInterrupt`` (with ``out``, the finished trials are kept for ``resume``).
     """
     w = _world(world)
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+    if isinstance(trials, bool) or not isinstance(trials, _numbers.Integral) or trials < 1:
         raise ValueError(f"trials: a whole number >= 1, got {trials!r}")
-    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
+    if isinstance(threads, bool) or not isinstance(threads, _numbers.Integral) or threads < 0:
         raise ValueError(f"threads: a whole number >= 0 (0: every core), got {threads!r}")
     axes = [_axis(k, v) for k, v in (grid or {}).items()]
     with _tempfile.TemporaryDirectory(prefix="levysim_sweep_") as tmp:
-        source = w._source
-        if isinstance(source, dict):
-            path = _os.path.join(tmp, "world.yaml")
-            with open(path, "w") as f:
-                f.write(_json.dumps(source, indent=1))
-        else:
-            path = source
+        # The world as it was loaded (resolved, every key, presets included), never the
+        # file or dict again: both may have changed since, and the sweep must be the run's.
+        path = _os.path.join(tmp, "world.yaml")
+        with open(path, "w") as f:
+            f.write(w._w.to_json())
         folder = _os.fspath(out) if out is not None else _os.path.join(tmp, "sweep")
-        _c.sweep(path, w._overrides, axes, trials, threads, folder, bool(resume), bool(force))
+        _c.sweep(path, [], axes, int(trials), int(threads), folder, bool(resume), bool(force))
         return _read_trials(_os.path.join(folder, "trials.csv"))
 
 

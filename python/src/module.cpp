@@ -32,12 +32,19 @@ using namespace levysim;
 
 namespace {
 
+// The worker's Python thread while it runs a policy (0: none), so that Ctrl-C can reach
+// code the worker runs: Python delivers signals to the main thread only.
+struct Worker {
+  std::atomic<unsigned long> python_thread{0};
+};
+
 // Runs f() on a worker thread with the GIL released; the calling thread checks for
-// signals every 50 ms and raises `cancel` on the first KeyboardInterrupt (or any other
-// exception a Python signal handler raises), which it keeps to re-raise. Returns whether
-// it was interrupted; an exception from f() is re-thrown here.
+// signals every 50 ms. The first exception a signal handler raises (KeyboardInterrupt
+// from Ctrl-C) raises `cancel` and is kept, to be re-raised once the work has stopped;
+// each one, the first included, is also sent into a policy the worker may be running.
+// Returns whether it was interrupted; an exception from f() is re-thrown here.
 template <class F>
-bool run_watched(F&& f, std::atomic<bool>& cancel, py::object* pending) {
+bool run_watched(F&& f, std::atomic<bool>& cancel, py::object* pending, Worker* worker_state) {
   std::mutex m;
   std::condition_variable cv;
   bool done = false;
@@ -58,20 +65,22 @@ bool run_watched(F&& f, std::atomic<bool>& cancel, py::object* pending) {
     std::unique_lock lock(m);
     while (!done) {
       cv.wait_for(lock, std::chrono::milliseconds(50));
-      if (done || interrupted) continue;
+      if (done) continue;
       lock.unlock();
       {
         py::gil_scoped_acquire acquire;
         if (PyErr_CheckSignals() != 0) {
-          interrupted = true;
           cancel = true;
-          // Kept, to be raised (or dropped) once the work has stopped.
           PyObject *type, *value, *trace;
           PyErr_Fetch(&type, &value, &trace);
           PyErr_NormalizeException(&type, &value, &trace);
           if (trace) PyException_SetTraceback(value, trace);
-          *pending = py::reinterpret_steal<py::object>(value);
+          if (!interrupted) *pending = py::reinterpret_borrow<py::object>(value);
+          interrupted = true;
+          if (const unsigned long id = worker_state ? worker_state->python_thread.load() : 0)
+            PyThreadState_SetAsyncExc(id, type);  // raised in the policy's next bytecode
           Py_XDECREF(type);
+          Py_XDECREF(value);
           Py_XDECREF(trace);
         }
       }
@@ -100,51 +109,84 @@ struct PyRun {
 struct PyRng {
   Rng* rng = nullptr;
   Rng& get() const {
-    if (!rng) throw std::runtime_error("this rng belongs to a finished trial");
+    if (!rng)
+      throw std::runtime_error(
+          "this rng is the trial's stream: it can only be drawn from inside the policy call");
     return *rng;
   }
 };
 
+// A policy stopped by Ctrl-C inside its own code: the flight it was drawing never existed.
+struct PolicyInterrupted {};
+
 PyRun run(const World& w, std::uint64_t seed, bool full_logs, py::object policy,
-          const std::string& on_interrupt) {
+          const std::string& policy_name, const std::string& on_interrupt) {
   std::atomic<bool> cancel{false};
   PyRun out{w, {}, full_logs};
   TrialOptions opt{.full_logs = full_logs, .cancel = &cancel};
-  // One Python Rng per trial, pointing at the trial's stream only while it runs. The
-  // lambda captures by reference: copies of TrialOptions on the worker thread must not
-  // touch Python reference counts without the GIL.
+  Worker worker;
+  // One Python Rng per trial, pointing at the trial's stream only during a policy call
+  // (kept and used elsewhere, it raises). The lambda captures by reference: copies of
+  // TrialOptions on the worker thread must not touch reference counts without the GIL.
   py::object rng_obj = py::cast(PyRng{});
   PyRng& rng_ref = rng_obj.cast<PyRng&>();
   if (!policy.is_none()) {
     const int dims = w.dimensions;
-    opt.policy = [&policy, &rng_obj, &rng_ref, dims](const Vec3& p, Rng& rng) -> FlightPlan {
+    opt.policy_name = policy_name;
+    opt.policy = [&policy, &rng_obj, &rng_ref, &worker, &cancel, dims](const Vec3& p,
+                                                                       Rng& rng) -> FlightPlan {
       py::gil_scoped_acquire acquire;
+      if (cancel) throw PolicyInterrupted{};
       py::array_t<double> pos(dims);
       for (int i = 0; i < dims; ++i) pos.mutable_at(i) = p[i];
       rng_ref.rng = &rng;
-      py::object res = policy(pos, rng_obj);
-      auto tuple = res.cast<py::tuple>();
-      if (tuple.size() != 2) throw std::invalid_argument("policy: must return (direction, length)");
-      const auto d =
-          py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(tuple[0]);
-      if (!d || d.ndim() != 1 || (d.shape(0) != dims && d.shape(0) != 3))
-        throw std::invalid_argument(
-            fmt::format("policy: the direction must be an array of {} numbers", dims));
-      Vec3 dir = Vec3::Zero();
-      for (py::ssize_t i = 0; i < d.shape(0); ++i) dir[i] = d.at(i);
-      return {dir, tuple[1].cast<double>()};
+      worker.python_thread = PyThread_get_thread_ident();
+      py::object res;
+      try {
+        res = policy(pos, rng_obj);
+      } catch (py::error_already_set& e) {
+        worker.python_thread = 0;
+        rng_ref.rng = nullptr;
+        if (cancel && e.matches(PyExc_KeyboardInterrupt)) throw PolicyInterrupted{};
+        throw;
+      }
+      worker.python_thread = 0;
+      rng_ref.rng = nullptr;
+      // Whatever came back, a clear ValueError unless it is (direction, length).
+      try {
+        if (!py::isinstance<py::tuple>(res) && !py::isinstance<py::list>(res))
+          throw py::cast_error();
+        const auto tuple = py::reinterpret_borrow<py::sequence>(res);
+        if (tuple.size() != 2) throw py::cast_error();
+        const auto d =
+            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(tuple[0]);
+        if (!d || d.ndim() != 1 || d.shape(0) != dims)
+          throw std::invalid_argument(
+              fmt::format("policy: the direction must be an array of {} numbers", dims));
+        Vec3 dir = Vec3::Zero();
+        for (py::ssize_t i = 0; i < d.shape(0); ++i) dir[i] = d.at(i);
+        return {dir, tuple[1].cast<double>()};
+      } catch (const py::error_already_set&) {  // e.g. float("far") inside the cast
+        throw std::invalid_argument(fmt::format(
+            "policy: must return (direction, length): an array of {} numbers and a number, "
+            "got {}",
+            dims, py::repr(res).cast<std::string>().substr(0, 80)));
+      } catch (const py::cast_error&) {
+        throw std::invalid_argument(fmt::format(
+            "policy: must return (direction, length): an array of {} numbers and a number, "
+            "got {}",
+            dims, py::repr(res).cast<std::string>().substr(0, 80)));
+      }
     };
   }
   py::object pending;
   bool interrupted = false;
   try {
-    interrupted =
-        run_watched([&] { out.result = run_trial(out.world, seed, opt); }, cancel, &pending);
-  } catch (...) {
-    rng_ref.rng = nullptr;
-    throw;
+    interrupted = run_watched([&] { out.result = run_trial(out.world, seed, opt); }, cancel,
+                              &pending, &worker);
+  } catch (const PolicyInterrupted&) {
+    raise_pending(pending);  // no partial run: the trial stopped inside a policy call
   }
-  rng_ref.rng = nullptr;  // a policy that kept the rng cannot draw from a finished trial
   if (interrupted && on_interrupt != "return") raise_pending(pending);
   return out;
 }
@@ -209,7 +251,7 @@ py::dict sweep(const std::string& world_path, const std::vector<std::string>& se
   o.cancel = &cancel;
   SweepSummary s;
   py::object pending;
-  const bool interrupted = run_watched([&] { s = run_sweep(o); }, cancel, &pending);
+  const bool interrupted = run_watched([&] { s = run_sweep(o); }, cancel, &pending, nullptr);
   if (interrupted) raise_pending(pending);  // the finished trials are in out/sweep.db
   py::dict d;
   d["total"] = s.total, d["ran"] = s.ran, d["skipped"] = s.skipped, d["failed"] = s.failed;
@@ -227,6 +269,19 @@ PYBIND11_MODULE(_levysim, m) {
   // std::invalid_argument errors arrive as ValueError too.
   py::register_exception<WorldError>(m, "WorldError", PyExc_ValueError);
   m.attr("__version__") = version_string();
+  // The logs' categorical values, from the names levysim writes (never copied by hand).
+  m.attr("MODES") = std::vector<std::string>{to_string(Mode::Forage), to_string(Mode::Collect)};
+  m.attr("ENDS") = std::vector<std::string>{
+      to_string(LegEnd::Completed), to_string(LegEnd::Detection), to_string(LegEnd::Boundary),
+      to_string(LegEnd::Stopped), to_string(LegEnd::Failed)};
+  {
+    std::vector<std::string> kinds;
+    for (EventKind k : {EventKind::Detect, EventKind::ModeCollect, EventKind::Approach,
+                        EventKind::Collect, EventKind::Visit, EventKind::ClusterFound,
+                        EventKind::ClusterDepleted, EventKind::ModeForage, EventKind::End})
+      kinds.push_back(to_string(k));
+    m.attr("KINDS") = kinds;
+  }
   m.attr("METRICS") = detail::kMetrics;
   m.attr("STATUSES") = detail::kStatuses;
 
@@ -311,8 +366,17 @@ PYBIND11_MODULE(_levysim, m) {
   m.def("set_data_dir", &set_data_dir);
   m.def("validate", &validate_dict);
   m.def("run", &run, py::arg("world"), py::arg("seed"), py::arg("full_logs"), py::arg("policy"),
-        py::arg("on_interrupt"));
+        py::arg("policy_name"), py::arg("on_interrupt"));
   m.def("sweep", &sweep);
+  // Renders a run folder exactly as `levysim render` does (from the files, so a quadrotor's
+  // rounded vehicle columns draw the same).
+  m.def("render_folder",
+        [](const std::string& run_dir, const std::string& out, const RenderOptions& o) {
+          const RunData data = load_run(run_dir);
+          py::gil_scoped_release release;
+          Renderer renderer(o);
+          return renderer.render_all(data, out);
+        });
   m.def("describe", [](const std::vector<double>& x) {
     const Stats s = describe(x);
     return py::make_tuple(s.mean, s.sd, s.ci95, s.n);

@@ -26,7 +26,10 @@ def without_timing(summary):
 
 
 def test_version_is_the_clis(cli):
-    assert cli("--version").stdout.strip() == f"levysim {levysim.__version__}"
+    assert cli("--version").stdout.strip() == f"levysim {levysim.build_version}"
+    assert levysim.build_version.startswith(levysim.__version__ + " ")
+    from importlib.metadata import version
+    assert version("levysim") == levysim.__version__
 
 
 def test_load_world_from_path_dict_and_overrides(worlds):
@@ -59,6 +62,44 @@ def test_bad_input_raises_world_error_with_the_clis_message(cli, tmp_path):
         levysim.load_world({"search": {"mu": 7}})
     with pytest.raises(TypeError):
         levysim.load_world(42)
+
+
+def test_override_values_keep_their_meaning(worlds):
+    base = worlds / "viswanathan_destructive.yaml"
+    plain = levysim.load_world(base).to_dict()
+    # A nested dict sets only the keys it names; the rest of the section stays.
+    nested = levysim.load_world(base, {"search": {"mu": 1.5}}).to_dict()
+    expected = dict(plain["search"], mu=1.5)
+    assert nested["search"] == expected
+    with pytest.raises(ValueError, match="empty dict"):
+        levysim.load_world(base, {"search": {}})
+    # inf, booleans, strings and numpy values as YAML reads them.
+    w = levysim.load_world(base, {"search.max_flight": math.inf, "search.policy": "ballistic"})
+    assert w.to_dict()["search"]["policy"] == "ballistic"
+    assert levysim.validate(w)["policy"] == "ballistic"
+    w = levysim.load_world(base, {"search.max_flight": np.float64(500.0)})
+    assert w.to_dict()["search"]["max_flight"] == 500.0
+    # A dict world may hold inf too, and nested numpy values.
+    d = levysim.load_world(base).to_dict()
+    d["search"]["max_flight"] = math.inf
+    d["start"] = np.array([1.0, 2.0])
+    assert levysim.load_world(d).to_dict()["start"] == [1, 2]
+
+
+def test_a_dict_world_sweeps_as_it_runs(worlds):
+    d = levysim.load_world(worlds / "paper_single_cluster.yaml",
+                           {"stop.max_flights": 200}).to_dict()
+    w = levysim.load_world(d)
+    d["search"]["mu"] = 2.9  # changing the dict afterwards changes nothing
+    df = levysim.sweep(w, trials=3)
+    for _, row in df.iterrows():
+        r = levysim.run(w, seed=int(row["seed"]), logs="summary")
+        assert r.summary["time"] == row["time"]
+    assert w.to_dict()["search"]["mu"] != 2.9
+    # Deriving a world from a World keeps its keys and adds the overrides.
+    w2 = levysim.load_world(w, {"search.mu": 1.7})
+    assert w2.to_dict()["search"]["mu"] == 1.7
+    assert w2.to_dict()["stop"]["max_flights"] == 200
 
 
 def test_validate_gives_the_derived_quantities(cli, worlds):
@@ -119,18 +160,25 @@ def test_dataframe_dtypes(worlds):
         lean.trajectory
 
 
-def test_render_writes_the_clis_pngs(cli, worlds, tmp_path):
-    w = levysim.load_world(worlds / "paper_single_cluster.yaml", {"stop.max_time": 600.0})
+@pytest.mark.parametrize("name", ["paper_single_cluster", "quadrotor_two_clusters"])
+def test_render_writes_the_clis_pngs(cli, worlds, tmp_path, name):
+    w = levysim.load_world(worlds / f"{name}.yaml", {"stop.max_time": 600.0})
     r = levysim.run(w)
     r.save(tmp_path / "run")
     paths = r.render(tmp_path / "py", size=(640, 480), theme="dark")
     cli("render", tmp_path / "run", "--out", tmp_path / "cli", "--size", "640x480",
         "--theme", "dark")
-    assert sorted(os.path.basename(p) for p in paths) == ["charts.png", "top.png"]
+    assert {"charts.png", "top.png"} <= {os.path.basename(p) for p in paths}
     for p in paths:
         assert (tmp_path / "cli" / os.path.basename(p)).read_bytes() == open(p, "rb").read()
     with pytest.raises(ValueError, match="theme"):
         r.render(tmp_path / "x", theme="sepia")
+    # save() guards a folder that holds a run, as the CLI does.
+    with pytest.raises(FileExistsError):
+        r.save(tmp_path / "run")
+    lean = levysim.run(w, logs="summary")
+    lean.save(tmp_path / "run", force=True)
+    assert not (tmp_path / "run" / "trajectory.csv").exists()
 
 
 def test_sweep_equals_trials_csv_and_rows_rerun(cli, worlds, tmp_path):
@@ -163,6 +211,14 @@ def test_sweep_equals_trials_csv_and_rows_rerun(cli, worlds, tmp_path):
         levysim.sweep(path, grid={"search.mu": [0.5]}, trials=1)
     with pytest.raises(ValueError, match="trials"):
         levysim.sweep(path, trials=0)
+    # Grid values keep their meaning: words, booleans and integers; nothing YAML would
+    # read as something else.
+    df = levysim.sweep(path, grid={"search.policy": ["levy", "ballistic"],
+                                   "stop.max_flights": [np.int64(50)]}, trials=1)
+    assert list(df["search.policy"]) == ["levy", "ballistic"]
+    for bad in (["null"], ["1:2"], ["a,b"], [[1, 2]], [math.inf]):
+        with pytest.raises(ValueError, match="axis"):
+            levysim.sweep(path, grid={"search.policy": bad}, trials=1)
 
 
 def levy_like_builtin(world):
@@ -194,6 +250,12 @@ def test_a_python_policy_drawing_as_the_builtin_reproduces_its_run(worlds, mu):
                            {"search.mu": mu, "stop.max_flights": 3000})
     builtin = levysim.run(w, seed=9)
     mine = levysim.run(w, seed=9, policy=levy_like_builtin(w))
+    # The same run, except that it says who drew the flights (and fits no mu to them).
+    assert mine.summary.pop("custom_policy").startswith("python: ")
+    assert "mu_estimate" not in mine.summary["flight_lengths"]
+    for s in (mine.summary, builtin.summary):
+        s["flight_lengths"].pop("mu_estimate", None)
+        s["flight_lengths"].pop("mu_standard_error", None)
     assert without_timing(mine.summary) == without_timing(builtin.summary)
     pd.testing.assert_frame_equal(mine.flights, builtin.flights)
     pd.testing.assert_frame_equal(mine.events, builtin.events)
@@ -213,6 +275,8 @@ def test_a_ballistic_python_policy_reproduces_the_builtin(worlds):
                 return np.array([u * k, v * k]), math.inf
 
     mine = levysim.run(w, seed=4, policy=ballistic)
+    assert mine.summary.pop("custom_policy") == "python: test_levysim." + \
+        "test_a_ballistic_python_policy_reproduces_the_builtin.<locals>.ballistic"
     assert without_timing(mine.summary) == without_timing(base.summary)
     pd.testing.assert_frame_equal(mine.trajectory, base.trajectory)
 
@@ -231,10 +295,14 @@ def test_a_bad_policy_is_an_error_not_a_result(worlds):
 
     with pytest.raises(ZeroDivisionError, match="inside the policy"):
         levysim.run(w, policy=broken)
+    for bad in (None, (1, 2, 3), ("east", 5.0), (np.array([1.0, 0.0]), "far"),
+                (np.array([1.0, 0.0, 0.0]), 5.0)):
+        with pytest.raises(ValueError, match="policy: "):
+            levysim.run(w, policy=lambda p, rng, bad=bad: bad)
     kept = []
     levysim.run(levysim.load_world(w, {"stop.max_flights": 3}),
                 policy=lambda p, rng: (kept.append(rng), (np.array([0.0, -1.0]), 3.0))[1])
-    with pytest.raises(RuntimeError, match="finished trial"):
+    with pytest.raises(RuntimeError, match="inside the policy call"):
         kept[0].uniform()
 
 
@@ -267,6 +335,22 @@ def test_ctrl_c_can_return_the_run_so_far(worlds):
     t.join()
     assert r.status == "interrupted"
     assert 0 < r.summary["time"] < 1e15
+
+
+def test_ctrl_c_reaches_a_python_policy(worlds):
+    w = endless(worlds)
+    calls = []
+
+    def slow(position, rng):  # stays in Python until something stops it
+        calls.append(1)
+        while True:
+            sum(range(1000))
+
+    t = interrupt_soon()
+    with pytest.raises(KeyboardInterrupt):
+        levysim.run(w, logs="summary", policy=slow, interrupt="return")
+    t.join()
+    assert calls == [1]
 
 
 def test_seed_and_option_checks(worlds):

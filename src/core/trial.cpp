@@ -24,6 +24,7 @@ class Trial {
         rng_(seed, Stream::Search),
         destructive_(w.search.foraging == Foraging::Destructive) {
     r_.seed = seed;
+    if (opt.policy) r_.custom_policy = opt.policy_name.empty() ? "custom" : opt.policy_name;
     r_.rewards_total = static_cast<std::int64_t>(field_.size());
     r_.clusters.resize(w.rewards.clusters.size());
     for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k)

@@ -234,7 +234,8 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
   J flights = {{"count", r.flights},
                {"mode_a_distance", r.executed_total},
                {"mean_executed_length", r.flights > 0 ? r.executed_total / r.flights : kNaN}};
-  if (w.search.policy == Policy::Levy && r.finite_flights > 0) {
+  // A custom policy's lengths are not the world's power law: no estimate against it.
+  if (w.search.policy == Policy::Levy && r.custom_policy.empty() && r.finite_flights > 0) {
     // From the commanded lengths (the law's samples), never the executed ones.
     const auto est = estimate_mu_from_log_mean(
         r.commanded_log.value() / static_cast<double>(r.finite_flights),
@@ -258,6 +259,8 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
             {"arrival_order", r.arrival_order},
             {"wall_time", r.wall_time}};
   if (!r.failure.empty()) out["failure"] = r.failure;
+  // Flown by a policy from outside levysim: the world's search.policy did not draw them.
+  if (!r.custom_policy.empty()) out["custom_policy"] = r.custom_policy;
   // Realised minus commanded displacement over the flights' duration (m/s).
   {
     J drift = J::array();

@@ -117,6 +117,7 @@ struct TrialResult {
   double drift_time = 0;            ///< sum of flight durations, s
   double navigation_error = 0;      ///< mean |believed - true position|, m (quadrotor)
   std::string failure;              ///< why a LostControl or Crashed trial ended
+  std::string custom_policy;        ///< TrialOptions::policy_name when a policy flew it
   bool quadrotor = false;           ///< flown by the quadrotor agent
   QuadrotorMetrics vehicle;         ///< with the quadrotor agent
 

@@ -51,6 +51,9 @@ struct TrialOptions {
   /// and a length > 0 (m, may be +inf); anything else ends the trial with
   /// std::invalid_argument. Detection, Mode B, walls and metrics stay levysim's.
   std::function<FlightPlan(const Vec3& position, Rng& rng)> policy = nullptr;
+  /// With `policy`: its name in summary.json's `custom_policy` ("custom" when empty), so a
+  /// run folder says that the world's search.policy did not draw its flights.
+  std::string policy_name = {};
 };
 
 /// Runs one trial of a validated world. Deterministic: the same world and seed give the
