@@ -9,6 +9,7 @@ if(NOT LEVYSIM_PHYSICS OR NOT LEVYSIM_RENDER)
 endif()
 add_executable(levysim_tests
   agents.cpp
+  aero_test.cpp
   agent_kinematic_test.cpp
   agent_quadrotor_test.cpp
   controller_test.cpp

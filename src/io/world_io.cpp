@@ -44,7 +44,8 @@ const std::map<std::string, std::vector<std::string>>& schema() {
         "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance"}},
       {"agent.vehicle",
        {"preset", "name", "mass", "inertia", "arm", "kf", "km", "motor_time_constant",
-        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius", "rotor_drag"}},
+        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius", "rotor_drag",
+        "rotor_drag_at"}},
       {"agent.gains",
        {"kp", "kd", "ki", "integral_limit", "integral_band", "k_att", "k_rate", "max_tilt_deg",
         "max_acceleration"}},
@@ -229,6 +230,12 @@ VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& 
   if (auto x = n["drag"]) v.drag = r.vector(x, key + ".drag", 3);
   if (auto x = n["collision_radius"]) v.collision_radius = r.number(x, key + ".collision_radius");
   if (auto x = n["rotor_drag"]) v.rotor_drag = r.vector(x, key + ".rotor_drag", 3);
+  if (auto x = n["rotor_drag_at"]) {
+    const std::string at = r.text(x, key + ".rotor_drag_at");
+    if (at != "hubs" && at != "centre")
+      r.fail(key + ".rotor_drag_at", x, fmt::format("must be hubs or centre, got '{}'", at));
+    v.rotor_drag_at_hubs = at == "hubs";
+  }
   return v;
 }
 
@@ -736,7 +743,8 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"rotor_speed_max", v.rotor_speed_max},
              {"drag", v3(v.drag)},
              {"collision_radius", v.collision_radius},
-             {"rotor_drag", v3(v.rotor_drag)}}},
+             {"rotor_drag", v3(v.rotor_drag)},
+             {"rotor_drag_at", v.rotor_drag_at_hubs ? "hubs" : "centre"}}},
            {"gains",
             {{"kp", v3(g.kp)},
              {"kd", v3(g.kd)},

@@ -35,17 +35,29 @@ void QuadrotorSim::step(const Reference& ref, const Vec3& wind_W, const BodyStat
   const Vec3 rates = desired_body_rates(R, target_.R_des, cfg_.gains.k_att);
   const Wrench want{collective_thrust(target_, R),
                     body_torque(state_.omega_B, rates, v.inertia, cfg_.gains.k_rate)};
-  w_ = motor_step_with(w_, mixer_.rotor_speeds(want), motor_factor_, v);
+  advance(mixer_.rotor_speeds(want), wind_W);
+}
+
+void QuadrotorSim::step_rotors(const Vec4& w_cmd, const Vec3& wind_W) {
+  advance(w_cmd, wind_W);
+}
+
+void QuadrotorSim::advance(const Vec4& w_cmd, const Vec3& wind_W) {
+  const auto& v = cfg_.vehicle;
+  const Eigen::Matrix3d R = state_.q_WB.toRotationMatrix();
+  w_ = motor_step_with(w_, w_cmd, motor_factor_, v);
   const Wrench got = mixer_.wrench_from_speeds(w_);
-  // Wind acts only through the air-relative velocity: body drag and rotor drag.
+  // Wind acts only through the air-relative velocity: body drag and rotor drag (at each
+  // hub, so it also damps rotations; VehicleParams::rotor_drag_at_hubs).
   const Vec3 v_air_B = R.transpose() * (state_.v_W - wind_W);
-  const Vec3 drag_W = R * (body_drag(v_air_B, v) + rotor_drag_force(w_, v_air_B, v));
-  const Vec3 force_W = R.col(2) * got.thrust + drag_W;
-  if (diverged_ || !force_W.allFinite() || !got.torque_B.allFinite()) {
+  const DragWrench rotor = rotor_drag_wrench(w_, v_air_B, state_.omega_B, v);
+  const Vec3 force_W = R.col(2) * got.thrust + R * (body_drag(v_air_B, v) + rotor.force_B);
+  const Vec3 torque_B = got.torque_B + rotor.torque_B;
+  if (diverged_ || !force_W.allFinite() || !torque_B.allFinite()) {
     diverged_ = true;  // NaN or inf must never reach Bullet
     return;
   }
-  physics_.apply(body_, force_W, got.torque_B);
+  physics_.apply(body_, force_W, torque_B);
   descent_before_ = -state_.v_W.z();
   physics_.step(dt_);
   energy_ += rotor_power(w_, v) * dt_;

@@ -145,6 +145,23 @@ Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v
   return -w.sum() * v.rotor_drag.cwiseProduct(v_air_B);
 }
 
+DragWrench rotor_drag_wrench(const Vec4& w, const Vec3& v_air_B, const Vec3& omega_B,
+                             const VehicleParams& v) {
+  DragWrench d;
+  if (!v.rotor_drag_at_hubs) {
+    d.force_B = rotor_drag_force(w, v_air_B, v);
+    return d;
+  }
+  const auto r = v.rotor_positions();
+  for (int i = 0; i < 4; ++i) {
+    const Vec3& ri = r[static_cast<std::size_t>(i)];
+    const Vec3 f = -w[i] * v.rotor_drag.cwiseProduct(v_air_B + omega_B.cross(ri));
+    d.force_B += f;
+    d.torque_B += ri.cross(f);
+  }
+  return d;
+}
+
 double rotor_power(const Vec4& w, const VehicleParams& v) {
   return v.km * (w.array() * w.array() * w.array()).sum();
 }

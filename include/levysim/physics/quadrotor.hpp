@@ -36,6 +36,9 @@ class QuadrotorSim {
   void step(const Reference& ref, const Vec3& wind_W = Vec3::Zero(),
             const BodyState* nav = nullptr);
   bool diverged() const { return diverged_; }
+  /// One physics step in open loop: the rotors are commanded to w_cmd (rad/s; the motor
+  /// lag and speed limits apply), with no controller. For tests against other simulators.
+  void step_rotors(const Vec4& w_cmd, const Vec3& wind_W = Vec3::Zero());
 
   const BodyState& state() const { return state_; }
   const Vec4& rotor_speeds() const { return w_; }
@@ -51,6 +54,7 @@ class QuadrotorSim {
   const QuadrotorConfig& config() const { return cfg_; }
 
  private:
+  void advance(const Vec4& w_cmd, const Vec3& wind_W);  // motors, forces, Bullet
   QuadrotorConfig cfg_;
   Mixer mixer_;
   PhysicsWorld physics_;

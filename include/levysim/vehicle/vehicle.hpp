@@ -29,9 +29,14 @@ struct VehicleParams {
   double rotor_speed_max = 2274;          ///< rad/s
   Vec3 drag{3e-4, 3e-4, 6e-4};            ///< quadratic body drag, N / (m/s)^2, body axes
   double collision_radius = 0.06;         ///< m, for ground contact
-  /// Rotor (induced) drag: F_B = -(sum w_i) rotor_drag (.) v_air_B, in the rotor plane
-  /// (x, y) and along the axis (z); N / ((rad/s) (m/s)).
+  /// Rotor (induced) drag coefficients K = (k_d, k_d, k_z): in the rotor plane (x, y) and
+  /// along the axis (z); N / ((rad/s) (m/s)). See rotor_drag_wrench.
   Vec3 rotor_drag{9.1785e-7, 9.1785e-7, 10.311e-7};
+  /// Where rotor drag acts (agent.vehicle.rotor_drag_at): true, `hubs` (RotorPy's model):
+  /// each rotor on its own air velocity, so rotations are damped; false, `centre` (the
+  /// default for now, levysim's model so far): one force on the body's air velocity, no
+  /// moment. README, "The quadrotor", says why the default has not moved yet.
+  bool rotor_drag_at_hubs = false;
 
   /// Rotor speed that holds the vehicle in hover: sqrt(m g / (4 kf)).
   double hover_speed(double g) const;
@@ -84,8 +89,20 @@ double motor_factor(double dt, const VehicleParams& v);
 /// Quadratic parasitic drag in body axes: -c_i v_i |v| for air-relative velocity v_B.
 Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
 
-/// Rotor drag for rotor speeds w and air-relative velocity v_B (body axes), N.
+/// Rotor drag at the centre: -(sum w_i) K (.) v_air_B, N (body axes; no moment).
 Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v);
+
+/// Rotor drag as a wrench in body axes (RotorPy's model). Rotor i at r_i (rotor_positions)
+/// moves through the air at v_i = v_air_B + omega_B x r_i and feels F_i = -w_i K (.) v_i;
+/// the wrench is F = sum F_i and tau = sum r_i x F_i. With rotor_drag_at_hubs false, F =
+/// rotor_drag_force(w, v_air_B) and tau = 0. At equal speeds w and roll rate p the moment
+/// damps the roll: tau_x = -2 k_z w arm^2 p (Hummingbird at hover: 6.3e-3 N m per rad/s).
+struct DragWrench {
+  Vec3 force_B = Vec3::Zero();   ///< N
+  Vec3 torque_B = Vec3::Zero();  ///< N m
+};
+DragWrench rotor_drag_wrench(const Vec4& w, const Vec3& v_air_B, const Vec3& omega_B,
+                             const VehicleParams& v);
 
 /// Rotor mechanical (shaft) power sum(Q_i w_i) = km sum(w_i^3), W. A battery supplies more:
 /// this is before motor, driver and electronics losses, which levysim does not model.
