@@ -182,8 +182,19 @@ PyRun run(const World& w, std::uint64_t seed, bool full_logs, py::object policy,
   py::object pending;
   bool interrupted = false;
   try {
-    interrupted = run_watched([&] { out.result = run_trial(out.world, seed, opt); }, cancel,
-                              &pending, &worker);
+    interrupted = run_watched(
+        [&] {
+          if (policy.is_none()) {
+            out.result = run_trial(out.world, seed, opt);
+            return;
+          }
+          // One Python thread state for the whole trial, not one per policy call: the
+          // GIL is taken per call, but the state (and threading.local) persists.
+          py::gil_scoped_acquire keep;
+          py::gil_scoped_release unlocked;
+          out.result = run_trial(out.world, seed, opt);
+        },
+        cancel, &pending, &worker);
   } catch (const PolicyInterrupted&) {
     raise_pending(pending);  // no partial run: the trial stopped inside a policy call
   }

@@ -368,3 +368,18 @@ def test_help_explains():
     for f in (levysim.run, levysim.load_world, levysim.sweep, levysim.summarize,
               levysim.validate):
         assert f.__doc__ and len(f.__doc__) > 100, f.__name__
+
+
+def test_a_policy_keeps_one_python_thread_for_the_trial(worlds):
+    # One thread state for all of a trial's policy calls: threading.local persists.
+    local = threading.local()
+    seen = []
+
+    def counting(position, rng):
+        local.n = getattr(local, "n", 0) + 1
+        seen.append(local.n)
+        return np.array([1.0, 0.0]), 1.0
+
+    w = levysim.load_world(worlds / "viswanathan_destructive.yaml", {"stop.max_flights": 5})
+    levysim.run(w, policy=counting, logs="summary")
+    assert seen == [1, 2, 3, 4, 5]
