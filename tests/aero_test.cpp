@@ -69,6 +69,9 @@ struct RefModel {
   Vec3 inertia, c_d, k_rotor;
   bool hubs = true;
   std::array<double, 4> spin{-1, 1, -1, 1};  // rotors 0 and 2 counter-clockwise from above
+  // Rotor positions in units of arm: levysim's X (0 front-left, then counter-clockwise).
+  std::array<Vec3, 4> at{Vec3(M_SQRT1_2, M_SQRT1_2, 0), Vec3(-M_SQRT1_2, M_SQRT1_2, 0),
+                         Vec3(-M_SQRT1_2, -M_SQRT1_2, 0), Vec3(M_SQRT1_2, -M_SQRT1_2, 0)};
 
   struct D {
     Vec3 dp, dv, domega;
@@ -80,8 +83,7 @@ struct RefModel {
     const Vec3 air = R.transpose() * (s.v - wind);
     Vec3 F = -c_d.cwiseProduct(air) * air.norm(), M = Vec3::Zero();
     for (int i = 0; i < 4; ++i) {
-      const double a = std::numbers::pi / 4 + std::numbers::pi / 2 * i;
-      const Vec3 r(arm * std::cos(a), arm * std::sin(a), 0);
+      const Vec3 r = arm * at[static_cast<std::size_t>(i)];
       const Vec3 hub_air = hubs ? Vec3(air + s.omega.cross(r)) : air;
       const Vec3 thrust(0, 0, kf * s.w[i] * s.w[i]);
       const Vec3 drag = -s.w[i] * k_rotor.cwiseProduct(hub_air);
@@ -134,7 +136,8 @@ struct Final {
   Eigen::Quaterniond q;
 };
 
-Final fly_levysim(const VehicleParams& v, double rate) {
+// rotorpy: the commands are RotorPy's r1..r4 and reach levysim through rotorpy_order.
+Final fly_levysim(const VehicleParams& v, double rate, bool rotorpy = false) {
   QuadrotorConfig c;
   c.vehicle = v;
   c.physics_rate = rate;
@@ -142,13 +145,23 @@ Final fly_levysim(const VehicleParams& v, double rate) {
   QuadrotorSim sim(c, Vec3::Zero());
   const double w_h = v.hover_speed(9.81);
   const int n = static_cast<int>(std::lround(1.5 * rate)), hold = static_cast<int>(rate / 1000);
-  for (int k = 0; k < n; ++k) sim.step_rotors(command((k / hold) * 1e-3, w_h), kWind);
+  for (int k = 0; k < n; ++k) {
+    const Vec4 c = command((k / hold) * 1e-3, w_h);
+    sim.step_rotors(rotorpy ? rotorpy_order(c) : c, kWind);
+  }
   return {sim.state().p_W, sim.state().q_WB};
 }
 
-Final fly_reference(const VehicleParams& v, bool hubs) {
+Final fly_reference(const VehicleParams& v, bool hubs, bool rotorpy_layout = false) {
   RefModel m{v.mass, v.kf,      v.km,   v.arm,        v.motor_time_constant,
              9.81,   v.inertia, v.drag, v.rotor_drag, hubs};
+  if (rotorpy_layout) {
+    // RotorPy's hummingbird_params: r1..r4 = d (+-0.70710678118, ...) and
+    // rotor_directions [1, -1, 1, -1] (the sign of each rotor's yaw moment).
+    m.at = {Vec3(M_SQRT1_2, M_SQRT1_2, 0), Vec3(M_SQRT1_2, -M_SQRT1_2, 0),
+            Vec3(-M_SQRT1_2, -M_SQRT1_2, 0), Vec3(-M_SQRT1_2, M_SQRT1_2, 0)};
+    m.spin = {1, -1, 1, -1};
+  }
   Ref s;
   const double w_h = v.hover_speed(9.81), h = 1e-5;  // 100 RK4 steps per command
   s.w = Vec4::Constant(w_h);
@@ -186,6 +199,26 @@ TEST(RotorDrag, OpenLoopFlightAgreesWithAnIndependentRotorPyIntegrator) {
   }
 }
 
+TEST(RotorSpin, RotorPysOrderAndSpinsFlyAsRotorPyDoes) {
+  // The Hummingbird as RotorPy lays it out: its rotor numbering and mirrored spins.
+  VehicleParams v = at_hubs(hummingbird());
+  v.spin_rotorpy = true;
+  const Final ref = fly_reference(v, true, true);
+  const Final l1 = fly_levysim(v, 1000, true), l2 = fly_levysim(v, 2000, true);
+  const double e1 = (l1.p - ref.p).norm(), halving = (l1.p - l2.p).norm();
+  EXPECT_LT(e1, 3 * halving + 1e-6) << e1 << " m vs halving " << halving;
+  EXPECT_LT(angle(l1.q, ref.q), 3 * angle(l1.q, l2.q) + 1e-6);
+  // levysim's own spins with the same commands fly a mirrored yaw: far off.
+  VehicleParams own = v;
+  own.spin_rotorpy = false;
+  const Final mirrored = fly_levysim(own, 1000, true);
+  EXPECT_GT(angle(mirrored.q, ref.q), 20 * angle(l1.q, ref.q));
+  // The order map is its own inverse.
+  const Vec4 w(1, 2, 3, 4);
+  EXPECT_EQ(rotorpy_order(rotorpy_order(w)), w);
+  EXPECT_EQ(rotorpy_order(w), Vec4(1, 4, 3, 2));
+}
+
 TEST(RotorDrag, TheWorldKeyChoosesTheModel) {
   // Default: the centre model (levysim's so far); `hubs` on request; anything else refused.
   const std::string path = std::string(LEVYSIM_SOURCE_DIR) + "/worlds/quadrotor_two_clusters.yaml";
@@ -194,6 +227,10 @@ TEST(RotorDrag, TheWorldKeyChoosesTheModel) {
   EXPECT_TRUE(hubs.agent.vehicle.rotor_drag_at_hubs);
   EXPECT_EQ(hubs.agent.vehicle.name, "hummingbird");
   EXPECT_EQ(world_to_json(hubs)["agent"]["vehicle"]["rotor_drag_at"], "hubs");
+  EXPECT_EQ(world_to_json(hubs)["agent"]["vehicle"]["spin"], "levysim");
+  EXPECT_TRUE(load_world(path, {"agent.vehicle={preset: hummingbird, spin: rotorpy}"})
+                  .agent.vehicle.spin_rotorpy);
+  EXPECT_THROW(load_world(path, {"agent.vehicle={preset: hummingbird, spin: left}"}), WorldError);
   try {
     load_world(path, {"agent.vehicle={preset: crazyflie, rotor_drag_at: sideways}"});
     FAIL() << "rotor_drag_at: sideways loaded";

@@ -45,7 +45,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"agent.vehicle",
        {"preset", "name", "mass", "inertia", "arm", "kf", "km", "motor_time_constant",
         "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius", "rotor_drag",
-        "rotor_drag_at"}},
+        "rotor_drag_at", "spin"}},
       {"agent.gains",
        {"kp", "kd", "ki", "integral_limit", "integral_band", "k_att", "k_rate", "max_tilt_deg",
         "max_acceleration"}},
@@ -235,6 +235,12 @@ VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& 
     if (at != "hubs" && at != "centre")
       r.fail(key + ".rotor_drag_at", x, fmt::format("must be hubs or centre, got '{}'", at));
     v.rotor_drag_at_hubs = at == "hubs";
+  }
+  if (auto x = n["spin"]) {
+    const std::string spin = r.text(x, key + ".spin");
+    if (spin != "levysim" && spin != "rotorpy")
+      r.fail(key + ".spin", x, fmt::format("must be levysim or rotorpy, got '{}'", spin));
+    v.spin_rotorpy = spin == "rotorpy";
   }
   return v;
 }
@@ -744,7 +750,8 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"drag", v3(v.drag)},
              {"collision_radius", v.collision_radius},
              {"rotor_drag", v3(v.rotor_drag)},
-             {"rotor_drag_at", v.rotor_drag_at_hubs ? "hubs" : "centre"}}},
+             {"rotor_drag_at", v.rotor_drag_at_hubs ? "hubs" : "centre"},
+             {"spin", v.spin_rotorpy ? "rotorpy" : "levysim"}}},
            {"gains",
             {{"kp", v3(g.kp)},
              {"kd", v3(g.kd)},

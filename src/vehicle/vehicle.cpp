@@ -7,8 +7,14 @@
 
 namespace levysim {
 
-namespace {
-constexpr double kYawSign[4] = {-1, 1, -1, 1};
+std::array<double, 4> VehicleParams::yaw_signs() const {
+  // levysim's order 0..3 at 45, 135, 225, 315 degrees; RotorPy's spins are the mirror.
+  return spin_rotorpy ? std::array<double, 4>{1, -1, 1, -1} : std::array<double, 4>{-1, 1, -1, 1};
+}
+
+Vec4 rotorpy_order(const Vec4& w) {
+  // RotorPy's r1..r4 sit at (+,+), (+,-), (-,-), (-,+): levysim's rotors 0, 3, 2, 1.
+  return Vec4(w[0], w[3], w[2], w[1]);
 }
 
 double VehicleParams::hover_speed(double g) const {
@@ -68,7 +74,7 @@ Mixer::Mixer(const VehicleParams& v) : kf_(v.kf) {
     A_(0, i) = 1;
     A_(1, i) = r[static_cast<std::size_t>(i)].y();
     A_(2, i) = -r[static_cast<std::size_t>(i)].x();
-    A_(3, i) = v.km / v.kf * kYawSign[i];
+    A_(3, i) = v.km / v.kf * v.yaw_signs()[static_cast<std::size_t>(i)];
   }
   A_inv_ = A_.inverse();
   t_min_ = v.kf * v.rotor_speed_min * v.rotor_speed_min;

@@ -6,7 +6,10 @@
 /// distance `arm`: 0 front-left, 1 rear-left, 2 rear-right, 3 front-right. Thrust
 /// T_i = kf w_i^2 along body +z; reaction torque about body z is km w_i^2 times
 /// yaw_sign_i, with rotors 0 and 2 spinning counter-clockwise seen from above
-/// (yaw_sign -1) and 1 and 3 clockwise (+1).
+/// (yaw_sign -1) and 1 and 3 clockwise (+1). RotorPy numbers its rotors r1..r4 at
+/// front-left, front-right, rear-right, rear-left (levysim's 0, 3, 2, 1: rotorpy_order)
+/// and gives them the mirrored spins (torque signs +1, -1, +1, -1): each convention is
+/// self-consistent; `agent.vehicle.spin: rotorpy` takes RotorPy's.
 /// Wrench from thrusts: F = sum T_i; tau_x = sum y_i T_i; tau_y = -sum x_i T_i;
 /// tau_z = (km/kf) sum yaw_sign_i T_i.
 
@@ -37,6 +40,12 @@ struct VehicleParams {
   /// default for now, levysim's model so far): one force on the body's air velocity, no
   /// moment. README, "The quadrotor", says why the default has not moved yet.
   bool rotor_drag_at_hubs = false;
+  /// Spin directions (agent.vehicle.spin): false, `levysim` (the default): yaw signs
+  /// -1, +1, -1, +1 for rotors 0..3; true, `rotorpy`: the mirror, RotorPy's, so that
+  /// rotor speeds exchanged with RotorPy (in rotorpy_order) give the same flight.
+  bool spin_rotorpy = false;
+  /// The yaw sign of each rotor (0..3) under `spin`.
+  std::array<double, 4> yaw_signs() const;
 
   /// Rotor speed that holds the vehicle in hover: sqrt(m g / (4 kf)).
   double hover_speed(double g) const;
@@ -48,6 +57,10 @@ struct VehicleParams {
 /// The presets shipped in worlds/vehicles/ (docs/model.md, section 7), also built in.
 VehicleParams crazyflie();
 VehicleParams hummingbird();
+
+/// Rotor speeds (or anything per rotor) between levysim's order and RotorPy's r1..r4; the
+/// map is its own inverse.
+Vec4 rotorpy_order(const Vec4& w);
 
 /// Collective thrust (N) and body torque (N m).
 struct Wrench {
