@@ -42,6 +42,10 @@ total=$(rows ref)
 
 "${mpi[@]}" -np 2 "$bin" sweep "$world" "${spec[@]}" --out np2 || fail "2 ranks: exit $?"
 same ref np2
+# sweep.log (rank 0 writes it) names the rank in every line, -q or not.
+grep -q "^[0-9T:.-]*Z info    \[rank 0\] sweep: 120 trials to run" np2/sweep.log ||
+  fail "np2/sweep.log lacks its rank: $(head -3 np2/sweep.log)"
+[ "$(grep -vc "\[rank 0\]" np2/sweep.log)" = 0 ] || fail "np2/sweep.log has lines without the rank"
 "${mpi[@]}" -np 3 "$bin" sweep "$world" "${spec[@]}" --threads 1 --out np3 || fail "3 ranks: exit $?"
 same ref np3
 # One rank per "host" with a thread pool each.
