@@ -346,20 +346,13 @@ class Run:
         o.theme, o.color_by, o.view3d, o.antialias = theme, color_by, bool(view3d), bool(antialias)
         if camera is not None:
             o.camera = [float(c) for c in camera]
-        if self.summary is not None and self._r.status and not self._has_logs():
+        if not self._r.full_logs:
             raise ValueError("render needs logs='full' (it draws the logs)")
         # Drawn from the saved files, as `levysim render` draws them (the quadrotor's vehicle
         # columns are rounded in the CSV), so the PNGs are the CLI's byte for byte.
         with _tempfile.TemporaryDirectory(prefix="levysim_render_") as tmp:
             self._r.save(tmp)
             return _c.render_folder(tmp, _os.fspath(directory), o)
-
-    def _has_logs(self) -> bool:
-        try:
-            self._r.log_csv("rewards")
-            return True
-        except ValueError:
-            return False
 
     def __repr__(self) -> str:
         s = self.summary

@@ -327,14 +327,7 @@ PYBIND11_MODULE(_levysim, m) {
              py::gil_scoped_release release;
              write_run(dir, r.world, r.result, r.full_logs);
            })
-      .def("render",
-           [](const PyRun& r, const std::string& dir, const RenderOptions& o) {
-             if (!r.full_logs)
-               throw std::invalid_argument("render needs logs='full' (it draws the logs)");
-             py::gil_scoped_release release;
-             Renderer renderer(o);
-             return renderer.render_all(run_data(r.world, r.result), dir);
-           })
+      .def_readonly("full_logs", &PyRun::full_logs)
       .def_property_readonly("status", [](const PyRun& r) { return to_string(r.result.status); });
 
   py::class_<RenderOptions>(m, "RenderOptions")

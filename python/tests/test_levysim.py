@@ -179,6 +179,8 @@ def test_render_writes_the_clis_pngs(cli, worlds, tmp_path, name):
     lean = levysim.run(w, logs="summary")
     lean.save(tmp_path / "run", force=True)
     assert not (tmp_path / "run" / "trajectory.csv").exists()
+    with pytest.raises(ValueError, match="logs='full'"):
+        lean.render(tmp_path / "lean_png")
 
 
 def test_sweep_equals_trials_csv_and_rows_rerun(cli, worlds, tmp_path):
