@@ -93,7 +93,7 @@ endfunction()
 
 # vehicle: the vehicle as equations (parameters, motors, drag, mixer, controller, legs,
 # wind); core: the search model (worlds, rewards, policies, agents, trials, metrics).
-levysim_layer(vehicle src/vehicle/vehicle.cpp src/vehicle/controller.cpp
+levysim_layer(vehicle src/vehicle/vehicle.cpp src/vehicle/controller.cpp src/vehicle/battery.cpp src/vehicle/imu.cpp
   src/vehicle/reference.cpp src/vehicle/wind.cpp)
 target_link_libraries(levysim_vehicle PUBLIC Eigen3::Eigen)
 levysim_layer(core src/core/agent_kinematic.cpp src/core/levy.cpp src/core/metrics.cpp
@@ -201,7 +201,8 @@ target_compile_options(levysim_sweepdb_fuzz_replay PRIVATE ${LEVYSIM_WARNINGS})
 if(LEVYSIM_FUZZ)
   # Only the readers and what they need, so the instrumented build stays small and fast.
   set(LEVYSIM_FUZZ_SOURCES src/io/world_io.cpp src/core/world.cpp src/vehicle/vehicle.cpp
-    src/vehicle/wind.cpp src/vehicle/controller.cpp src/core/rewards.cpp src/core/levy.cpp
+    src/vehicle/wind.cpp src/vehicle/controller.cpp src/vehicle/battery.cpp src/vehicle/imu.cpp
+    src/core/rewards.cpp src/core/levy.cpp
     src/core/metrics.cpp src/core/agent_kinematic.cpp)
   foreach(target levysim_fuzz levysim_run_fuzz)
     if(target STREQUAL levysim_fuzz)

@@ -10,6 +10,8 @@ endif()
 add_executable(levysim_tests
   agents.cpp
   aero_test.cpp
+  battery_test.cpp
+  imu_test.cpp
   agent_kinematic_test.cpp
   agent_quadrotor_test.cpp
   controller_test.cpp

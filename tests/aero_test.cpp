@@ -68,6 +68,7 @@ struct RefModel {
   double mass, kf, km, arm, tau, g = 9.81;
   Vec3 inertia, c_d, k_rotor;
   bool hubs = true;
+  double k_h = 0, k_flap = 0;                // translational lift and flapping, RotorPy's names
   std::array<double, 4> spin{-1, 1, -1, 1};  // rotors 0 and 2 counter-clockwise from above
   // Rotor positions in units of arm: levysim's X (0 front-left, then counter-clockwise).
   std::array<Vec3, 4> at{Vec3(M_SQRT1_2, M_SQRT1_2, 0), Vec3(-M_SQRT1_2, M_SQRT1_2, 0),
@@ -85,12 +86,16 @@ struct RefModel {
     for (int i = 0; i < 4; ++i) {
       const Vec3 r = arm * at[static_cast<std::size_t>(i)];
       const Vec3 hub_air = hubs ? Vec3(air + s.omega.cross(r)) : air;
-      const Vec3 thrust(0, 0, kf * s.w[i] * s.w[i]);
+      // Translational lift: more thrust with the hub's in-plane air speed squared.
+      const double lift = k_h * (hub_air.x() * hub_air.x() + hub_air.y() * hub_air.y());
+      const Vec3 thrust(0, 0, kf * s.w[i] * s.w[i] + lift);
       const Vec3 drag = -s.w[i] * k_rotor.cwiseProduct(hub_air);
       F += thrust + drag;
       // At the hubs each drag force has its moment; the centre model has none.
       M +=
           r.cross(hubs ? Vec3(thrust + drag) : thrust) + Vec3(0, 0, spin[i] * km * s.w[i] * s.w[i]);
+      // Flapping: -k_flap w_i (v_i x e_z), RotorPy's hat(v_i) e_z.
+      M += -k_flap * s.w[i] * hub_air.cross(Vec3::UnitZ());
     }
     D d;
     d.dp = s.v;
@@ -153,8 +158,8 @@ Final fly_levysim(const VehicleParams& v, double rate, bool rotorpy = false) {
 }
 
 Final fly_reference(const VehicleParams& v, bool hubs, bool rotorpy_layout = false) {
-  RefModel m{v.mass, v.kf,      v.km,   v.arm,        v.motor_time_constant,
-             9.81,   v.inertia, v.drag, v.rotor_drag, hubs};
+  RefModel m{v.mass,       v.kf, v.km,  v.arm,   v.motor_time_constant, 9.81, v.inertia, v.drag,
+             v.rotor_drag, hubs, v.k_h, v.k_flap};
   if (rotorpy_layout) {
     // RotorPy's hummingbird_params: r1..r4 = d (+-0.70710678118, ...) and
     // rotor_directions [1, -1, 1, -1] (the sign of each rotor's yaw moment).
@@ -217,6 +222,80 @@ TEST(RotorSpin, RotorPysOrderAndSpinsFlyAsRotorPyDoes) {
   const Vec4 w(1, 2, 3, 4);
   EXPECT_EQ(rotorpy_order(rotorpy_order(w)), w);
   EXPECT_EQ(rotorpy_order(w), Vec4(1, 4, 3, 2));
+}
+
+TEST(RotorLift, TranslationalLiftAndFlappingHaveTheirAnalyticWrench) {
+  VehicleParams v = at_hubs(hummingbird());
+  v.k_h = 3.39e-3;  // a translational-lift coefficient of the Hummingbird's order
+  v.k_flap = 2e-5;
+  const double w = v.hover_speed(9.81);
+  const Vec4 ws = Vec4::Constant(w);
+  // Pure translation at (3, -1, 0.5) m/s: each hub adds k_h (9 + 1) of thrust; no net
+  // moment from the lift (symmetric), and the flapping moment -k_flap 4 w (v_y, -v_x, 0).
+  const Vec3 air(3, -1, 0.5);
+  VehicleParams drag_only = v;
+  drag_only.k_h = drag_only.k_flap = 0;
+  const DragWrench all = rotor_drag_wrench(ws, air, Vec3::Zero(), v);
+  const DragWrench base = rotor_drag_wrench(ws, air, Vec3::Zero(), drag_only);
+  EXPECT_NEAR(all.force_B.z() - base.force_B.z(), 4 * v.k_h * 10, 1e-12);
+  EXPECT_NEAR((all.force_B - base.force_B).head<2>().norm(), 0, 1e-15);
+  const Vec3 flap = -v.k_flap * 4 * w * Vec3(air.y(), -air.x(), 0);
+  EXPECT_LT((all.torque_B - base.torque_B - flap).norm(), 1e-12 * flap.norm());
+  // Without hubs, the same lift and flapping on the body's air velocity.
+  VehicleParams centre = v;
+  centre.rotor_drag_at_hubs = false;
+  const DragWrench c = rotor_drag_wrench(ws, air, Vec3::Zero(), centre);
+  EXPECT_NEAR(c.force_B.z() - rotor_drag_force(ws, air, centre).z(), 4 * v.k_h * 10, 1e-12);
+  EXPECT_LT((c.torque_B - flap).norm(), 1e-12 * flap.norm());
+}
+
+TEST(RotorLift, OpenLoopFlightWithLiftAndFlappingAgreesWithTheReference) {
+  VehicleParams v = at_hubs(hummingbird());
+  v.k_h = 3.39e-3;
+  v.k_flap = 2e-5;
+  const Final ref = fly_reference(v, true);
+  const Final l1 = fly_levysim(v, 1000), l2 = fly_levysim(v, 2000);
+  const double e1 = (l1.p - ref.p).norm(), halving = (l1.p - l2.p).norm();
+  EXPECT_LT(e1, 3 * halving + 1e-6) << e1 << " m vs halving " << halving;
+  EXPECT_LT(angle(l1.q, ref.q), 3 * angle(l1.q, l2.q) + 1e-6);
+  // The terms matter at this wind: without them the flight ends far from the reference.
+  VehicleParams off = v;
+  off.k_h = off.k_flap = 0;
+  const Final without = fly_levysim(off, 1000);
+  EXPECT_GT((without.p - ref.p).norm(), 5 * e1);
+  std::printf(
+      "lift and flapping: |levysim - reference| %.3g m, halving %.3g m, without them %.3g m\n", e1,
+      halving, (without.p - ref.p).norm());
+}
+
+TEST(RotorNoise, RotorSpeedsDeviateWithTheirStatedStandardDeviation) {
+  // Open loop at the hover command: the speed is the motor model's (constant) plus an OU
+  // deviation of standard deviation motor_noise and correlation time tau (5 ms). Over 40 s,
+  // about 40 / (2 tau) = 4000 independent samples per rotor, 4 rotors: the standard
+  // deviation's relative SE is 1 / sqrt(2 * 16000) = 0.6%; 4% is over 6 SE.
+  VehicleParams v = hummingbird();
+  v.motor_noise = 20;
+  QuadrotorConfig c;
+  c.vehicle = v;
+  c.seed = 9;
+  QuadrotorSim sim(c, Vec3::Zero());
+  const double w_h = v.hover_speed(9.81);
+  double s2 = 0, s1 = 0;
+  const int n = 40000;
+  for (int k = 0; k < n; ++k) {
+    sim.step_rotors(Vec4::Constant(w_h));
+    const Vec4 d = sim.rotor_speeds() - Vec4::Constant(w_h);
+    s1 += d.sum();
+    s2 += d.squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(s2 / (4 * n)), 20.0, 0.8);
+  EXPECT_NEAR(s1 / (4 * n), 0.0, 1.0);  // mean SE about 0.16 rad/s
+  // Off by default: the speeds stay exactly the motor model's.
+  QuadrotorConfig quiet = c;
+  quiet.vehicle.motor_noise = 0;
+  QuadrotorSim q(quiet, Vec3::Zero());
+  for (int k = 0; k < 100; ++k) q.step_rotors(Vec4::Constant(w_h));
+  EXPECT_EQ(q.rotor_speeds(), Vec4::Constant(w_h));
 }
 
 TEST(RotorDrag, TheWorldKeyChoosesTheModel) {

@@ -166,6 +166,12 @@ TEST(QuadrotorTrial, PresetFilesMatchTheBuiltInPresets) {
     EXPECT_EQ(v.inertia, builtin.inertia);
     EXPECT_EQ(v.drag, builtin.drag);
     EXPECT_DOUBLE_EQ(v.motor_time_constant, builtin.motor_time_constant);
+    // Every field, the IMU and battery included: the file and the table are one preset.
+    World b = w;
+    b.agent.vehicle = builtin;
+    EXPECT_EQ(world_to_json(w)["agent"]["vehicle"].dump(),
+              world_to_json(b)["agent"]["vehicle"].dump())
+        << name;
   }
 }
 

@@ -171,6 +171,62 @@ TEST(Sweep, FailedTrialsAreRecordedAndTheSweepGoesOn) {
   EXPECT_NE(trials.find("max_time"), std::string::npos);
 }
 
+TEST(Sweep, EnergyLimitedTrialsReportTheirEnergyAndAreNotFailures) {
+  TmpDir d;
+  SweepOptions o;
+  o.world = world("quadrotor_two_clusters");
+  // 2% of the Crazyflie's charge (seconds of flight) against half of it.
+  o.sets = {"stop.max_time=40", "agent.battery={initial_charge: 0.5}"};
+  o.axes = {parse_grid_axis("agent.battery.initial_charge=0.02,0.5")};
+  o.trials = 2;
+  o.threads = 2;
+  o.out = d.path.string();
+  const auto s = run_sweep(o);
+  EXPECT_EQ(s.total, 4);
+  EXPECT_EQ(s.failed, 0);  // an empty battery is a spent budget, not a failure
+  const std::string summary = slurp(d.path / "summary.csv");
+  EXPECT_NE(summary.find("energy_wh_mean"), std::string::npos);
+  EXPECT_NE(summary.find("n_battery_depleted"), std::string::npos);
+  std::istringstream trials(slurp(d.path / "trials.csv"));
+  std::string header, line;
+  std::getline(trials, header);
+  std::vector<std::string> cols;
+  for (std::size_t a = 0, b; a <= header.size(); a = b + 1) {
+    b = std::min(header.find(',', a), header.size());
+    cols.push_back(header.substr(a, b - a));
+  }
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+  };
+  const std::size_t status = col("status"), wh = col("energy_wh"), per = col("rewards_per_wh");
+  ASSERT_LT(wh, cols.size());
+  ASSERT_LT(per, cols.size());
+  int depleted = 0, free = 0;
+  while (std::getline(trials, line)) {
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = std::min(line.find(',', a), line.size());
+      f.push_back(line.substr(a, b - a));
+    }
+    if (f[status] == "battery_depleted") {
+      ++depleted;
+      // At most 2% of 250 mAh at about 3.4 V, 0.017 Wh: the loaded voltage reaches the
+      // cut-off before the charge is gone.
+      EXPECT_GT(std::stod(f[wh]), 0.001);
+      EXPECT_LT(std::stod(f[wh]), 0.017);
+    } else {
+      ++free;
+      EXPECT_EQ(f[status], "max_time");
+      // 40 s at about 7.4 W: 0.08 Wh.
+      EXPECT_NEAR(std::stod(f[wh]), 40 * 7.4 / 3600, 0.01);
+      EXPECT_NEAR(std::stod(f[per]), std::stod(f[col("rewards_collected")]) / std::stod(f[wh]),
+                  1e-6 * std::stod(f[per]) + 1e-9);
+    }
+  }
+  EXPECT_EQ(depleted, 2);
+  EXPECT_EQ(free, 2);
+}
+
 TEST(Sweep, BadGridValuesFailBeforeAnythingRuns) {
   TmpDir d;
   SweepOptions o;

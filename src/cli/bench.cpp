@@ -94,10 +94,18 @@ stop: {when: max_time}
 )";
   const World world =
       load_world_text(yaml, "bench_quadrotor", {fmt::format("stop.max_time={}", seconds)});
+  // (c): every fidelity model on: rotor drag at the hubs, translational lift, flapping,
+  // rotor-speed noise, the IMU and the Mahony filter flying the inner loop, the battery.
+  const World fidelity = load_world_text(
+      yaml, "bench_quadrotor",
+      {fmt::format("stop.max_time={}", seconds),
+       "agent.vehicle={preset: crazyflie, rotor_drag_at: hubs, k_h: 1.0e-5, k_flap: 1.0e-9, "
+       "motor_noise: 10}",
+       "navigation.attitude=imu", "agent.battery=preset"});
   // (a) and (b) alternate, so a change in the machine's speed during the run (this VM
   // has them) hits both and not just one side of the ratio.
-  double bare = 1e300, full = 1e300;
-  TrialResult r;
+  double bare = 1e300, full = 1e300, all = 1e300;
+  TrialResult r, rf;
   for (int rep = 0; rep < repeats; ++rep) {
     PhysicsWorld w(9.81);
     // A free body that moves and turns as a flying vehicle does (gravity balanced), so
@@ -116,7 +124,14 @@ stop: {when: max_time}
     t0 = std::chrono::steady_clock::now();
     r = run_trial(world, 1, TrialOptions{.full_logs = false});
     full = std::min(full, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    rf = run_trial(fidelity, 1, TrialOptions{.full_logs = false});
+    all = std::min(all, seconds_since(t0));
   }
+  if (rf.status != Status::MaxTime)
+    throw std::runtime_error("bench --quadrotor: the full-fidelity flight ended " +
+                             std::string(to_string(rf.status)) + " (" + rf.failure + ")");
+  out.fidelity_step_us = all / static_cast<double>(rf.vehicle.physics_steps) * 1e6;
   out.bare_step_us = bare / static_cast<double>(steps) * 1e6;
   out.full_step_us = full / static_cast<double>(r.vehicle.physics_steps) * 1e6;
   out.real_time_factor = r.time / full;

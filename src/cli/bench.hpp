@@ -34,6 +34,7 @@ struct QuadrotorBenchResult {
   double full_step_us;      ///< (b) the quadrotor trial per physics step: controller, motors,
                             ///<     drag, Bullet, detection, metrics
   double real_time_factor;  ///< simulated / wall time of (b)
+  double fidelity_step_us;  ///< (c) (b) with every fidelity model on (bench.cpp lists them)
   std::int64_t steps;
 };
 

@@ -31,14 +31,20 @@ int cmd_quadrotor_bench(int repeats) {
   throw std::invalid_argument(
       "bench --quadrotor: this levysim was built without the physics layer (LEVYSIM_PHYSICS=OFF)");
 #else
-  fmt::print("levysim bench --quadrotor: 1000 s of flight at 1 kHz, best of {}, one thread\n",
-             repeats);
-  const QuadrotorBenchResult r = run_quadrotor_bench(300, std::max(repeats, 1));
+  constexpr double kSeconds = 300;
+  fmt::print("levysim bench --quadrotor: {:.0f} s of flight at 1 kHz, best of {}, one thread\n",
+             kSeconds, repeats);
+  const QuadrotorBenchResult r = run_quadrotor_bench(kSeconds, std::max(repeats, 1));
   fmt::print("  (a) bare Bullet world, one free rigid body: {:.3f} us/step\n", r.bare_step_us);
   fmt::print("  (b) full quadrotor trial step:              {:.3f} us/step\n", r.full_step_us);
   fmt::print("  ratio (b)/(a):                              {:.2f}\n",
              r.full_step_us / r.bare_step_us);
   fmt::print("  real-time factor of (b) at 1 kHz:           {:.0f}\n", r.real_time_factor);
+  fmt::print("  (c) (b) with every fidelity model on:       {:.3f} us/step\n", r.fidelity_step_us);
+  fmt::print("  ratio (c)/(a):                              {:.2f}\n",
+             r.fidelity_step_us / r.bare_step_us);
+  fmt::print("  ratio (c)/(b):                              {:.2f}  (issue 19's budget: 1.5)\n",
+             r.fidelity_step_us / r.full_step_us);
   return 0;
 #endif
 }

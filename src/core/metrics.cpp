@@ -14,6 +14,8 @@ const char* to_string(Status s) {
       return "lost_control";
     case Status::Crashed:
       return "crashed";
+    case Status::BatteryDepleted:
+      return "battery_depleted";
     case Status::Interrupted:
       return "interrupted";
     case Status::LogLimit:

@@ -196,7 +196,9 @@ class Trial {
   void fail() {
     const Failure f = agent_->failure();
     r_.failure = f.message;
-    stop(f.kind == FailureKind::Crashed ? Status::Crashed : Status::LostControl);
+    stop(f.kind == FailureKind::Crashed           ? Status::Crashed
+         : f.kind == FailureKind::BatteryDepleted ? Status::BatteryDepleted
+                                                  : Status::LostControl);
   }
 
   // Mode B, entered with `target` within r_d.

@@ -239,6 +239,15 @@ std::vector<Problem> validate(World& w) {
   }
   if (!(w.navigation.velocity_noise >= 0)) c.fail("navigation.velocity_noise", "must be >= 0");
   if (!(w.navigation.bias_walk >= 0)) c.fail("navigation.bias_walk", "must be >= 0");
+  if (w.navigation.attitude == AttitudeSource::Imu) {
+    if (w.agent.type != AgentType::Quadrotor)
+      c.fail("navigation.attitude",
+             "imu needs agent.type quadrotor (the point agent has no attitude)");
+    if (!(w.navigation.estimator.kp > 0)) c.fail("navigation.estimator.kp", "must be > 0");
+    if (!(w.navigation.estimator.ki >= 0)) c.fail("navigation.estimator.ki", "must be >= 0");
+  }
+  if (w.agent.battery && w.agent.type != AgentType::Quadrotor)
+    c.fail("agent.battery", "needs agent.type quadrotor (the point agent draws no power)");
   if (w.agent.type == AgentType::Quadrotor) {
     const auto& a = w.agent;
     if (w.arena.boundary == Boundary::Periodic)
@@ -268,6 +277,53 @@ std::vector<Problem> validate(World& w) {
       c.fail("agent.vehicle.rotor_speed_max",
              fmt::format("gives {:.3g} N of thrust, not enough to lift {:.3g} N", v.max_thrust(),
                          v.mass * 9.81));
+    if (!(v.k_h >= 0)) c.fail("agent.vehicle.k_h", "must be >= 0");
+    if (!(v.k_flap >= 0)) c.fail("agent.vehicle.k_flap", "must be >= 0");
+    if (!(v.motor_noise >= 0)) c.fail("agent.vehicle.motor_noise", "must be >= 0");
+    if (w.navigation.attitude == AttitudeSource::Imu) {
+      const auto& m = v.imu;
+      c.positive("agent.vehicle.imu.rate", m.rate);
+      if (m.rate > a.physics_rate)
+        c.fail("agent.vehicle.imu.rate",
+               fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
+      else if (m.rate > 0) {
+        const double k = a.physics_rate / m.rate;
+        if (std::abs(k - std::round(k)) > 1e-9 * k)
+          c.fail("agent.vehicle.imu.rate",
+                 fmt::format("must divide agent.physics_rate ({} Hz) evenly", a.physics_rate));
+      }
+      for (auto [key, x] : {std::pair{"gyro_noise", m.gyro_noise},
+                            {"gyro_bias_walk", m.gyro_bias_walk},
+                            {"accel_noise", m.accel_noise},
+                            {"accel_bias_walk", m.accel_bias_walk}})
+        if (!(x >= 0)) c.fail(std::string("agent.vehicle.imu.") + key, "must be >= 0");
+    }
+    if (a.battery) {
+      const auto& b = *a.battery;
+      c.positive("agent.battery.capacity", b.capacity);
+      if (b.cells < 1 || b.cells > 24) c.fail("agent.battery.cells", "must be from 1 to 24");
+      if (!(b.resistance >= 0)) c.fail("agent.battery.resistance", "must be >= 0");
+      c.positive("agent.battery.cutoff", b.cutoff);
+      if (!(b.efficiency > 0 && b.efficiency <= 1))
+        c.fail("agent.battery.efficiency", "must be in (0, 1]");
+      if (!(b.avionics_power >= 0)) c.fail("agent.battery.avionics_power", "must be >= 0");
+      if (!(b.initial_charge > 0 && b.initial_charge <= 1))
+        c.fail("agent.battery.initial_charge", "must be in (0, 1]");
+      if (b.soc.size() < 2 || b.soc.size() != b.ocv.size())
+        c.fail("agent.battery.ocv", "needs soc and ocv lists of one length, at least 2");
+      else {
+        bool rising = b.soc.front() == 0 && b.soc.back() == 1;
+        for (std::size_t i = 1; i < b.soc.size(); ++i)
+          rising = rising && b.soc[i] > b.soc[i - 1] && b.ocv[i] >= b.ocv[i - 1];
+        for (double x : b.ocv) rising = rising && x > 0;
+        if (!rising)
+          c.fail("agent.battery.soc",
+                 "must rise strictly from 0 to 1, with positive ocv volts that do not fall");
+        else if (open_circuit_voltage(b, b.initial_charge) <= b.cutoff * b.cells)
+          c.fail("agent.battery.initial_charge",
+                 "leaves the open-circuit voltage at or below the cut-off: it starts empty");
+      }
+    }
     for (int i = 0; i < 3; ++i) {
       if (!(v.drag[i] >= 0)) c.fail("agent.vehicle.drag", "must be >= 0");
       if (!(v.rotor_drag[i] >= 0)) c.fail("agent.vehicle.rotor_drag", "must be >= 0");
@@ -373,6 +429,10 @@ const char* to_string(NavSource n) {
   return n == NavSource::GroundTruth ? "ground_truth"
          : n == NavSource::Odometry  ? "odometry"
                                      : "air_relative";
+}
+
+const char* to_string(AttitudeSource a) {
+  return a == AttitudeSource::GroundTruth ? "ground_truth" : "imu";
 }
 
 const char* to_string(Turbulence t) {

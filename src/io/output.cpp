@@ -111,10 +111,18 @@ void spill(Buf& b, Out& f, std::size_t at = std::size_t{1} << 20) {
   b.clear();
 }
 
-const char* trajectory_header(bool vehicle) {
-  // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds.
+const char* trajectory_header(bool vehicle, bool attitude) {
+  // The quadrotor adds its attitude (quaternion, body to world), velocity and rotor speeds;
+  // with navigation.attitude: imu, the estimated attitude and its error (degrees).
+  if (attitude)
+    return "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz,"
+           "est_qw,est_qx,est_qy,est_qz,attitude_error_deg\n";
   return vehicle ? "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz\n"
                  : "t,x,y,z,mode\n";
+}
+
+bool attitude_columns(const World& w) {
+  return w.agent.type == AgentType::Quadrotor && w.navigation.attitude == AttitudeSource::Imu;
 }
 
 // Each log's rows go to an AtomicFile (run folders) or a StringOut (log_csv).
@@ -125,7 +133,7 @@ struct StringOut {
 
 template <class Out>
 void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const VehicleSample> vehicle,
-                     bool with_vehicle, Out& out) {
+                     bool with_vehicle, bool with_attitude, Out& out) {
   Buf b;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& v = rows[i];
@@ -143,8 +151,14 @@ void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const Vehi
           s.tracking_error);
       b.push_back(',');
       xyz(b, s.believed_W);
+      if (with_attitude) {
+        const auto& e = s.estimated_q_WB;
+        fmt::format_to(std::back_inserter(b), ",{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}", e.w(), e.x(),
+                       e.y(), e.z(), s.attitude_error * 180 / M_PI);
+      }
     } else if (with_vehicle) {
       b.append(std::string_view(",,,,,,,,,,,,,,,"));
+      if (with_attitude) b.append(std::string_view(",,,,,"));
     }
     b.push_back('\n');
     spill(b, out);
@@ -276,6 +290,19 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
     out["max_tilt"] = q.max_tilt * 180 / M_PI;  // degrees
     out["physics_steps"] = q.physics_steps;
     out["mean_navigation_error"] = q.mean_navigation_error;
+    if (q.attitude_estimated) {
+      out["mean_attitude_error_deg"] = q.mean_attitude_error * 180 / M_PI;
+      out["max_attitude_error_deg"] = q.max_attitude_error * 180 / M_PI;
+    }
+    if (q.battery) {
+      // Electrical energy at the battery's terminals, and what the search got for it.
+      const double wh = q.electrical_energy / 3600;
+      out["battery"] = {
+          {"energy_wh", wh},
+          {"remaining_charge", q.remaining_charge},
+          {"voltage", q.battery_voltage},
+          {"rewards_per_wh", wh > 0 ? static_cast<double>(r.rewards_collected) / wh : 0.0}};
+    }
     out["real_time_factor"] = r.wall_time > 0 ? r.time / r.wall_time : 0.0;
   }
   out["levysim_version"] = version_string();  // what produced this result
@@ -297,17 +324,18 @@ void make_folder(const std::string& dir) {
 RunWriter::RunWriter(const std::string& dir, const World& w)
     : dir_((make_folder(dir), dir)),
       vehicle_(w.agent.type == AgentType::Quadrotor),
+      attitude_(attitude_columns(w)),
       trajectory_((fs::path(dir) / "trajectory.csv").string()),
       flights_((fs::path(dir) / "flights.csv").string()),
       events_((fs::path(dir) / "events.csv").string()) {
-  trajectory_.write(trajectory_header(vehicle_));
+  trajectory_.write(trajectory_header(vehicle_, attitude_));
   flights_.write(kFlightsHeader);
   events_.write(kEventsHeader);
 }
 
 void RunWriter::trajectory(std::span<const TrajectoryPoint> rows,
                            std::span<const VehicleSample> vehicle) {
-  trajectory_rows(rows, vehicle, vehicle_, trajectory_);
+  trajectory_rows(rows, vehicle, vehicle_, attitude_, trajectory_);
 }
 
 void RunWriter::flights(std::span<const FlightRecord> rows) {
@@ -346,8 +374,9 @@ std::string log_csv(const World& w, const TrialResult& r, std::string_view log) 
   StringOut out;
   if (log == "trajectory") {
     const bool vehicle = w.agent.type == AgentType::Quadrotor;
-    out.write(trajectory_header(vehicle));
-    trajectory_rows(std::span<const TrajectoryPoint>(r.trajectory), r.vehicle_log, vehicle, out);
+    out.write(trajectory_header(vehicle, attitude_columns(w)));
+    trajectory_rows(std::span<const TrajectoryPoint>(r.trajectory), r.vehicle_log, vehicle,
+                    attitude_columns(w), out);
   } else if (log == "flights") {
     out.write(kFlightsHeader);
     flight_rows(std::span<const FlightRecord>(r.flights_log), out);
@@ -380,6 +409,17 @@ std::string format_summary(const World& w, const TrialResult& r) {
   s += fmt::format(
       "  total: {}/{} rewards, {} visits, {:.1f} s, {:.1f} m, {} flights, {:.4g} rewards/m\n",
       r.rewards_collected, r.rewards_total, r.visits, r.time, r.distance, r.flights, r.efficiency);
+  if (r.quadrotor && r.vehicle.battery) {
+    const double wh = r.vehicle.electrical_energy / 3600;
+    s += fmt::format("  battery: {:.3g} Wh drawn, {:.0f}% left{}, {:.4g} rewards/Wh\n", wh,
+                     100 * r.vehicle.remaining_charge,
+                     r.status == Status::BatteryDepleted ? " (depleted: " + r.failure + ")" : "",
+                     wh > 0 ? static_cast<double>(r.rewards_collected) / wh : 0.0);
+  }
+  if (r.quadrotor && r.vehicle.attitude_estimated)
+    s += fmt::format("  attitude estimate: {:.3g} degrees mean error, {:.3g} worst\n",
+                     r.vehicle.mean_attitude_error * 180 / M_PI,
+                     r.vehicle.max_attitude_error * 180 / M_PI);
   return s;
 }
 

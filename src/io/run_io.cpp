@@ -114,7 +114,7 @@ RunData load_run(const std::string& dir_text) {
     d.seed = s.at("seed").get<std::uint64_t>();
     d.status = s.at("status").get<std::string>();
     static const char* kKnown[] = {"completed", "max_time",    "max_flights", "lost_control",
-                                   "crashed",   "interrupted", "log_limit"};
+                                   "crashed",   "interrupted", "log_limit",   "battery_depleted"};
     if (std::find(std::begin(kKnown), std::end(kKnown), d.status) == std::end(kKnown))
       throw bad(fmt::format("status '{}' is not one levysim writes", d.status.substr(0, 40)));
     d.time = s.at("time").get<double>();

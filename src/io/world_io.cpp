@@ -29,7 +29,8 @@ const std::map<std::string, std::vector<std::string>>& schema() {
         "gusts", "sine"}},
       {"wind.gusts[]", {"start", "duration", "amplitude"}},
       {"wind.sine", {"amplitude", "period"}},
-      {"navigation", {"source", "velocity_noise", "bias_walk"}},
+      {"navigation", {"source", "velocity_noise", "bias_walk", "attitude", "estimator"}},
+      {"navigation.estimator", {"kp", "ki", "compensate"}},
       {"search.drift", {"velocity", "noise"}},
       {"arena", {"min", "max", "boundary", "altitude", "ground_z"}},
       {"rewards", {"clusters", "poisson", "points"}},
@@ -41,11 +42,33 @@ const std::map<std::string, std::vector<std::string>>& schema() {
         "drift"}},
       {"agent",
        {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
-        "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance"}},
+        "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance", "battery"}},
+      {"agent.battery",
+       {"name", "capacity_mah", "cells", "soc", "ocv", "resistance", "cutoff", "efficiency",
+        "avionics_power", "initial_charge"}},
+      {"agent.vehicle.imu",
+       {"name", "rate", "gyro_noise", "gyro_bias_walk", "accel_noise", "accel_bias_walk"}},
       {"agent.vehicle",
-       {"preset", "name", "mass", "inertia", "arm", "kf", "km", "motor_time_constant",
-        "rotor_speed_min", "rotor_speed_max", "drag", "collision_radius", "rotor_drag",
-        "rotor_drag_at", "spin"}},
+       {"preset",
+        "name",
+        "mass",
+        "inertia",
+        "arm",
+        "kf",
+        "km",
+        "motor_time_constant",
+        "rotor_speed_min",
+        "rotor_speed_max",
+        "drag",
+        "collision_radius",
+        "rotor_drag",
+        "rotor_drag_at",
+        "spin",
+        "k_h",
+        "k_flap",
+        "motor_noise",
+        "imu",
+        "battery"}},
       {"agent.gains",
        {"kp", "kd", "ki", "integral_limit", "integral_band", "k_att", "k_rate", "max_tilt_deg",
         "max_acceleration"}},
@@ -214,6 +237,51 @@ class Reader {
 VehicleParams read_vehicle(Reader& r, const YAML::Node& n, const std::string& key,
                            const std::string& dir);
 
+std::vector<double> numbers(Reader& r, const YAML::Node& n, const std::string& key) {
+  r.record(key, n);
+  if (!n.IsSequence()) r.fail(key, n, "must be a list of numbers");
+  r.at_most(n, key, 1000);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    out.push_back(r.number(n[i], fmt::format("{}[{}]", key, i)));
+  return out;
+}
+
+// A battery's fields over `b` (schema "agent.battery"; also a vehicle file's `battery`).
+BatteryParams battery_fields(Reader& r, const YAML::Node& n, const std::string& key,
+                             BatteryParams b) {
+  r.check_map(n, key, "agent.battery");
+  if (auto x = n["name"]) b.name = r.text(x, key + ".name");
+  if (auto x = n["capacity_mah"]) b.capacity = r.number(x, key + ".capacity_mah") / 1000;
+  if (auto x = n["cells"]) b.cells = static_cast<int>(r.integer(x, key + ".cells"));
+  if (auto x = n["soc"]) b.soc = numbers(r, x, key + ".soc");
+  if (auto x = n["ocv"]) b.ocv = numbers(r, x, key + ".ocv");
+  if (auto x = n["resistance"]) b.resistance = r.number(x, key + ".resistance");
+  if (auto x = n["cutoff"]) b.cutoff = r.number(x, key + ".cutoff");
+  if (auto x = n["efficiency"]) b.efficiency = r.number(x, key + ".efficiency");
+  if (auto x = n["avionics_power"]) b.avionics_power = r.number(x, key + ".avionics_power");
+  if (auto x = n["initial_charge"]) b.initial_charge = r.number(x, key + ".initial_charge");
+  if (b.soc.size() != b.ocv.size()) {
+    const bool ocv = static_cast<bool>(n["ocv"]);
+    r.fail(key + (ocv ? ".ocv" : ".soc"), ocv ? n["ocv"] : n["soc"],
+           fmt::format("has {} entries, {} has {}: one voltage per state of charge",
+                       ocv ? b.ocv.size() : b.soc.size(), ocv ? "soc" : "ocv",
+                       ocv ? b.soc.size() : b.ocv.size()));
+  }
+  return b;
+}
+
+ImuParams imu_fields(Reader& r, const YAML::Node& n, const std::string& key, ImuParams m) {
+  r.check_map(n, key, "agent.vehicle.imu");
+  if (auto x = n["name"]) m.name = r.text(x, key + ".name");
+  if (auto x = n["rate"]) m.rate = r.number(x, key + ".rate");
+  if (auto x = n["gyro_noise"]) m.gyro_noise = r.number(x, key + ".gyro_noise");
+  if (auto x = n["gyro_bias_walk"]) m.gyro_bias_walk = r.number(x, key + ".gyro_bias_walk");
+  if (auto x = n["accel_noise"]) m.accel_noise = r.number(x, key + ".accel_noise");
+  if (auto x = n["accel_bias_walk"]) m.accel_bias_walk = r.number(x, key + ".accel_bias_walk");
+  return m;
+}
+
 VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& key,
                              VehicleParams v) {
   r.check_map(n, key, "agent.vehicle");
@@ -241,6 +309,20 @@ VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& 
     if (spin != "levysim" && spin != "rotorpy")
       r.fail(key + ".spin", x, fmt::format("must be levysim or rotorpy, got '{}'", spin));
     v.spin_rotorpy = spin == "rotorpy";
+  }
+  if (auto x = n["k_h"]) v.k_h = r.number(x, key + ".k_h");
+  if (auto x = n["k_flap"]) v.k_flap = r.number(x, key + ".k_flap");
+  if (auto x = n["motor_noise"]) v.motor_noise = r.number(x, key + ".motor_noise");
+  if (auto x = n["imu"]) {
+    r.record(key + ".imu", x);
+    v.imu = imu_fields(r, x, key + ".imu", v.imu);
+  }
+  if (auto x = n["battery"]) {
+    r.record(key + ".battery", x);
+    if (x.IsScalar() && x.Scalar() == "none")
+      v.battery.reset();
+    else
+      v.battery = battery_fields(r, x, key + ".battery", v.battery.value_or(crazyflie_battery()));
   }
   return v;
 }
@@ -430,6 +512,25 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = radians(r.number(n, "agent.lost_tilt_deg"));
     if (auto n = a["lost_rate"]) ag.lost_rate = r.number(n, "agent.lost_rate");
     if (auto n = a["lost_distance"]) ag.lost_distance = r.number(n, "agent.lost_distance");
+    if (auto n = a["battery"]) {
+      r.record("agent.battery", n);
+      if (n.IsScalar() && n.Scalar() == "none") {
+        ag.battery.reset();
+      } else if (n.IsScalar() && n.Scalar() == "preset") {
+        if (!ag.vehicle.battery)
+          r.fail("agent.battery", n,
+                 fmt::format("is preset, but the vehicle '{}' has no battery of its own; give "
+                             "the battery inline",
+                             ag.vehicle.name));
+        ag.battery = ag.vehicle.battery;
+      } else if (n.IsMap()) {
+        // Inline: over the vehicle's own battery when it has one, so a key or two suffice.
+        ag.battery =
+            battery_fields(r, n, "agent.battery", ag.vehicle.battery.value_or(crazyflie_battery()));
+      } else {
+        r.fail("agent.battery", n, "must be none, preset or a map of battery fields");
+      }
+    }
   }
   if (auto wn = root["wind"]) {
     r.record("wind", wn);
@@ -489,6 +590,22 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = nv["velocity_noise"])
       w.navigation.velocity_noise = r.number(n, "navigation.velocity_noise");
     if (auto n = nv["bias_walk"]) w.navigation.bias_walk = r.number(n, "navigation.bias_walk");
+    if (auto n = nv["attitude"])
+      w.navigation.attitude =
+          r.choice(n, "navigation.attitude", {AttitudeSource::GroundTruth, AttitudeSource::Imu});
+    if (auto e = nv["estimator"]) {
+      r.record("navigation.estimator", e);
+      r.check_map(e, "navigation.estimator", "navigation.estimator");
+      if (auto n = e["kp"]) w.navigation.estimator.kp = r.number(n, "navigation.estimator.kp");
+      if (auto n = e["ki"]) w.navigation.estimator.ki = r.number(n, "navigation.estimator.ki");
+      if (auto n = e["compensate"]) {
+        const std::string c = r.text(n, "navigation.estimator.compensate");
+        if (c != "velocity" && c != "none")
+          r.fail("navigation.estimator.compensate", n,
+                 fmt::format("must be velocity or none, got '{}'", c));
+        w.navigation.estimator.compensate = c == "velocity";
+      }
+    }
   }
   if (auto s = root["stop"]) {
     r.record("stop", s);
@@ -729,6 +846,28 @@ World load_world(const std::string& path, const std::vector<std::string>& overri
 
 namespace {
 
+nlohmann::ordered_json battery_json(const BatteryParams& b) {
+  return {{"name", b.name},
+          {"capacity_mah", b.capacity * 1000},
+          {"cells", b.cells},
+          {"soc", b.soc},
+          {"ocv", b.ocv},
+          {"resistance", b.resistance},
+          {"cutoff", b.cutoff},
+          {"efficiency", b.efficiency},
+          {"avionics_power", b.avionics_power},
+          {"initial_charge", b.initial_charge}};
+}
+
+nlohmann::ordered_json imu_json(const ImuParams& m) {
+  return {{"name", m.name},
+          {"rate", m.rate},
+          {"gyro_noise", m.gyro_noise},
+          {"gyro_bias_walk", m.gyro_bias_walk},
+          {"accel_noise", m.accel_noise},
+          {"accel_bias_walk", m.accel_bias_walk}};
+}
+
 nlohmann::ordered_json agent_json(const World& w) {
   using J = nlohmann::ordered_json;
   const auto& a = w.agent;
@@ -751,7 +890,12 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"collision_radius", v.collision_radius},
              {"rotor_drag", v3(v.rotor_drag)},
              {"rotor_drag_at", v.rotor_drag_at_hubs ? "hubs" : "centre"},
-             {"spin", v.spin_rotorpy ? "rotorpy" : "levysim"}}},
+             {"spin", v.spin_rotorpy ? "rotorpy" : "levysim"},
+             {"k_h", v.k_h},
+             {"k_flap", v.k_flap},
+             {"motor_noise", v.motor_noise},
+             {"imu", imu_json(v.imu)},
+             {"battery", v.battery ? battery_json(*v.battery) : J("none")}}},
            {"gains",
             {{"kp", v3(g.kp)},
              {"kd", v3(g.kd)},
@@ -770,7 +914,8 @@ nlohmann::ordered_json agent_json(const World& w) {
            {"crash_speed", a.crash_speed},
            {"lost_tilt_deg", degrees(a.lost_tilt)},
            {"lost_rate", a.lost_rate},
-           {"lost_distance", a.lost_distance}};
+           {"lost_distance", a.lost_distance},
+           {"battery", a.battery ? battery_json(*a.battery) : J("none")}};
 }
 
 nlohmann::ordered_json wind_json(const World& w) {
@@ -843,7 +988,12 @@ nlohmann::ordered_json world_to_json(const World& w) {
       {"navigation",
        {{"source", to_string(w.navigation.source)},
         {"velocity_noise", w.navigation.velocity_noise},
-        {"bias_walk", w.navigation.bias_walk}}},
+        {"bias_walk", w.navigation.bias_walk},
+        {"attitude", to_string(w.navigation.attitude)},
+        {"estimator",
+         {{"kp", w.navigation.estimator.kp},
+          {"ki", w.navigation.estimator.ki},
+          {"compensate", w.navigation.estimator.compensate ? "velocity" : "none"}}}}},
       {"stop",
        {{"max_time", w.stop.max_time},
         {"max_flights", w.stop.max_flights},

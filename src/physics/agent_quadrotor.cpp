@@ -7,8 +7,12 @@
 namespace levysim {
 namespace {
 
-QuadrotorConfig config_of(const World& w) {
+QuadrotorConfig config_of(const World& w, std::uint64_t seed) {
   QuadrotorConfig c;
+  c.battery = w.agent.battery;
+  c.attitude_from_imu = w.navigation.attitude == AttitudeSource::Imu;
+  c.estimator = w.navigation.estimator;
+  c.seed = seed;
   c.vehicle = w.agent.vehicle;
   c.gains = w.agent.gains;
   c.physics_rate = w.agent.physics_rate;
@@ -27,7 +31,7 @@ Vec3 physical_start(const World& w) {
 
 QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed)
     : world_(w),
-      sim_(config_of(w), physical_start(w)),
+      sim_(config_of(w, seed), physical_start(w)),
       log_every_(
           std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
       nav_rng_(seed, Stream::Sensors),
@@ -41,7 +45,8 @@ void QuadrotorAgent::update_navigation(const Vec3& wind_W) {
   const double dt = sim_.dt();
   const auto& nd = world_.navigation;
   const Vec3 p_prev = nav_.p_W;
-  nav_ = b;  // attitude, rates (and, for ground truth, everything) from the true state
+  nav_ = b;  // rates (and, for ground truth, everything) from the true state
+  nav_.q_WB = sim_.estimated_attitude();  // the true one unless navigation.attitude is imu
   if (nd.source == NavSource::GroundTruth) return;
   Vec3 v = b.v_W;
   if (nd.source == NavSource::Odometry) {
@@ -74,7 +79,10 @@ void QuadrotorAgent::begin(const AgentState& start, std::vector<TrajectoryPoint>
 }
 
 bool QuadrotorAgent::fail(FailureKind kind, std::string why) {
-  failure_ = {kind, (kind == FailureKind::Crashed ? "crashed: " : "lost_control: ") + why};
+  const char* head = kind == FailureKind::Crashed           ? "crashed: "
+                     : kind == FailureKind::BatteryDepleted ? "battery_depleted: "
+                                                            : "lost_control: ";
+  failure_ = {kind, head + why};
   return false;
 }
 
@@ -92,12 +100,22 @@ void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s
   if (!traj) return;
   const BodyState& b = sim_.state();
   traj->push_back({s.t, world_.dimensions == 2 ? b.p_W : s.p, mode});
-  if (samples_) samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_, nav_.p_W});
+  if (samples_)
+    samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_, nav_.p_W,
+                         sim_.estimated_attitude(), sim_.attitude_error()});
 }
 
 bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   const BodyState& b = sim_.state();
   const auto& a = world_.agent;
+  // Attitude error, every step: the estimator's (0 on ground truth).
+  {
+    const double e = sim_.attitude_error();
+    sum_attitude_error_ += e;
+    max_attitude_error_ = std::max(max_attitude_error_, e);
+  }
+  // An empty battery ends the search where it is: the energy budget is spent.
+  if (sim_.battery_depleted()) return fail(FailureKind::BatteryDepleted, sim_.battery()->why());
   if (sim_.diverged()) {
     return fail(FailureKind::LostControl, "the controller asked for a non-finite force or torque");
   }
@@ -353,6 +371,16 @@ QuadrotorMetrics QuadrotorAgent::metrics() const {
   m.max_tilt = std::acos(std::clamp(min_cos_tilt_, -1.0, 1.0));
   m.mean_navigation_error =
       m.physics_steps > 0 ? nav_error_sum_ / static_cast<double>(m.physics_steps) : 0;
+  m.attitude_estimated = world_.navigation.attitude == AttitudeSource::Imu;
+  m.mean_attitude_error =
+      m.physics_steps > 0 ? sum_attitude_error_ / static_cast<double>(m.physics_steps) : 0;
+  m.max_attitude_error = max_attitude_error_;
+  if (const auto& bat = sim_.battery()) {
+    m.battery = true;
+    m.electrical_energy = bat->energy();
+    m.remaining_charge = bat->state_of_charge();
+    m.battery_voltage = bat->voltage();
+  }
   return m;
 }
 

@@ -683,11 +683,21 @@ void for_shard_trials(const SweepOptions& o, const SweepPlan& plan, Visit&& visi
 
 std::vector<TrialId> detail::open_sweep(const SweepOptions& o, const SweepPlan& plan, Db& db,
                                         SweepSummary& sum) {
-  if (!db.meta("spec").empty() && db.meta("spec") != plan.spec.dump())
+  if (!db.meta("spec").empty() && db.meta("spec") != plan.spec.dump()) {
+    // A stored sweep from another levysim may only differ by the keys that version knew.
+    const std::string stored = db.meta("levysim_version");
+    const std::string other =
+        !stored.empty() && stored != version_string()
+            ? fmt::format(
+                  "; it was run by levysim {}, this is {}: a newer version's worlds "
+                  "carry more keys, so start over with --force",
+                  stored, version_string())
+            : "";
     throw std::invalid_argument(fmt::format(
         "{}: --resume with a different sweep (the world's content, grid, trials or --set "
-        "differ from the stored sweep's)",
-        plan.out));
+        "differ from the stored sweep's){}",
+        plan.out, other));
+  }
   db.set_meta("spec", plan.spec.dump());
   db.set_meta("world_resolved", world_to_json(plan.base).dump());
   db.set_meta("levysim_version", version_string());  // of the last process that ran trials
@@ -764,6 +774,10 @@ bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>*
                    static_cast<double>(r.visits),
                    static_cast<double>(r.flights),
                    r.efficiency};
+    const double wh = r.vehicle.battery ? r.vehicle.electrical_energy / 3600 : kNaN;
+    row.metrics.push_back(wh);
+    row.metrics.push_back(
+        r.vehicle.battery && wh > 0 ? static_cast<double>(r.rewards_collected) / wh : kNaN);
     for (const auto& c : r.clusters) {
       row.clusters.push_back(c.first_detection_time);
       row.clusters.push_back(c.first_collection_time);

@@ -30,9 +30,11 @@ namespace levysim::detail {
 
 // The metrics a sweep stores for every trial, in column order.
 const std::vector<std::string> kMetrics = {
-    "time", "distance", "rewards_collected", "rewards_total", "visits", "flights", "efficiency"};
-const std::vector<std::string> kStatuses = {"completed",    "max_time", "max_flights",
-                                            "lost_control", "crashed",  "error"};
+    "time", "distance", "rewards_collected", "rewards_total", "visits", "flights", "efficiency",
+    // With agent.battery (empty otherwise): electrical Wh, and rewards per Wh.
+    "energy_wh", "rewards_per_wh"};
+const std::vector<std::string> kStatuses = {
+    "completed", "max_time", "max_flights", "lost_control", "crashed", "battery_depleted", "error"};
 
 struct Row {
   std::int64_t point, trial;

@@ -47,6 +47,8 @@ VehicleParams crazyflie() {
   v.rotor_speed_max = std::sqrt(2.25 * v.mass * 9.81 / (4 * v.kf));
   // gym-pybullet-drones' DRAG_COEFF, which multiplies the sum of rotor speeds in rad/s.
   v.rotor_drag = {9.1785e-7, 9.1785e-7, 10.311e-7};
+  v.imu = bmi088();
+  v.battery = crazyflie_battery();
   return v;
 }
 
@@ -65,6 +67,8 @@ VehicleParams hummingbird() {
   v.drag = {5e-3, 5e-3, 1e-2};
   v.rotor_drag = {1.19e-4, 1.19e-4, 2.32e-4};  // RotorPy's k_d and k_z
   v.collision_radius = 0.22;
+  v.imu = mpu6000();
+  v.battery = hummingbird_battery();
   return v;
 }
 
@@ -152,18 +156,23 @@ Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v
 }
 
 DragWrench rotor_drag_wrench(const Vec4& w, const Vec3& v_air_B, const Vec3& omega_B,
-                             const VehicleParams& v) {
+                             const VehicleParams& v, const std::array<Vec3, 4>* positions) {
   DragWrench d;
+  const bool lift = v.k_h != 0, flap = v.k_flap != 0;
   if (!v.rotor_drag_at_hubs) {
     d.force_B = rotor_drag_force(w, v_air_B, v);
-    return d;
+    if (!lift && !flap) return d;
   }
-  const auto r = v.rotor_positions();
+  const std::array<Vec3, 4> r = positions ? *positions : v.rotor_positions();
   for (int i = 0; i < 4; ++i) {
     const Vec3& ri = r[static_cast<std::size_t>(i)];
-    const Vec3 f = -w[i] * v.rotor_drag.cwiseProduct(v_air_B + omega_B.cross(ri));
+    const Vec3 vi = v.rotor_drag_at_hubs ? Vec3(v_air_B + omega_B.cross(ri)) : v_air_B;
+    Vec3 f = Vec3::Zero();
+    if (v.rotor_drag_at_hubs) f = -w[i] * v.rotor_drag.cwiseProduct(vi);
+    if (lift) f.z() += v.k_h * (vi.x() * vi.x() + vi.y() * vi.y());
     d.force_B += f;
     d.torque_B += ri.cross(f);
+    if (flap) d.torque_B += -v.k_flap * w[i] * Vec3(vi.y(), -vi.x(), 0);
   }
   return d;
 }

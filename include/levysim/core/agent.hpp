@@ -102,8 +102,9 @@ struct Pickup {
 /// Why a vehicle's move failed: the trial's status follows the kind.
 enum class FailureKind {
   None,
-  LostControl,  ///< tilt, spin, tracking error, non-finite state, left the arena
-  Crashed,      ///< hit something faster than agent.crash_speed
+  LostControl,      ///< tilt, spin, tracking error, non-finite state, left the arena
+  Crashed,          ///< hit something faster than agent.crash_speed
+  BatteryDepleted,  ///< the battery ran out (agent.battery): the energy budget is spent
 };
 struct Failure {
   FailureKind kind = FailureKind::None;
@@ -117,6 +118,8 @@ struct VehicleSample {
   Vec4 rotor_speeds;      ///< rad/s
   double tracking_error;  ///< m, |p - p_ref| at this row
   Vec3 believed_W;        ///< m, where the controller believes the vehicle is
+  Eigen::Quaterniond estimated_q_WB = Eigen::Quaterniond::Identity();  ///< the estimator's
+  double attitude_error = 0;  ///< rad, between the estimated and the true attitude
 };
 
 /// A flown vehicle's totals over a trial (summary.json's `vehicle`).
@@ -127,6 +130,13 @@ struct QuadrotorMetrics {
   double max_tilt = 0;             ///< rad
   std::int64_t physics_steps = 0;
   double mean_navigation_error = 0;  ///< m, |believed - true| over physics steps
+  bool attitude_estimated = false;   ///< navigation.attitude is imu
+  double mean_attitude_error = 0;    ///< rad, estimated against true, over physics steps
+  double max_attitude_error = 0;     ///< rad
+  bool battery = false;              ///< agent.battery is set; then:
+  double electrical_energy = 0;      ///< J delivered by the battery
+  double remaining_charge = 1;       ///< state of charge at the end, fraction
+  double battery_voltage = 0;        ///< V under the last load
 };
 
 /// What carries the searcher: the exact point (KinematicAgent) or a flown vehicle

@@ -16,13 +16,14 @@
 namespace levysim {
 
 enum class Status {
-  Completed,    ///< the stop rule was met (all collected, or all clusters found)
-  MaxTime,      ///< stop.max_time reached
-  MaxFlights,   ///< stop.max_flights reached
-  LostControl,  ///< the vehicle lost control (see TrialResult::failure)
-  Crashed,      ///< the vehicle hit the ground too fast
-  Interrupted,  ///< cancelled from outside (TrialOptions::cancel)
-  LogLimit,     ///< the full logs reached TrialOptions::max_log_rows (the run stops there)
+  Completed,        ///< the stop rule was met (all collected, or all clusters found)
+  MaxTime,          ///< stop.max_time reached
+  MaxFlights,       ///< stop.max_flights reached
+  LostControl,      ///< the vehicle lost control (see TrialResult::failure)
+  Crashed,          ///< the vehicle hit the ground too fast
+  Interrupted,      ///< cancelled from outside (TrialOptions::cancel)
+  LogLimit,         ///< the full logs reached TrialOptions::max_log_rows (the run stops there)
+  BatteryDepleted,  ///< the battery ran out (agent.battery): like max_time, a budget spent
 };
 const char* to_string(Status s);
 

@@ -23,7 +23,14 @@ constexpr std::uint64_t splitmix64(std::uint64_t& state) {
 
 /// Independent streams of one trial. Each consumer draws from its own stream, so turning
 /// a feature on (wind, say) never changes the draws of another (the Lévy flights).
-enum class Stream : std::uint64_t { Rewards = 1, Search = 2, Wind = 3, Sensors = 4 };
+enum class Stream : std::uint64_t {
+  Rewards = 1,
+  Search = 2,
+  Wind = 3,
+  Sensors = 4,
+  Imu = 5,     ///< the IMU's noise and bias walks
+  Motors = 6,  ///< rotor-speed noise
+};
 
 /// The seed of stream `stream` of a trial: splitmix64 applied in turn to the trial seed
 /// and the stream id. Documented in the README; sweeps derive trial seeds the same way.
@@ -76,6 +83,20 @@ class Rng {
       const double v = 2.0 * uniform() - 1.0;
       const double s = u * u + v * v;
       if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
+    }
+  }
+
+  /// n standard normals into out, two per polar draw (half the logarithms of n normal()
+  /// calls; a stream of its own kind: not the values n normal() calls would give).
+  void normals(double* out, int n) {
+    for (int i = 0; i < n;) {
+      const double u = 2.0 * uniform() - 1.0;
+      const double v = 2.0 * uniform() - 1.0;
+      const double s = u * u + v * v;
+      if (!(s > 0.0 && s < 1.0)) continue;
+      const double f = std::sqrt(-2.0 * std::log(s) / s);
+      out[i++] = u * f;
+      if (i < n) out[i++] = v * f;
     }
   }
 

@@ -72,12 +72,17 @@ struct SearchDef {
 };
 
 enum class NavSource { GroundTruth, Odometry, AirRelative };
+/// Where the inner (attitude) loop's attitude and rates come from: the true state, or the
+/// vehicle's IMU through the Mahony filter (vehicle/imu.hpp).
+enum class AttitudeSource { GroundTruth, Imu };
 
 /// What the quadrotor's controller believes about where it is.
 struct NavigationDef {
   NavSource source = NavSource::GroundTruth;
   double velocity_noise = 0.05;  ///< m/s per physics step (odometry), white
   double bias_walk = 0.01;       ///< m/s per sqrt(s) (odometry), random walk of the velocity bias
+  AttitudeSource attitude = AttitudeSource::GroundTruth;
+  MahonyGains estimator;  ///< navigation.estimator.kp, .ki (with attitude: imu)
 };
 
 enum class YawMode { Hold, Along };
@@ -97,6 +102,9 @@ struct AgentDef {
       80 * std::numbers::pi / 180;  ///< rad (80 degrees exactly): more is lost control
   double lost_rate = 35;            ///< rad/s: spinning faster is lost control
   double lost_distance = 10;        ///< m from the reference or outside the arena: lost control
+  /// agent.battery: none (the default: nothing runs out), `preset` (the vehicle's own) or
+  /// an inline battery; resolved at load.
+  std::optional<BatteryParams> battery;
 };
 
 struct StopDef {
@@ -151,6 +159,7 @@ const char* to_string(StepDistribution s);
 const char* to_string(AgentType a);
 const char* to_string(YawMode y);
 const char* to_string(NavSource n);
+const char* to_string(AttitudeSource a);
 const char* to_string(Turbulence t);
 
 /// Mean free path for the world's mean reward density rho and r_d:

@@ -59,6 +59,7 @@ class RunWriter final : public LogSink {
  private:
   std::string dir_;
   bool vehicle_;
+  bool attitude_;
   AtomicFile trajectory_, flights_, events_;
 };
 

@@ -75,6 +75,7 @@ class QuadrotorAgent final : public Agent {
   double nav_error_sum_ = 0;
   double cos_lost_tilt_ = 0, min_cos_tilt_ = 1;
   double sum_error_ = 0, max_error_ = 0;
+  double sum_attitude_error_ = 0, max_attitude_error_ = 0;
 };
 
 /// Adds the quadrotor to the agents trials can fly (core/agent.hpp's registry). levysim's

@@ -19,6 +19,15 @@ struct QuadrotorConfig {
   double control_rate = 500;       ///< Hz: the outer (position) loop; divides physics_rate
   double gravity = 9.81;           ///< m/s^2
   std::optional<double> ground_z;  ///< m: a ground plane, or none
+  /// The battery the rotors draw from (agent.battery), or none: then nothing runs out.
+  std::optional<BatteryParams> battery;
+  /// true (navigation.attitude: imu): the inner loop flies on the Mahony filter's attitude
+  /// and bias-corrected gyro rates from vehicle.imu; false: on the true attitude and rates.
+  bool attitude_from_imu = false;
+  MahonyGains estimator;
+  /// The trial's seed: the IMU (Stream::Imu) and the rotor-speed noise (Stream::Motors)
+  /// draw from its streams.
+  std::uint64_t seed = 0;
 };
 
 class QuadrotorSim {
@@ -46,6 +55,17 @@ class QuadrotorSim {
   double time() const { return static_cast<double>(steps_) * dt_; }
   std::int64_t steps() const { return steps_; }
   double energy() const { return energy_; }  ///< J of rotor mechanical work
+  /// The battery, when the config has one; battery_depleted() once it has run out (the
+  /// step that depletes it is the last the battery powers: the agent ends the trial).
+  const std::optional<Battery>& battery() const { return battery_; }
+  bool battery_depleted() const { return battery_ && battery_->depleted(); }
+  /// What the flight computer believes: the Mahony attitude (or the true one without an
+  /// IMU) and the body rates the inner loop uses.
+  const Eigen::Quaterniond& estimated_attitude() const {
+    return estimator_ ? estimator_->attitude() : state_.q_WB;
+  }
+  /// rad: the angle between the estimated and the true attitude (0 without an IMU).
+  double attitude_error() const;
   bool touching_ground() const { return physics_.touching_ground(body_); }
   /// m/s: the speed into the ground (downward, -v_z) just before the last step. Bullet's
   /// contact step removes that component, so after a touch the state no longer shows it:
@@ -71,6 +91,19 @@ class QuadrotorSim {
   bool diverged_ = false;
   double motor_factor_ = 1;
   Vec3 drag_ff_ = Vec3::Zero();
+  std::optional<Battery> battery_;
+  std::optional<Imu> imu_;
+  std::optional<MahonyFilter> estimator_;
+  int imu_every_ = 1;
+  Vec3 rates_ = Vec3::Zero();                              // the bias-corrected gyro rates, rad/s
+  Vec3 specific_force_ = Vec3::Zero();                     // m/s^2, body axes, after the last step
+  Vec3 nav_v_ = Vec3::Zero(), imu_v_prev_ = Vec3::Zero();  // navigation velocity, m/s
+  bool nav_given_ = false;
+  std::array<Vec3, 4> rotor_pos_;  // body axes, m
+  Rng motor_rng_;
+  Vec4 motor_dev_ = Vec4::Zero();  // rotor-speed noise, rad/s
+  Vec4 w_model_;                   // the motor model's speeds, before the noise
+  double motor_decay_ = 0, motor_kick_ = 0;
 };
 
 }  // namespace levysim

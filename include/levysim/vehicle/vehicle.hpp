@@ -14,9 +14,12 @@
 /// tau_z = (km/kf) sum yaw_sign_i T_i.
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include "levysim/core/types.hpp"
+#include "levysim/vehicle/battery.hpp"
+#include "levysim/vehicle/imu.hpp"
 
 namespace levysim {
 
@@ -44,6 +47,20 @@ struct VehicleParams {
   /// -1, +1, -1, +1 for rotors 0..3; true, `rotorpy`: the mirror, RotorPy's, so that
   /// rotor speeds exchanged with RotorPy (in rotorpy_order) give the same flight.
   bool spin_rotorpy = false;
+  /// Translational lift (RotorPy's k_h), N / (m/s)^2: each rotor's thrust grows by
+  /// k_h (v_ix^2 + v_iy^2) with its hub's in-plane air speed. Both presets: 0, as RotorPy's.
+  double k_h = 0;
+  /// Blade flapping (RotorPy's k_flap), N m / ((rad/s) (m/s)): a moment
+  /// -k_flap w_i (v_iy, -v_ix, 0) at each hub. Both presets: 0, as RotorPy's.
+  double k_flap = 0;
+  /// Rotor-speed noise, rad/s: each rotor's speed deviates from the motor model by an
+  /// Ornstein-Uhlenbeck process with this standard deviation and the motor's time
+  /// constant (so the figure does not depend on the physics rate). 0: none.
+  double motor_noise = 0;
+  /// The vehicle's IMU (used when navigation.attitude is imu).
+  ImuParams imu = bmi088();
+  /// The vehicle's own battery (agent.battery: preset), if it has one.
+  std::optional<BatteryParams> battery = crazyflie_battery();
   /// The yaw sign of each rotor (0..3) under `spin`.
   std::array<double, 4> yaw_signs() const;
 
@@ -105,17 +122,22 @@ Vec3 body_drag(const Vec3& v_air_B, const VehicleParams& v);
 /// Rotor drag at the centre: -(sum w_i) K (.) v_air_B, N (body axes; no moment).
 Vec3 rotor_drag_force(const Vec4& w, const Vec3& v_air_B, const VehicleParams& v);
 
-/// Rotor drag as a wrench in body axes (RotorPy's model). Rotor i at r_i (rotor_positions)
+/// Rotor aerodynamics as a wrench in body axes (RotorPy's model): rotor drag, and, when
+/// k_h or k_flap is set, translational lift and flapping. Rotor i at r_i (rotor_positions)
 /// moves through the air at v_i = v_air_B + omega_B x r_i and feels F_i = -w_i K (.) v_i;
 /// the wrench is F = sum F_i and tau = sum r_i x F_i. With rotor_drag_at_hubs false, F =
 /// rotor_drag_force(w, v_air_B) and tau = 0. At equal speeds w and roll rate p the moment
 /// damps the roll: tau_x = -2 k_z w arm^2 p (Hummingbird at hover: 6.3e-3 N m per rad/s).
+/// Translational lift adds L_i = k_h (v_ix^2 + v_iy^2) along body z at r_i (force and
+/// moment r_i x L_i); flapping adds the moment -k_flap w_i (v_iy, -v_ix, 0). Without hubs,
+/// v_i = v_air_B for every rotor.
 struct DragWrench {
   Vec3 force_B = Vec3::Zero();   ///< N
   Vec3 torque_B = Vec3::Zero();  ///< N m
 };
+/// `r`, when given, is v.rotor_positions() computed once (the physics step passes it).
 DragWrench rotor_drag_wrench(const Vec4& w, const Vec3& v_air_B, const Vec3& omega_B,
-                             const VehicleParams& v);
+                             const VehicleParams& v, const std::array<Vec3, 4>* r = nullptr);
 
 /// Rotor mechanical (shaft) power sum(Q_i w_i) = km sum(w_i^3), W. A battery supplies more:
 /// this is before motor, driver and electronics losses, which levysim does not model.
