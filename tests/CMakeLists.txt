@@ -53,6 +53,10 @@ set_tests_properties(interrupts PROPERTIES TIMEOUT 300)
 # by brute force, and injected faults it must catch.
 add_test(NAME audit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(audit PROPERTIES TIMEOUT 300)
+# The same for the quadrotor's IMU estimate and battery (audit_vehicle.py, also written
+# from the documentation alone), with its own injected faults.
+add_test(NAME audit_vehicle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_vehicle_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(audit_vehicle PROPERTIES TIMEOUT 300)
 
 # Every input the fuzzer ever broke (fuzz/corpus/) and the shipped worlds, replayed.
 add_test(NAME fuzz_regression COMMAND levysim_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/worlds)

@@ -16,7 +16,7 @@ const std::vector<double> kLipoOcv{3.27, 3.61, 3.69, 3.71, 3.73, 3.75, 3.77, 3.7
 
 std::string volts(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.3f", v);
+  std::snprintf(b, sizeof b, "%.2f", v);
   return b;
 }
 
@@ -85,8 +85,11 @@ bool Battery::draw(double shaft_power, double dt) {
   soc_ -= current_ * dt / (3600 * p_.capacity);
   if (voltage_ < p_.cutoff * p_.cells) {
     depleted_ = true;
-    why_ = volts(voltage_) + " V under load, below the cut-off of " + volts(p_.cutoff * p_.cells) +
-           " V";
+    char b[128];
+    std::snprintf(b, sizeof b,
+                  "the voltage under load fell to the %.2f V cut-off, %.1f%% charge left",
+                  p_.cutoff * p_.cells, 100 * std::max(0.0, soc_));
+    why_ = b;
   } else if (soc_ <= 0) {
     soc_ = 0;
     depleted_ = true;
