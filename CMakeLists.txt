@@ -32,6 +32,8 @@ if(LEVYSIM_PHYSICS)
 endif()
 if(LEVYSIM_RENDER)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  # Cairo writes the PDF figures (SVG is written directly: its text stays text).
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   find_package(PNG REQUIRED)
   find_package(Freetype REQUIRED)
 endif()
@@ -121,9 +123,10 @@ if(LEVYSIM_PHYSICS)
 endif()
 # render: OSMesa, PNG, FreeType; and the module the CLI loads only when it draws.
 if(LEVYSIM_RENDER)
-  levysim_layer(render src/render/render.cpp src/render/image.cpp src/render/gl_context_osmesa.cpp)
+  levysim_layer(render src/render/render.cpp src/render/image.cpp src/render/gl_context_osmesa.cpp
+    src/render/figure.cpp)
   target_link_libraries(levysim_render PUBLIC levysim_io
-    PRIVATE PkgConfig::OSMESA PNG::PNG Freetype::Freetype)
+    PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PNG::PNG Freetype::Freetype)
   add_library(levysim_render_module MODULE src/render/plugin.cpp)
   set_target_properties(levysim_render_module PROPERTIES OUTPUT_NAME levysim_render PREFIX ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
@@ -136,7 +139,7 @@ endif()
 
 # The CLI: every layer but render, which it loads at run time (src/cli/render_loader.cpp).
 add_executable(levysim_cli src/cli/main.cpp src/cli/common.cpp src/cli/render_loader.cpp
-  src/cli/cmd_run.cpp src/cli/cmd_render.cpp src/cli/cmd_sweep.cpp src/cli/cmd_bench.cpp
+  src/cli/cmd_run.cpp src/cli/cmd_render.cpp src/cli/cmd_chart.cpp src/cli/cmd_sweep.cpp src/cli/cmd_bench.cpp
   src/cli/bench.cpp)
 set_target_properties(levysim_cli PROPERTIES OUTPUT_NAME levysim)
 target_link_libraries(levysim_cli PRIVATE levysim_sweep levysim_io levysim_core CLI11::CLI11
@@ -278,6 +281,6 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # dpkg-shlibdeps sees the binary and the render module; the font is data, not a library.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libspdlog-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libpng-dev, libfreetype-dev, openmpi-bin")
+  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libspdlog-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libcairo2-dev, libpng-dev, libfreetype-dev, openmpi-bin")
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://example.invalid/levysim")
 include(CPack)

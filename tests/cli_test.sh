@@ -80,6 +80,29 @@ check "sweep shard 1/2" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid sea
 check "merge" 0 "$bin" merge "$tmp/shm" "$tmp/sh0" "$tmp/sh1"
 cmp -s "$tmp/shm/trials.csv" "$tmp/sw/trials.csv" || { echo "FAIL merged shards differ from the whole sweep"; fail=1; }
 check "sweep bad shard" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 4 --out "$tmp/sh9" --quiet --shard 2/2
+# Figures for papers: a sweep's charts redrawn as PNG, SVG and PDF at a physical size.
+check "chart" 0 "$bin" chart "$tmp/sw" --format png,svg,pdf --figsize 3.5x2.6in --dpi 200 --out "$tmp/charts"
+for f in efficiency.png efficiency.svg efficiency.pdf; do [ -s "$tmp/charts/$f" ] || { echo "FAIL chart: no $f"; fail=1; }; done
+/usr/bin/python3 - "$tmp/charts/efficiency.svg" <<'PYEOF' || { echo "FAIL chart: the SVG does not parse or holds no text"; fail=1; }
+import sys, xml.dom.minidom
+d = xml.dom.minidom.parse(sys.argv[1])
+texts = [t.firstChild.data for t in d.getElementsByTagName("text") if t.firstChild]
+assert "Lévy exponent μ" in texts and "efficiency (visits/m)" in texts, texts
+assert d.documentElement.getAttribute("width") == "252.000pt", d.documentElement.getAttribute("width")
+PYEOF
+head -c 7 "$tmp/charts/efficiency.pdf" | grep -q "%PDF-1." || { echo "FAIL chart: not a PDF"; fail=1; }
+/usr/bin/python3 -c "
+import struct, sys
+b = open(sys.argv[1], 'rb').read(24)
+w, h = struct.unpack('>II', b[16:24])
+sys.exit(0 if (w, h) == (700, 520) else 1)" "$tmp/charts/efficiency.png" || { echo "FAIL chart: the PNG is not 3.5x2.6 in at 200 dpi (700x520)"; fail=1; }
+check "chart bad figsize" 2 "$bin" chart "$tmp/sw" --figsize 3.5x2.6 --out "$tmp/charts_bad"
+[ ! -e "$tmp/charts_bad" ] || { echo "FAIL chart wrote something before refusing --figsize"; fail=1; }
+check "chart bad format" 2 "$bin" chart "$tmp/sw" --format png,jpg --out "$tmp/charts_bad"
+check "chart bad metric" 2 "$bin" chart "$tmp/sw" --metric speed --out "$tmp/charts_bad"
+check "chart not a sweep" 2 "$bin" chart "$tmp" --out "$tmp/charts_bad"
+check "sweep bad figsize" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 2 --out "$tmp/swf" --quiet --figsize 1x1mm
+[ ! -e "$tmp/swf/sweep.db" ] || { echo "FAIL a sweep ran before its bad --figsize was seen"; fail=1; }
 check "sweep bad grid" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1:2 --out "$tmp/sw4" --quiet
 check "bench" 0 "$bin" bench --flights 20000 --repeats 1
 

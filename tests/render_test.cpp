@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
@@ -160,21 +165,208 @@ const char* kSummary =
     "0,1,10,5,0.1,0.01,0.02\n0,1,20,5,0.3,0.01,0.02\n0,2,10,5,0.2,0.01,0.02\n0,2,20,5,0.4,0.01,0."
     "02\n";
 
-TEST_F(RenderTest, SweepChartAndHeatmap) {
-  const Image chart = renderer_->sweep_chart(kSummary, "efficiency", "a", "b");
-  EXPECT_EQ(chart.width, 1600);
-  EXPECT_EQ(chart.at(5, 5), (Rgba{255, 255, 255, 255}));
-  const Image heat = renderer_->sweep_heatmap(kSummary, "efficiency", "a", "b");
-  // Four cells in the plot area (left 150, right 260, top 110, bottom 110 at this size):
-  // the lowest value is viridis(0), dark purple; the highest viridis(1), yellow.
-  const int cw = (1600 - 150 - 260) / 2, ch = (1200 - 110 - 110) / 2;
-  const Rgba low = heat.at(150 + cw / 2, 1200 - 110 - ch / 2);  // a = 1, b = 10: 0.1
-  const Rgba high = heat.at(150 + cw + cw / 2, 110 + ch / 2);   // a = 2, b = 20: 0.4
-  EXPECT_LT(low.g, 20);
-  EXPECT_GT(low.b, 60);
-  EXPECT_GT(high.r, 240);
-  EXPECT_GT(high.g, 220);
+// Three series (5, 10, 20: lexical order would put 10 first) over four x values, with
+// wide and narrow intervals, so curves cross and the legend has to find room.
+std::string three_series() {
+  std::string s =
+      "point,search.mu,search.detection_radius,n,efficiency_mean,efficiency_sd,efficiency_ci95\n";
+  const double mean[3][4] = {
+      {0.19, 0.29, 0.14, 0.15}, {0.15, 0.14, 0.15, 0.11}, {0.08, 0.09, 0.09, 0.07}};
+  const double ci[3][4] = {
+      {0.04, 0.08, 0.05, 0.18}, {0.03, 0.04, 0.006, 0.12}, {0.04, 0.03, 0.03, 0.01}};
+  int p = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j)
+      s += fmt::format("{},{},{},4,{},0.01,{}\n", p++, 1.5 + 0.5 * i,
+                       j == 0   ? 5
+                       : j == 1 ? 10
+                                : 20,
+                       mean[j][i], ci[j][i]);
+  return s;
+}
+
+// The overlap rule: no text box comes within 1 pt of another or of any data box, and
+// every text box lies inside the figure.
+void expect_no_overlaps(Renderer& r, const Figure& f, const std::string& what) {
+  std::vector<Box> boxes;
+  for (const auto& t : f.texts) {
+    const Box b = text_box(r.font(), t);
+    boxes.push_back({b.x0 - 0.5, b.y0 - 0.5, b.x1 + 0.5, b.y1 + 0.5});
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const Box& b = boxes[i];
+    EXPECT_TRUE(b.x0 >= -0.5 && b.y0 >= -0.5 && b.x1 <= f.width + 0.5 && b.y1 <= f.height + 0.5)
+        << what << ": '" << f.texts[i].text << "' leaves the figure";
+    for (std::size_t j = i + 1; j < boxes.size(); ++j)
+      EXPECT_FALSE(b.intersects(boxes[j]))
+          << what << ": '" << f.texts[i].text << "' meets '" << f.texts[j].text << "'";
+    for (const Box& d : f.data_boxes)
+      EXPECT_FALSE(b.intersects(d)) << what << ": '" << f.texts[i].text << "' meets the data";
+  }
+}
+
+TEST_F(RenderTest, SweepFiguresKeepTheirTextClearOfEachOtherAndTheData) {
+  const std::string sum = three_series();
+  for (const char* size : {"3.5x2.6in", "7x3.5in", "2.4x3in", "89x66mm"}) {
+    FigureOptions fo;
+    const FigureSize fs = parse_figsize(size);
+    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    for (bool title : {true, false}) {
+      fo.title = title;
+      const Figure line = renderer_->sweep_chart_figure(sum, "efficiency", "search.mu",
+                                                        "search.detection_radius", fo);
+      expect_no_overlaps(*renderer_, line, std::string("chart ") + size);
+      const Figure heat = renderer_->sweep_heatmap_figure(sum, "efficiency", "search.mu",
+                                                          "search.detection_radius", fo);
+      expect_no_overlaps(*renderer_, heat, std::string("heatmap ") + size);
+      EXPECT_EQ(std::count_if(line.texts.begin(), line.texts.end(),
+                              [](const FigureText& t) { return t.role == "title"; }),
+                title ? 1 : 0);
+    }
+  }
+}
+
+TEST_F(RenderTest, SweepFiguresSayWhatIsDrawn) {
+  const FigureOptions fo;
+  const Figure f = renderer_->sweep_chart_figure(three_series(), "efficiency", "search.mu",
+                                                 "search.detection_radius", fo);
+  // Axes named with units, the legend titled by the series axis, in numeric order.
+  std::vector<std::string> labels, legend;
+  for (const auto& t : f.texts) {
+    if (t.role == "label") labels.push_back(t.text);
+    if (t.role == "legend") legend.push_back(t.text);
+  }
+  EXPECT_EQ(labels, (std::vector<std::string>{"Lévy exponent μ", "efficiency (visits/m)"}));
+  ASSERT_EQ(legend.size(), 4u);
+  EXPECT_NE(legend[0].find("detection radius r_d (m)"), std::string::npos);
+  EXPECT_EQ((std::vector<std::string>{legend[1], legend[2], legend[3]}),
+            (std::vector<std::string>{"5", "10", "20"}));
+  // Each series' markers in its own colour, offset sideways from the others' at one x.
+  std::map<std::uint32_t, std::vector<double>> xs;
+  for (const auto& c : f.circles)
+    if (c.clip) xs[(c.fill.r << 16) | (c.fill.g << 8) | c.fill.b].push_back(c.c.x);
+  ASSERT_EQ(xs.size(), 3u);
+  std::vector<double> first;
+  for (const auto& [col, v] : xs) first.push_back(v.front());
+  std::sort(first.begin(), first.end());
+  EXPECT_GT(first[1] - first[0], 1.0);
+  EXPECT_GT(first[2] - first[1], 1.0);
+  // Data stays inside the plot area (nothing on the frame): every marker within it.
+  for (const auto& c : f.circles) {
+    if (!c.clip) continue;
+    EXPECT_TRUE(c.c.x - c.r > f.clip_box.x0 && c.c.x + c.r < f.clip_box.x1 &&
+                c.c.y - c.r > f.clip_box.y0 && c.c.y + c.r < f.clip_box.y1);
+  }
+  // The heatmap writes each cell's mean and interval, and labels its colour bar.
+  const Figure h = renderer_->sweep_heatmap_figure(kSummary, "efficiency", "a", "b", fo);
+  std::vector<std::string> cells;
+  for (const auto& t : h.texts)
+    if (t.role == "cell") cells.push_back(t.text);
+  EXPECT_EQ(cells.size(), 8u);
+  EXPECT_NE(std::find(cells.begin(), cells.end(), "0.4"), cells.end());
+  EXPECT_NE(std::find(cells.begin(), cells.end(), "±0.02"), cells.end());
+  EXPECT_EQ(std::count_if(h.texts.begin(), h.texts.end(),
+                          [](const FigureText& t) {
+                            return t.role == "label" && t.text == "efficiency (visits/m)";
+                          }),
+            1);
+}
+
+// Machado, Oliveira and Fernandes (2009), severity 1, on linear RGB; then CIELAB.
+std::array<double, 3> lab_as_seen(Rgba c, const double (*m)[3]) {
+  auto lin = [](double u) {
+    u /= 255;
+    return u <= 0.04045 ? u / 12.92 : std::pow((u + 0.055) / 1.055, 2.4);
+  };
+  const double v[3] = {lin(c.r), lin(c.g), lin(c.b)};
+  double s[3];
+  for (int i = 0; i < 3; ++i)
+    s[i] = std::clamp(m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2], 0.0, 1.0);
+  const double X = 0.4124 * s[0] + 0.3576 * s[1] + 0.1805 * s[2],
+               Y = 0.2126 * s[0] + 0.7152 * s[1] + 0.0722 * s[2],
+               Z = 0.0193 * s[0] + 0.1192 * s[1] + 0.9505 * s[2];
+  auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116; };
+  return {116 * f(Y) - 16, 500 * (f(X / 0.95047) - f(Y)), 200 * (f(Y) - f(Z / 1.08883))};
+}
+
+TEST(FigurePalette, SeriesColoursStayApartForColourBlindReaders) {
+  static const double prot[3][3] = {{0.152286, 1.052583, -0.204868},
+                                    {0.114503, 0.786281, 0.099216},
+                                    {-0.003882, -0.048116, 1.051998}};
+  static const double deut[3][3] = {{0.367322, 0.860646, -0.227968},
+                                    {0.280085, 0.672501, 0.047413},
+                                    {-0.011820, 0.042940, 0.968881}};
+  static const double trit[3][3] = {{1.255528, -0.076749, -0.178779},
+                                    {-0.078411, 0.930809, 0.147602},
+                                    {0.004733, 0.691367, 0.303900}};
+  // Six series colours: every pair at least 12 CIELAB units apart as a protanope,
+  // deuteranope or tritanope sees them (tab10's first six fall to 4.6).
+  for (const auto* m : {prot, deut, trit})
+    for (std::size_t i = 0; i < 6; ++i)
+      for (std::size_t j = i + 1; j < 6; ++j) {
+        const auto a = lab_as_seen(figure_series_color(i), m),
+                   b = lab_as_seen(figure_series_color(j), m);
+        EXPECT_GT(std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]), 12.0) << i << " " << j;
+      }
+}
+
+TEST_F(RenderTest, SweepFiguresAsPngSvgAndPdf) {
+  const FigureOptions fo;  // 3.5 x 2.6 in at 300 dpi
+  const Figure heat = renderer_->sweep_heatmap_figure(kSummary, "efficiency", "a", "b", fo);
+  const Image img = renderer_->rasterize(heat, 300);
+  EXPECT_EQ(img.width, 1050);
+  EXPECT_EQ(img.height, 780);
+  EXPECT_EQ(img.at(2, 2), (Rgba{255, 255, 255, 255}));
+  // The cells are the first four paths, x-major: (a=1, b=10) holds 0.1, the lowest, in
+  // viridis(0), dark purple; (a=2, b=20) 0.4, the highest, yellow. Sampled near a corner,
+  // away from the cell's text.
+  auto sample = [&](std::size_t k) {
+    const auto& c = heat.paths[k].points;
+    return img.at(static_cast<int>((c[0].x + 3) * 300 / 72),
+                  static_cast<int>((c[0].y + 3) * 300 / 72));
+  };
+  EXPECT_LT(sample(0).g, 20);
+  EXPECT_GT(sample(0).b, 60);
+  EXPECT_GT(sample(3).r, 240);
+  EXPECT_GT(sample(3).g, 220);
+  // Text keeps its point size: 8 pt ticks are 33 px at 300 dpi, 8 px at 72 dpi.
+  const Image small = renderer_->rasterize(heat, 72);
+  EXPECT_EQ(small.width, 252);
+  // SVG: well-formed enough to parse (the CLI test parses it), text as <text> elements.
+  const std::string svg = svg_text(heat);
+  EXPECT_TRUE(svg.starts_with("<?xml"));
+  EXPECT_NE(svg.find("width=\"252.000pt\" height=\"187.200pt\""), std::string::npos);
+  std::size_t texts = 0;
+  for (std::size_t p = svg.find("<text"); p != std::string::npos; p = svg.find("<text", p + 1))
+    ++texts;
+  EXPECT_EQ(texts, heat.texts.size());
+  EXPECT_NE(svg.find(">efficiency (visits/m)</text>"), std::string::npos);
+  EXPECT_TRUE(svg.ends_with("</svg>\n"));
+  // PDF: Cairo's, one page of the figure's size, with the font embedded.
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("levysim_fig_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const auto paths =
+      write_figure(*renderer_, heat, (dir / "h").string(), {"png", "svg", "pdf"}, 150);
+  ASSERT_EQ(paths.size(), 3u);
+  std::ifstream in(dir / "h.pdf", std::ios::binary);
+  const std::string pdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(pdf.starts_with("%PDF-1."));
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 252 187.2 ]"), std::string::npos);
+  EXPECT_NE(pdf.find("DejaVuSans"), std::string::npos);
+  EXPECT_NE(pdf.rfind("%%EOF"), std::string::npos);
+  EXPECT_EQ(read_png((dir / "h.png").string()).width, 525);
+  EXPECT_THROW(write_figure(*renderer_, heat, (dir / "h").string(), {"jpg"}, 150), RenderError);
+  std::filesystem::remove_all(dir);
   EXPECT_THROW(renderer_->sweep_chart(kSummary, "no_such_metric", "a"), RenderError);
+}
+
+TEST(FigureSize, ParsesUnitsAndRefusesNonsense) {
+  EXPECT_DOUBLE_EQ(parse_figsize("3.5x2.6in").width_pt, 252);
+  EXPECT_NEAR(parse_figsize("89x66mm").width_pt, 252.283, 1e-3);
+  EXPECT_DOUBLE_EQ(parse_figsize("252x187pt").height_pt, 187);
+  for (const char* bad : {"3.5x2.6", "3.5in", "ax2in", "0.5x0.5in", "50x50in", "3.5x2.6 in"})
+    EXPECT_THROW(parse_figsize(bad), std::invalid_argument) << bad;
 }
 
 }  // namespace

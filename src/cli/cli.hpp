@@ -37,6 +37,7 @@ std::unique_ptr<Command> add_sweep(CLI::App& app);
 std::unique_ptr<Command> add_study(CLI::App& app);
 std::unique_ptr<Command> add_merge(CLI::App& app);
 std::unique_ptr<Command> add_table(CLI::App& app);
+std::unique_ptr<Command> add_chart(CLI::App& app);
 
 /// The folder of the running executable (from /proc/self/exe).
 std::string executable_dir();
@@ -63,6 +64,20 @@ struct RenderArgs {
 RenderOptions render_options(const RenderArgs& a);
 void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help);
 void render_to(const RunData& run, const RenderArgs& a, bool quiet);
+
+/// Figures for papers: formats, physical size, resolution, title (levysim chart, sweep).
+struct FigureArgs {
+  std::string formats = "png";
+  std::string figsize = "3.5x2.6in";
+  double dpi = 300;
+  double tick_pt = 8, label_pt = 9;
+  bool no_title = false;
+  std::string theme = "light";
+};
+void add_figure_options(CLI::App* cmd, FigureArgs& a);
+/// Checks and converts them (CLI::ValidationError names the option): the formats asked
+/// and the FigureOptions.
+std::pair<std::vector<std::string>, FigureOptions> figure_options(const FigureArgs& a);
 
 /// Ctrl-C and SIGTERM: the first raises g_interrupted (the run or sweep stops and keeps
 /// what it has); a second one ends the process at once.

@@ -29,9 +29,12 @@ struct SweepArgs {
   std::string baseline, junit, shard;
   bool no_charts = false;
   double tolerance = 0.0;
+  FigureArgs figure;
 };
 
 int cmd_sweep(const SweepArgs& a) {
+  // The charts' options are checked before any trial runs, not after the sweep.
+  const auto chart = figure_options(a.figure);
   SweepOptions o;
   o.world = a.world;
   o.sets = a.sets;
@@ -144,6 +147,7 @@ int cmd_sweep(const SweepArgs& a) {
       q.x_axis = o.axes[0].key;
       q.series_axis = o.axes.size() == 2 ? o.axes[1].key : "";
       q.heatmap = o.axes.size() == 2 && numeric(o.axes[1]);
+      std::tie(q.formats, q.figure) = chart;
       render_plugin().sweep_charts(q);
       if (!a.quiet) fmt::print("  charts in {}/\n", out_dir);
     } catch (const std::exception& e) {
@@ -206,6 +210,7 @@ class SweepCommand final : public Command {
                           "Write the gate's checks as JUnit XML to this file");
     sweep_cmd->add_flag("--no-charts", sweep.no_charts,
                         "Do not draw efficiency.png (and the heatmap for two axes)");
+    add_figure_options(sweep_cmd, sweep.figure);
     sweep_cmd->add_option(
         "--shard", sweep.shard,
         "Run only shard i of n (i/n, from 0), for job arrays; then levysim merge");

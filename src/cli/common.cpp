@@ -77,6 +77,54 @@ void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_hel
                   "Folder for the PNGs (default: renders/<name>/seed-<N>)");
 }
 
+void add_figure_options(CLI::App* cmd, FigureArgs& a) {
+  cmd->add_option("--format", a.formats, "Figure files: any of png, svg, pdf, comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--figsize", a.figsize,
+                  "Figure size with a unit: 3.5x2.6in (one column), 7x4in, 89x66mm, 252x187pt")
+      ->capture_default_str();
+  cmd->add_option("--dpi", a.dpi, "Resolution of the PNG, dots per inch (72 to 1200)")
+      ->capture_default_str();
+  cmd->add_option("--tick-pt", a.tick_pt, "Tick and legend text, points")->capture_default_str();
+  cmd->add_option("--label-pt", a.label_pt, "Axis labels, points")->capture_default_str();
+  cmd->add_flag("--no-title", a.no_title, "No title line (for a figure whose caption says it)");
+  cmd->add_option("--chart-theme", a.theme, "light or dark")
+      ->check(CLI::IsMember({"light", "dark"}))
+      ->capture_default_str();
+}
+
+std::pair<std::vector<std::string>, FigureOptions> figure_options(const FigureArgs& a) {
+  std::vector<std::string> formats;
+  std::stringstream in(a.formats);
+  for (std::string f; std::getline(in, f, ',');) {
+    if (f != "png" && f != "svg" && f != "pdf")
+      throw CLI::ValidationError("--format", fmt::format("'{}' is not png, svg or pdf", f));
+    if (std::find(formats.begin(), formats.end(), f) == formats.end()) formats.push_back(f);
+  }
+  if (formats.empty()) throw CLI::ValidationError("--format", "name at least one of png, svg, pdf");
+  FigureOptions o;
+  try {
+    const FigureSize s = parse_figsize(a.figsize);
+    o.width_pt = s.width_pt, o.height_pt = s.height_pt;
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--figsize", e.what());
+  }
+  if (!(a.dpi >= 72 && a.dpi <= 1200))
+    throw CLI::ValidationError("--dpi", "must be from 72 to 1200");
+  if (!(a.tick_pt >= 4 && a.tick_pt <= 30))
+    throw CLI::ValidationError("--tick-pt", "must be from 4 to 30 points");
+  if (!(a.label_pt >= 4 && a.label_pt <= 30))
+    throw CLI::ValidationError("--label-pt", "must be from 4 to 30 points");
+  o.dpi = a.dpi;
+  o.tick_pt = a.tick_pt, o.label_pt = a.label_pt, o.title_pt = a.label_pt;
+  o.title = !a.no_title;
+  o.theme = a.theme == "dark" ? Theme::Dark : Theme::Light;
+  // Pixels at most 16384 a side.
+  if (o.width_pt / 72 * o.dpi > 16384 || o.height_pt / 72 * o.dpi > 16384)
+    throw CLI::ValidationError("--dpi", "the figure would be wider or taller than 16384 pixels");
+  return {formats, o};
+}
+
 std::atomic<bool> g_interrupted{false};
 namespace {
 extern "C" void on_signal(int sig) {

@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
   app.fallthrough();
   // In the order --help lists them.
   std::vector<std::unique_ptr<Command>> commands;
-  for (auto add :
-       {add_run, add_render, add_validate, add_bench, add_sweep, add_study, add_merge, add_table})
+  for (auto add : {add_run, add_render, add_chart, add_validate, add_bench, add_sweep, add_study,
+                   add_merge, add_table})
     commands.push_back(add(app));
 
   try {

@@ -24,17 +24,18 @@ class Plugin final : public RenderPlugin {
 
   std::vector<std::string> sweep_charts(const SweepChartRequest& q) override {
     RenderOptions ro;
-    ro.width = 1200, ro.height = 900;
+    ro.theme = q.figure.theme;
     Renderer r(ro);
-    std::vector<std::string> written;
-    const auto line = (std::filesystem::path(q.out_dir) / (q.metric + ".png")).string();
-    write_png(line, r.sweep_chart(q.summary_csv, q.metric, q.x_axis, q.series_axis));
-    written.push_back(line);
-    if (q.heatmap) {
-      const auto heat = (std::filesystem::path(q.out_dir) / (q.metric + "_heatmap.png")).string();
-      write_png(heat, r.sweep_heatmap(q.summary_csv, q.metric, q.x_axis, q.series_axis));
-      written.push_back(heat);
-    }
+    const auto stem = (std::filesystem::path(q.out_dir) / q.metric).string();
+    std::vector<std::string> written = write_figure(
+        r, r.sweep_chart_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure), stem,
+        q.formats, q.figure.dpi);
+    if (q.heatmap)
+      for (auto& p : write_figure(
+               r,
+               r.sweep_heatmap_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure),
+               stem + "_heatmap", q.formats, q.figure.dpi))
+        written.push_back(std::move(p));
     return written;
   }
 

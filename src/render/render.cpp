@@ -1,6 +1,7 @@
 #include "levysim/render/render.hpp"
 
 #include "levysim/io/csv.hpp"
+#include "levysim/render/figure.hpp"
 
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
@@ -803,14 +804,94 @@ Csv parse_summary(const std::string& text) {
 
 }  // namespace
 
-Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& metric,
-                            const std::string& axis, const std::string& series_axis) {
+namespace {
+
+// Okabe and Ito's colour-blind-safe palette (Color Universal Design), without its yellow
+// (too pale on white) and black (the axes' colour): one colour per series.
+Rgba series_color(std::size_t k) {
+  static const Rgba c[] = {{0, 114, 178}, {230, 159, 0},  {0, 158, 115},
+                           {213, 94, 0},  {86, 180, 233}, {204, 121, 167}};
+  return c[k % std::size(c)];
+}
+
+// Readable names, with units, for the keys and metrics sweeps chart; a key not listed
+// reads as itself.
+std::string axis_label(const std::string& key) {
+  static const std::map<std::string, std::string> names = {
+      {"search.mu", "Lévy exponent μ"},
+      {"search.detection_radius", "detection radius r_d (m)"},
+      {"search.collect_radius", "collect radius c (m)"},
+      {"search.restart_distance", "restart distance r_o (m)"},
+      {"search.min_flight", "minimum flight l_min (m)"},
+      {"search.max_flight", "maximum flight l_max (m)"},
+      {"search.speed", "speed (m/s)"},
+      {"rewards.poisson.density", "reward density (1/m²)"},
+      {"wind.mean_speed", "wind speed (m/s)"},
+      {"wind.heading_deg", "wind heading (degrees)"},
+      {"agent.acceleration", "leg acceleration (m/s²)"},
+      {"navigation.velocity_noise", "velocity noise (m/s)"},
+      {"efficiency", "efficiency (visits/m)"},
+      {"rewards_collected", "rewards collected"},
+      {"time", "time (s)"},
+      {"distance", "distance (m)"},
+      {"visits", "visits"},
+      {"flights", "flights"},
+      {"energy_wh", "energy (Wh)"},
+      {"rewards_per_wh", "rewards per Wh"},
+  };
+  const auto it = names.find(key);
+  return it == names.end() ? key : it->second;
+}
+
+// Series names in numeric order when they are all numbers (lexical order would put 10
+// before 5), else as text.
+bool numeric_less(const std::string& a, const std::string& b) {
+  char *ea = nullptr, *eb = nullptr;
+  const double x = std::strtod(a.c_str(), &ea), y = std::strtod(b.c_str(), &eb);
+  const bool na = !a.empty() && *ea == '\0', nb = !b.empty() && *eb == '\0';
+  if (na && nb && x != y) return x < y;
+  if (na != nb) return na;
+  return a < b;
+}
+
+double luminance(Rgba c) {
+  return (0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b) / 255.0;
+}
+
+Box grow(Box b, double d) {
+  return {b.x0 - d, b.y0 - d, b.x1 + d, b.y1 + d};
+}
+
+Box segment_box(Pt a, Pt b, double half) {
+  return {std::min(a.x, b.x) - half, std::min(a.y, b.y) - half, std::max(a.x, b.x) + half,
+          std::max(a.y, b.y) + half};
+}
+
+// Ticks that fit: as many nice ticks as labels of `label_pt` can stand side by side
+// along `length` pt with a gap between.
+std::vector<double> fitting_ticks(Font& font, double lo, double hi, double length, double label_pt,
+                                  bool along) {
+  for (int count = 10; count >= 2; --count) {
+    const auto t = nice_ticks(lo, hi, count);
+    double need = 0;
+    for (double v : t)
+      need += (along ? text_width_pt(font, tick_label(v), label_pt) : label_pt * 1.2) + label_pt;
+    if (need <= length) return t;
+  }
+  return nice_ticks(lo, hi, 2);
+}
+
+}  // namespace
+
+Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
+                                    const std::string& axis, const std::string& series_axis,
+                                    const FigureOptions& fo) {
   const Csv c = parse_summary(summary_csv);
-  const int W = opt_.width, H = opt_.height;
-  const double s = W / 1600.0;
-  const Palette pal = palette(opt_.theme);
-  // Series: one per value of series_axis (or one), points (x, mean, ci).
-  std::map<std::string, std::vector<std::array<double, 3>>> series;
+  const Palette pal = palette(fo.theme);
+  Font& font = *font_;
+  // Series: one per value of series_axis (or one), points (x, mean, ci), in numeric order.
+  std::map<std::string, std::vector<std::array<double, 3>>, decltype(&numeric_less)> series(
+      &numeric_less);
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
   for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
     const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
@@ -823,80 +904,192 @@ Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& m
   }
   if (series.empty()) throw RenderError(fmt::format("no finite {} values to chart", metric));
   if (x1 <= x0) x0 -= 0.5, x1 += 0.5;
-  const double pad = (y1 - y0) * 0.08 + 1e-12;
-  y0 -= pad, y1 += pad;
-  const double left = 130 * s, right = 300 * s, top = 110 * s, bottom = 100 * s;
-  auto X = [&](double x) { return left + (W - left - right) * (x - x0) / (x1 - x0); };
-  auto Y = [&](double y) { return H - bottom - (H - top - bottom) * (y - y0) / (y1 - y0); };
-  gl_->begin(W, H, opt_.antialias ? 4 : 1);
-  pixel_projection(W, H);
-  clear(pal.background);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  Batch grid, tris;
-  const auto xt = nice_ticks(x0, x1, 8), yt = nice_ticks(y0, y1, 6);
-  for (double v : xt) grid.line(X(v), top, X(v), H - bottom, pal.grid);
-  for (double v : yt) grid.line(left, Y(v), W - right, Y(v), pal.grid);
-  grid.line(left, H - bottom, W - right, H - bottom, pal.frame);
-  grid.line(left, top, left, H - bottom, pal.frame);
-  glLineWidth(1.0f);
-  grid.draw(GL_LINES);
-  std::size_t k = 0;
-  for (auto& [name, pts] : series) {
-    std::sort(pts.begin(), pts.end());
-    const Rgba col = series.size() == 1 ? pal.forage : cluster_color(k++);
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const auto& p = pts[i];
-      thick_line(tris, X(p[0]), Y(p[1] - p[2]), X(p[0]), Y(p[1] + p[2]), 2 * s, col);  // 95% CI bar
-      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] - p[2]), X(p[0]) + 6 * s, Y(p[1] - p[2]), 2 * s,
-                 col);
-      thick_line(tris, X(p[0]) - 6 * s, Y(p[1] + p[2]), X(p[0]) + 6 * s, Y(p[1] + p[2]), 2 * s,
-                 col);
-      if (i > 0)
-        thick_line(tris, X(pts[i - 1][0]), Y(pts[i - 1][1]), X(p[0]), Y(p[1]), 2.5 * s, col);
-      disc(tris, X(p[0]), Y(p[1]), 5 * s, col);
+  if (!(y1 > y0)) y0 -= 0.5, y1 += 0.5;
+  // Padding keeps every marker and bar off the frame.
+  const double xpad = (x1 - x0) * 0.06, ypad = (y1 - y0) * 0.08;
+  x0 -= xpad, x1 += xpad, y0 -= ypad, y1 += ypad;
+
+  Figure f;
+  f.width = fo.width_pt, f.height = fo.height_pt;
+  f.background = pal.background;
+  const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
+  // The legend, measured first: it goes inside the plot where no data is, else outside.
+  const bool legend = series.size() > 1;
+  std::vector<std::string> names;
+  for (const auto& [name, pts] : series) names.push_back(name);
+  const std::string legend_title = axis_label(series_axis);
+  // The legend as a column (inside a corner, or right of the plot) or as one row above
+  // the plot, whichever keeps clear of the data and fits.
+  double legend_w = 0, legend_h = 0, row_w = 0;
+  const double swatch = 1.6 * tp, row_h = 1.35 * tp;
+  if (legend) {
+    legend_w = text_width_pt(font, legend_title, tp);
+    row_w = text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
+    for (const auto& n : names) {
+      legend_w = std::max(legend_w, swatch + 0.4 * tp + text_width_pt(font, n, tp));
+      row_w += swatch + 0.3 * tp + text_width_pt(font, n, tp) + 0.9 * tp;
     }
+    legend_w += 0.8 * tp;
+    legend_h = row_h * static_cast<double>(names.size() + 1) + 0.5 * tp;
   }
-  tris.draw(GL_TRIANGLES);
-  Image img;
-  img.width = W, img.height = H;
-  img.rgba = gl_->end();
-  const int fs = static_cast<int>(std::lround(20 * s));
-  font_->draw(img, left, 50 * s, fmt::format("{} against {}", metric, axis),
-              static_cast<int>(30 * s), pal.text);
-  font_->draw(img, left, 84 * s, "mean of each grid point with its 95% confidence interval", fs,
-              pal.muted);
-  for (double v : xt)
-    font_->draw(img, X(v), H - bottom + 30 * s, tick_label(v), fs, pal.text, Align::Center);
-  for (double v : yt)
-    font_->draw(img, left - 12 * s, Y(v) + 7 * s, tick_label(v), fs, pal.text, Align::Right);
-  font_->draw(img, (left + W - right) / 2, H - bottom + 66 * s, axis, fs, pal.text, Align::Center);
-  font_->draw(img, left - 90 * s, (top + H - bottom) / 2, metric, fs, pal.text, Align::Center,
-              true);
-  if (series.size() > 1) {
-    k = 0;
-    font_->draw(img, W - right + 30 * s, top + 10 * s, series_axis, fs, pal.text);
-    for (const auto& [name, pts] : series)
-      font_->draw(img, W - right + 30 * s, top + 40 * s + 28 * s * static_cast<double>(k), name, fs,
-                  cluster_color(k)),
-          ++k;
+  // The title, shortened to fit the width: without its note, then smaller.
+  std::string title =
+      fmt::format("{} against {} (mean, 95% interval)", axis_label(metric), axis_label(axis));
+  double title_pt = fo.title_pt;
+  if (fo.title) {
+    const double room = fo.width_pt - 1.0 * tp;
+    if (text_width_pt(font, title, title_pt) > room)
+      title = fmt::format("{} against {}", axis_label(metric), axis_label(axis));
+    while (title_pt > 5 && text_width_pt(font, title, title_pt) > room) title_pt -= 0.5;
   }
-  return img;
+  const double title_h = fo.title ? 1.8 * title_pt : 0.6 * tp;
+  const double B = 3 + gap + 1.2 * tp + 0.5 * lp + 1.2 * lp;
+  double last_xw = 0;
+  for (double v : nice_ticks(x0, x1, 10))
+    last_xw = std::max(last_xw, text_width_pt(font, tick_label(v), tp));
+  enum Place { Inside, Row, Column };
+  // The plot area, and the y ticks that fit its height (their labels set its left edge).
+  std::vector<double> yt;
+  auto layout = [&](Place where) {
+    // Room above the plot for the top tick's label, and right of it for the last x label.
+    const double R = where == Column ? legend_w + 1.0 * tp : 0.8 * tp + 0.5 * last_xw;
+    const double T = (where == Row ? title_h + row_h + 0.4 * tp : title_h) + 0.6 * tp;
+    yt = fitting_ticks(font, y0, y1, fo.height_pt - B - T, tp, false);
+    double ytw = 0;
+    for (double v : yt) ytw = std::max(ytw, text_width_pt(font, tick_label(v), tp));
+    const double L = 1.9 * lp + ytw + gap + 3;  // y label, tick labels, marks
+    return Box{L, T, fo.width_pt - R, fo.height_pt - B};
+  };
+  if (layout(Inside).width() < 60 || layout(Inside).height() < 40)
+    throw RenderError(fmt::format("a {:.0f} x {:.0f} pt figure is too small for this chart",
+                                  fo.width_pt, fo.height_pt));
+
+  auto build = [&](Place where) {
+    f.paths.clear(), f.circles.clear(), f.texts.clear(), f.data_boxes.clear();
+    const Box P = layout(where);
+    f.clip_box = P;
+    auto X = [&](double x) { return P.x0 + P.width() * (x - x0) / (x1 - x0); };
+    auto Y = [&](double y) { return P.y1 - P.height() * (y - y0) / (y1 - y0); };
+    const auto xt = fitting_ticks(font, x0 + xpad * 0.5, x1 - xpad * 0.5, P.width(), tp, true);
+    for (double v : xt) f.line({X(v), P.y0}, {X(v), P.y1}, pal.grid, 0.4, {}, true);
+    for (double v : yt) f.line({P.x0, Y(v)}, {P.x1, Y(v)}, pal.grid, 0.4, {}, true);
+    // Axes: left and bottom only, with outward ticks; their boxes count as data.
+    f.line({P.x0, P.y1}, {P.x1, P.y1}, pal.frame, 0.8);
+    f.line({P.x0, P.y0}, {P.x0, P.y1}, pal.frame, 0.8);
+    f.data_boxes.push_back(segment_box({P.x0, P.y1}, {P.x1, P.y1}, 0.4));
+    f.data_boxes.push_back(segment_box({P.x0, P.y0}, {P.x0, P.y1}, 0.4));
+    for (double v : xt) {
+      f.line({X(v), P.y1}, {X(v), P.y1 + 3}, pal.frame, 0.8);
+      f.text({X(v), P.y1 + 3 + gap + 0.76 * tp}, tick_label(v), tp, pal.text, Align::Center, false,
+             "tick");
+    }
+    for (double v : yt) {
+      f.line({P.x0 - 3, Y(v)}, {P.x0, Y(v)}, pal.frame, 0.8);
+      f.text({P.x0 - 3 - gap, Y(v) + 0.28 * tp}, tick_label(v), tp, pal.text, Align::Right, false,
+             "tick");
+    }
+    f.text({(P.x0 + P.x1) / 2, fo.height_pt - 0.5 * lp}, axis_label(axis), lp, pal.text,
+           Align::Center, false, "label");
+    f.text({1.06 * lp, (P.y0 + P.y1) / 2}, axis_label(metric), lp, pal.text, Align::Center, true,
+           "label");
+    if (fo.title)
+      f.text({0.5 * tp, 1.25 * title_pt}, title, title_pt, pal.text, Align::Left, false, "title");
+    // Series, each offset sideways by a few points so their bars do not hide each other.
+    const double n = static_cast<double>(series.size());
+    std::size_t k = 0;
+    for (auto& [name, pts] : series) {
+      std::sort(pts.begin(), pts.end());
+      const Rgba col = series_color(k);
+      const double off = (static_cast<double>(k) - (n - 1) / 2) * std::min(3.0, 0.6 * tp);
+      FigurePath curve;
+      curve.stroke = col, curve.width = 1.0, curve.clip = true;
+      for (const auto& p : pts) {
+        const Pt m{X(p[0]) + off, Y(p[1])};
+        const Pt lo{m.x, Y(p[1] - p[2])}, hi{m.x, Y(p[1] + p[2])};
+        f.line(lo, hi, col, 0.8, {}, true);
+        f.line({m.x - 1.8, lo.y}, {m.x + 1.8, lo.y}, col, 0.8, {}, true);
+        f.line({m.x - 1.8, hi.y}, {m.x + 1.8, hi.y}, col, 0.8, {}, true);
+        f.data_boxes.push_back({m.x - 2, hi.y - 0.5, m.x + 2, lo.y + 0.5});
+        if (!curve.points.empty()) f.data_boxes.push_back(segment_box(curve.points.back(), m, 0.6));
+        curve.points.push_back(m);
+        FigureCircle dot;
+        dot.c = m, dot.r = 1.8, dot.fill = col, dot.clip = true;
+        f.circles.push_back(dot);
+      }
+      f.paths.push_back(curve);
+      ++k;
+    }
+    if (!legend) return true;
+    auto swatch_at = [&](double x, double y, std::size_t i) {
+      const Rgba col = series_color(i);
+      f.line({x, y - 0.3 * tp}, {x + swatch, y - 0.3 * tp}, col, 1.0);
+      FigureCircle dot;
+      dot.c = {x + swatch / 2, y - 0.3 * tp}, dot.r = 1.8, dot.fill = col;
+      f.circles.push_back(dot);
+    };
+    if (where == Row) {
+      if (row_w > fo.width_pt - tp) return false;
+      double x = 0.5 * tp;
+      const double y = title_h + row_h;
+      f.text({x, y}, legend_title + ":", tp, pal.text, Align::Left, false, "legend");
+      x += text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        swatch_at(x, y, i);
+        x += swatch + 0.3 * tp;
+        f.text({x, y}, names[i], tp, pal.text, Align::Left, false, "legend");
+        x += text_width_pt(font, names[i], tp) + 0.9 * tp;
+      }
+      return true;
+    }
+    // A column: the first inside corner clear of the data, or right of the plot.
+    std::vector<Pt> corners;
+    if (where == Column)
+      corners = {{P.x1 + 0.6 * tp, P.y0}};
+    else
+      corners = {{P.x1 - legend_w - 0.3 * tp, P.y0 + 0.3 * tp},
+                 {P.x0 + 0.3 * tp, P.y0 + 0.3 * tp},
+                 {P.x1 - legend_w - 0.3 * tp, P.y1 - legend_h - 0.3 * tp},
+                 {P.x0 + 0.3 * tp, P.y1 - legend_h - 0.3 * tp}};
+    for (const Pt& at : corners) {
+      const Box box{at.x, at.y, at.x + legend_w, at.y + legend_h};
+      bool clear = box.x1 <= fo.width_pt && box.y1 <= fo.height_pt;
+      for (const Box& d : f.data_boxes) clear = clear && !grow(box, 1).intersects(d);
+      for (const auto& t : f.texts) clear = clear && !box.intersects(text_box(font, t));
+      if (!clear) continue;
+      FigurePath bg;
+      bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
+      bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
+      f.paths.push_back(bg);
+      f.text({box.x0 + 0.4 * tp, box.y0 + row_h}, legend_title, tp, pal.text, Align::Left, false,
+             "legend");
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const double y = box.y0 + row_h * static_cast<double>(i + 2);
+        swatch_at(box.x0 + 0.4 * tp, y, i);
+        f.text({box.x0 + 0.8 * tp + swatch, y}, names[i], tp, pal.text, Align::Left, false,
+               "legend");
+      }
+      return true;
+    }
+    return false;
+  };
+  if (!build(Inside) && !build(Row)) build(Column);
+  return f;
 }
 
-Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string& metric,
-                              const std::string& xa, const std::string& ya) {
+Figure Renderer::sweep_heatmap_figure(const std::string& summary_csv, const std::string& metric,
+                                      const std::string& xa, const std::string& ya,
+                                      const FigureOptions& fo) {
   const Csv c = parse_summary(summary_csv);
-  const int W = opt_.width, H = opt_.height;
-  const double s = W / 1600.0;
-  const Palette pal = palette(opt_.theme);
+  const Palette pal = palette(fo.theme);
+  Font& font = *font_;
   std::vector<double> xs, ys;
-  std::map<std::pair<double, double>, double> val;
+  std::map<std::pair<double, double>, std::pair<double, double>> val;  // mean, ci95
   double lo = kInf, hi = -kInf;
   for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
     const double x = c.num(r, xa), y = c.num(r, ya), v = c.num(r, metric + "_mean");
+    const double ci = c.t.column(metric + "_ci95") >= 0 ? c.num(r, metric + "_ci95") : kNaN;
     xs.push_back(x), ys.push_back(y);
-    val[{x, y}] = v;
+    val[{x, y}] = {v, ci};
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   }
   auto uniq = [](std::vector<double>& v) {
@@ -906,52 +1099,239 @@ Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string&
   uniq(xs), uniq(ys);
   if (xs.empty() || ys.empty()) throw RenderError("no grid points to draw");
   if (!(hi > lo)) hi = lo + 1e-12;
-  const double left = 150 * s, right = 260 * s, top = 110 * s, bottom = 110 * s;
-  const double cw = (W - left - right) / static_cast<double>(xs.size()),
-               ch = (H - top - bottom) / static_cast<double>(ys.size());
-  gl_->begin(W, H, opt_.antialias ? 4 : 1);
-  pixel_projection(W, H);
-  clear(pal.background);
-  Batch tris;
+  Figure f;
+  f.width = fo.width_pt, f.height = fo.height_pt;
+  f.background = pal.background;
+  const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
+  double ytw = 0;
+  for (double v : ys) ytw = std::max(ytw, text_width_pt(font, tick_label(v), tp));
+  const auto bar_ticks = nice_ticks(lo, hi, 5);
+  double btw = 0;
+  for (double v : bar_ticks) btw = std::max(btw, text_width_pt(font, tick_label(v), tp));
+  std::string title = fmt::format("{} (mean, ± 95% interval)", axis_label(metric));
+  double title_pt = fo.title_pt;
+  if (fo.title)
+    while (title_pt > 5 && text_width_pt(font, title, title_pt) > fo.width_pt - 1.0 * tp)
+      title_pt -= 0.5;
+  const double title_h = fo.title ? 1.8 * title_pt : 0.6 * tp;
+  const double L = 1.9 * lp + ytw + gap + 3;
+  const double B = 3 + gap + 1.2 * tp + 0.5 * lp + 1.2 * lp;
+  const double bar_w = 0.9 * tp, R = 0.8 * tp + bar_w + 3 + gap + btw + gap + 1.3 * lp;
+  const Box P{L, title_h + 0.6 * tp, fo.width_pt - R, fo.height_pt - B};
+  if (P.width() < 60 || P.height() < 40)
+    throw RenderError(fmt::format("a {:.0f} x {:.0f} pt figure is too small for this heatmap",
+                                  fo.width_pt, fo.height_pt));
+  f.clip_box = P;
+  const double cw = P.width() / static_cast<double>(xs.size()),
+               ch = P.height() / static_cast<double>(ys.size());
+  // Cell text: the mean, and the interval below it, as large as fits (5 pt at least).
+  auto cell_label = [](double m) { return fmt::format("{:.3g}", m); };
+  auto ci_label = [](double e) { return fmt::format("±{:.2g}", e); };
+  double cell_pt = tp;
+  for (const auto& [k, v] : val) {
+    const double need = std::max(text_width_pt(font, cell_label(v.first), 1),
+                                 text_width_pt(font, ci_label(v.second), 1));
+    cell_pt = std::min(cell_pt, 0.85 * cw / std::max(need, 1e-9));
+  }
+  cell_pt = std::min(cell_pt, ch / 2.8);
+  const bool cell_text = cell_pt >= 4.5;
   for (std::size_t i = 0; i < xs.size(); ++i)
     for (std::size_t j = 0; j < ys.size(); ++j) {
       const auto it = val.find({xs[i], ys[j]});
-      const Rgba col = it == val.end() || !std::isfinite(it->second)
-                           ? pal.grid
-                           : viridis((it->second - lo) / (hi - lo));
-      const double cx = left + cw * static_cast<double>(i),
-                   cy = H - bottom - ch * static_cast<double>(j + 1);
-      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col);
-      tris.add(cx, cy, 0, col), tris.add(cx + cw, cy + ch, 0, col), tris.add(cx, cy + ch, 0, col);
+      const bool ok = it != val.end() && std::isfinite(it->second.first);
+      const Rgba col = ok ? viridis((it->second.first - lo) / (hi - lo)) : pal.grid;
+      const double cx = P.x0 + cw * static_cast<double>(i),
+                   cy = P.y1 - ch * static_cast<double>(j + 1);
+      FigurePath cell;
+      cell.points = {{cx, cy}, {cx + cw, cy}, {cx + cw, cy + ch}, {cx, cy + ch}};
+      cell.closed = true, cell.fill = col;
+      f.paths.push_back(cell);
+      if (!ok || !cell_text) continue;
+      const Rgba ink = luminance(col) < 0.5 ? Rgba{255, 255, 255, 255} : Rgba{0, 0, 0, 255};
+      const bool ci = std::isfinite(it->second.second);
+      const double mid = cy + ch / 2;
+      f.text({cx + cw / 2, ci ? mid - 0.15 * cell_pt : mid + 0.35 * cell_pt},
+             cell_label(it->second.first), cell_pt, ink, Align::Center, false, "cell");
+      if (ci)
+        f.text({cx + cw / 2, mid + 1.05 * cell_pt}, ci_label(it->second.second), cell_pt * 0.85,
+               ink, Align::Center, false, "cell");
     }
-  const double bx = W - right + 40 * s, bw = 28 * s;
-  for (int k = 0; k < 64; ++k) {
-    const Rgba col = viridis(1.0 - k / 63.0);
-    const double a = top + (H - top - bottom) * k / 64.0,
-                 b = top + (H - top - bottom) * (k + 1) / 64.0;
-    tris.add(bx, a, 0, col), tris.add(bx + bw, a, 0, col), tris.add(bx + bw, b, 0, col);
-    tris.add(bx, a, 0, col), tris.add(bx + bw, b, 0, col), tris.add(bx, b, 0, col);
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double x = P.x0 + cw * (static_cast<double>(i) + 0.5);
+    f.line({x, P.y1}, {x, P.y1 + 3}, pal.frame, 0.8);
+    if (xs.size() <= 12 || i % ((xs.size() + 11) / 12) == 0)
+      f.text({x, P.y1 + 3 + gap + 0.76 * tp}, tick_label(xs[i]), tp, pal.text, Align::Center, false,
+             "tick");
   }
+  for (std::size_t j = 0; j < ys.size(); ++j) {
+    const double y = P.y1 - ch * (static_cast<double>(j) + 0.5);
+    f.line({P.x0 - 3, y}, {P.x0, y}, pal.frame, 0.8);
+    f.text({P.x0 - 3 - gap, y + 0.28 * tp}, tick_label(ys[j]), tp, pal.text, Align::Right, false,
+           "tick");
+  }
+  f.text({(P.x0 + P.x1) / 2, fo.height_pt - 0.5 * lp}, axis_label(xa), lp, pal.text, Align::Center,
+         false, "label");
+  f.text({1.06 * lp, (P.y0 + P.y1) / 2}, axis_label(ya), lp, pal.text, Align::Center, true,
+         "label");
+  if (fo.title)
+    f.text({0.5 * tp, 1.25 * title_pt}, title, title_pt, pal.text, Align::Left, false, "title");
+  // The colour bar: its own ticks and label.
+  const double bx = P.x1 + 0.8 * tp;
+  for (int k = 0; k < 64; ++k) {
+    const double a = P.y0 + P.height() * k / 64.0, b = P.y0 + P.height() * (k + 1) / 64.0;
+    FigurePath s;
+    s.points = {{bx, a}, {bx + bar_w, a}, {bx + bar_w, b + 0.3}, {bx, b + 0.3}};
+    s.closed = true, s.fill = viridis(1.0 - k / 63.0);
+    f.paths.push_back(s);
+  }
+  f.data_boxes.push_back({bx, P.y0, bx + bar_w, P.y1});
+  for (double v : bar_ticks) {
+    const double y = P.y1 - P.height() * (v - lo) / (hi - lo);
+    if (y < P.y0 - 0.01 || y > P.y1 + 0.01) continue;
+    f.line({bx + bar_w, y}, {bx + bar_w + 3, y}, pal.frame, 0.8);
+    f.text({bx + bar_w + 3 + gap, y + 0.28 * tp}, tick_label(v), tp, pal.text, Align::Left, false,
+           "tick");
+  }
+  f.text({fo.width_pt - 0.4 * lp, (P.y0 + P.y1) / 2}, axis_label(metric), lp, pal.text,
+         Align::Center, true, "label");
+  return f;
+}
+
+Image Renderer::rasterize(const Figure& f, double dpi) {
+  const double k = dpi / 72.0;
+  const int W = static_cast<int>(std::lround(f.width * k)),
+            H = static_cast<int>(std::lround(f.height * k));
+  if (W < 16 || H < 16 || W > 16384 || H > 16384)
+    throw RenderError(
+        fmt::format("a {:.0f} x {:.0f} pt figure at {:g} dpi is {}x{} px, out of "
+                    "range (16 to 16384 a side)",
+                    f.width, f.height, dpi, W, H));
+  gl_->begin(W, H, opt_.antialias ? 4 : 1);
+  pixel_projection(W, H);
+  clear(f.background);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  Batch tris;
+  bool clipped = false;
+  // Flushes before the clip state changes, so the draw order stays the description's.
+  auto use_clip = [&](bool clip) {
+    if (clip == clipped) return;
+    tris.draw(GL_TRIANGLES);
+    tris.clear();
+    clipped = clip;
+    if (clip) {
+      glEnable(GL_SCISSOR_TEST);
+      const Box& c = f.clip_box;
+      glScissor(static_cast<GLint>(std::floor(c.x0 * k)),
+                static_cast<GLint>(std::floor(H - c.y1 * k)),
+                static_cast<GLsizei>(std::ceil(c.width() * k)),
+                static_cast<GLsizei>(std::ceil(c.height() * k)));
+    } else {
+      glDisable(GL_SCISSOR_TEST);
+    }
+  };
+  auto stroke = [&](const std::vector<Pt>& pts, bool closed, double width, Rgba col,
+                    const std::vector<double>& dash) {
+    const std::size_t n = pts.size();
+    const std::size_t segs = closed ? n : n - 1;
+    double phase = 0;  // along the dash pattern, pt
+    double period = 0;
+    for (double d : dash) period += d;
+    for (std::size_t i = 0; i < segs; ++i) {
+      const Pt a = pts[i], b = pts[(i + 1) % n];
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      if (dash.empty() || period <= 0) {
+        thick_line(tris, a.x * k, a.y * k, b.x * k, b.y * k, width * k, col);
+        continue;
+      }
+      // Walks the segment through the pattern's on and off pieces.
+      double s = 0;
+      while (s < len) {
+        double at = std::fmod(phase, period), acc = 0;
+        std::size_t j = 0;
+        while (acc + dash[j] <= at) acc += dash[j], j = (j + 1) % dash.size();
+        const double step = std::min(len - s, acc + dash[j] - at);
+        if (j % 2 == 0) {
+          const double u0 = s / len, u1 = (s + step) / len;
+          thick_line(tris, (a.x + (b.x - a.x) * u0) * k, (a.y + (b.y - a.y) * u0) * k,
+                     (a.x + (b.x - a.x) * u1) * k, (a.y + (b.y - a.y) * u1) * k, width * k, col);
+        }
+        s += step, phase += step;
+      }
+    }
+  };
+  for (const auto& p : f.paths) {
+    if (p.points.size() < 2) continue;
+    use_clip(p.clip);
+    if (p.fill.a && p.points.size() >= 3)  // convex polygons (cells, boxes): a fan
+      for (std::size_t i = 1; i + 1 < p.points.size(); ++i) {
+        tris.add(p.points[0].x * k, p.points[0].y * k, 0, p.fill);
+        tris.add(p.points[i].x * k, p.points[i].y * k, 0, p.fill);
+        tris.add(p.points[i + 1].x * k, p.points[i + 1].y * k, 0, p.fill);
+      }
+    if (p.stroke.a) stroke(p.points, p.closed, p.width, p.stroke, p.dash);
+  }
+  for (const auto& c : f.circles) {
+    use_clip(c.clip);
+    if (c.fill.a) disc(tris, c.c.x * k, c.c.y * k, c.r * k, c.fill);
+    if (c.stroke.a) {
+      std::vector<Pt> ring;
+      for (int i = 0; i < 48; ++i)
+        ring.push_back({c.c.x + c.r * std::cos(2 * std::numbers::pi * i / 48),
+                        c.c.y + c.r * std::sin(2 * std::numbers::pi * i / 48)});
+      stroke(ring, true, c.width, c.stroke, c.dash);
+    }
+  }
+  use_clip(false);
   tris.draw(GL_TRIANGLES);
   Image img;
   img.width = W, img.height = H;
   img.rgba = gl_->end();
-  const int fs = static_cast<int>(std::lround(20 * s));
-  font_->draw(img, left, 50 * s, fmt::format("{} over {} and {}", metric, xa, ya),
-              static_cast<int>(30 * s), pal.text);
-  font_->draw(img, left, 84 * s, "mean of each grid point", fs, pal.muted);
-  for (std::size_t i = 0; i < xs.size(); ++i)
-    if (xs.size() <= 12 || i % ((xs.size() + 11) / 12) == 0)
-      font_->draw(img, left + cw * (static_cast<double>(i) + 0.5), H - bottom + 30 * s,
-                  tick_label(xs[i]), fs, pal.text, Align::Center);
-  for (std::size_t j = 0; j < ys.size(); ++j)
-    font_->draw(img, left - 12 * s, H - bottom - ch * (static_cast<double>(j) + 0.5) + 7 * s,
-                tick_label(ys[j]), fs, pal.text, Align::Right);
-  font_->draw(img, (left + W - right) / 2, H - bottom + 70 * s, xa, fs, pal.text, Align::Center);
-  font_->draw(img, left - 100 * s, (top + H - bottom) / 2, ya, fs, pal.text, Align::Center, true);
-  font_->draw(img, bx + bw + 10 * s, top + 8 * s, fmt::format("{:.4g}", hi), fs, pal.text);
-  font_->draw(img, bx + bw + 10 * s, H - bottom, fmt::format("{:.4g}", lo), fs, pal.text);
+  for (const auto& t : f.texts)
+    font_->draw(img, t.at.x * k, t.at.y * k, t.text,
+                std::max(1, static_cast<int>(std::lround(t.size * k))), t.color, t.align,
+                t.vertical);
   return img;
+}
+
+FigureOptions Renderer::figure_options() const {
+  FigureOptions fo;
+  fo.theme = opt_.theme;
+  return fo;
+}
+
+Image Renderer::sweep_chart(const std::string& summary_csv, const std::string& metric,
+                            const std::string& axis, const std::string& series_axis) {
+  const FigureOptions fo = figure_options();
+  return rasterize(sweep_chart_figure(summary_csv, metric, axis, series_axis, fo), fo.dpi);
+}
+
+Image Renderer::sweep_heatmap(const std::string& summary_csv, const std::string& metric,
+                              const std::string& xa, const std::string& ya) {
+  const FigureOptions fo = figure_options();
+  return rasterize(sweep_heatmap_figure(summary_csv, metric, xa, ya, fo), fo.dpi);
+}
+
+Rgba figure_series_color(std::size_t k) {
+  return series_color(k);
+}
+
+std::vector<std::string> write_figure(Renderer& r, const Figure& f, const std::string& stem,
+                                      const std::vector<std::string>& formats, double dpi) {
+  std::vector<std::string> out;
+  for (const auto& fmt_name : formats) {
+    const std::string path = stem + "." + fmt_name;
+    if (fmt_name == "png")
+      write_png(path, r.rasterize(f, dpi));
+    else if (fmt_name == "svg")
+      write_svg(path, f);
+    else if (fmt_name == "pdf")
+      write_pdf(path, f);
+    else
+      throw RenderError(fmt::format("format '{}' is not png, svg or pdf", fmt_name));
+    out.push_back(path);
+  }
+  return out;
 }
 
 std::vector<std::string> Renderer::render_all(const RunData& r, const std::string& out_dir) {

@@ -32,8 +32,10 @@ struct SweepChartRequest {
   std::string summary_csv;  ///< the content of summary.csv
   std::string out_dir;      ///< efficiency.png (and efficiency_heatmap.png) go here
   std::string metric = "efficiency";
-  std::string x_axis, series_axis;  ///< series_axis empty: one line
-  bool heatmap = false;             ///< also the heatmap over x_axis and series_axis
+  std::string x_axis, series_axis;          ///< series_axis empty: one line
+  bool heatmap = false;                     ///< also the heatmap over x_axis and series_axis
+  std::vector<std::string> formats{"png"};  ///< any of png, svg, pdf
+  FigureOptions figure;                     ///< size, resolution, type sizes, title
 };
 
 class RenderPlugin {

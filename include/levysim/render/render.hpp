@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "levysim/io/run_io.hpp"
+#include "levysim/render/figure.hpp"
 #include "levysim/render/gl_context.hpp"
 #include "levysim/render/image.hpp"
 
@@ -42,6 +43,15 @@ struct RenderOptions {
   std::string font;  ///< TrueType file; empty: DejaVu Sans
 };
 
+/// A figure's physical size, resolution and type sizes (README, "Figures for papers").
+struct FigureOptions {
+  double width_pt = 252, height_pt = 187.2;  ///< 3.5 x 2.6 inches, one journal column
+  double dpi = 300;                          ///< raster output only
+  double tick_pt = 8, label_pt = 9, title_pt = 9;
+  bool title = true;  ///< false: no title line (the caption says it)
+  Theme theme = Theme::Light;
+};
+
 /// Where the top view puts the arena: equal metres per pixel on both axes.
 struct TopLayout {
   double scale;     ///< px per m
@@ -63,12 +73,27 @@ class Renderer {
   Image charts(const RunData& run);
 
   /// A sweep's metric against one grid axis: means with 95% confidence bars, one line
-  /// per value of a second axis if given. `summary` is the content of summary.csv.
+  /// per value of a second axis if given (in numeric order, offset sideways so the bars do
+  /// not hide each other, colour-blind-safe colours), axes named with units, the legend
+  /// where it crosses no data. `summary_csv` is the content of summary.csv.
+  Figure sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
+                            const std::string& axis, const std::string& series_axis,
+                            const FigureOptions& options);
+  /// A metric over two numeric axes as a heatmap (viridis), each cell's mean and 95%
+  /// interval written in it, with a labelled colour bar.
+  Figure sweep_heatmap_figure(const std::string& summary_csv, const std::string& metric,
+                              const std::string& x_axis, const std::string& y_axis,
+                              const FigureOptions& options);
+  /// A figure as pixels at `dpi` (OpenGL for the shapes, FreeType for the text).
+  Image rasterize(const Figure& figure, double dpi);
+  /// The two sweep figures at the default FigureOptions (with this renderer's theme),
+  /// rasterised.
   Image sweep_chart(const std::string& summary_csv, const std::string& metric,
                     const std::string& axis, const std::string& series_axis = "");
-  /// A metric over two numeric axes as a heatmap (viridis) with a colour bar.
   Image sweep_heatmap(const std::string& summary_csv, const std::string& metric,
                       const std::string& x_axis, const std::string& y_axis);
+  FigureOptions figure_options() const;
+  Font& font() { return *font_; }
 
   /// Renders every scene for the run into out_dir (created if needed), each PNG written
   /// atomically; returns the paths written.
@@ -81,5 +106,14 @@ class Renderer {
   std::unique_ptr<GlContext> gl_;
   std::unique_ptr<Font> font_;
 };
+
+/// The colour of series k in the sweep figures: Okabe and Ito's colour-blind-safe set.
+Rgba figure_series_color(std::size_t k);
+
+/// Writes `figure` as stem.png (at dpi), stem.svg and stem.pdf, those of `formats` asked;
+/// returns the paths. Throws RenderError.
+std::vector<std::string> write_figure(Renderer& renderer, const Figure& figure,
+                                      const std::string& stem,
+                                      const std::vector<std::string>& formats, double dpi);
 
 }  // namespace levysim
