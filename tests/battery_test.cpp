@@ -141,6 +141,25 @@ TEST(Battery, TheWorldKeysResolveAndRefuseClearly) {
             std::string::npos);
   EXPECT_NE(error_of({"agent.battery={initial_charge: 0.0}"}).find("agent.battery.initial_charge"),
             std::string::npos);
+  // Not finite, wrapped or misnamed: each refused at the key the user wrote.
+  EXPECT_NE(error_of({"agent.battery={soc: [0, 1], ocv: [3.3, .inf]}"}).find("agent.battery.soc"),
+            std::string::npos);
+  EXPECT_NE(error_of({"agent.battery={resistance: .inf}"})
+                .find("agent.battery.resistance: must be a finite"),
+            std::string::npos);
+  EXPECT_NE(error_of({"agent.battery={cells: 4294967297}"})
+                .find("agent.battery.cells: must be from 1 to 24"),
+            std::string::npos);
+  EXPECT_NE(error_of({"agent.battery={capacity_mah: -5}"})
+                .find("agent.battery.capacity_mah: must be > 0, got -5"),
+            std::string::npos);
+  EXPECT_NE(error_of({"agent.vehicle={preset: crazyflie, k_h: .inf}"})
+                .find("agent.vehicle.k_h: must be a finite"),
+            std::string::npos);
+  // The Battery itself refuses a table it cannot read.
+  BatteryParams bad = crazyflie_battery();
+  bad.ocv.pop_back();
+  EXPECT_THROW(Battery{bad}, std::invalid_argument);
 }
 
 TEST(Battery, AnEmptyBatteryEndsTheSearchWithItsStatusAndEnergy) {

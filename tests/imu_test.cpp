@@ -165,6 +165,8 @@ TEST(Mahony, TheQuadrotorFliesASearchOnItsEstimate) {
   // The same seed flies the same flight; another seed another.
   const TrialResult again = run_trial(w, 2, TrialOptions{.full_logs = true});
   EXPECT_EQ(again.trajectory.back().p, r.trajectory.back().p);
+  const TrialResult other = run_trial(w, 3, TrialOptions{.full_logs = true});
+  EXPECT_NE(other.trajectory.back().p, r.trajectory.back().p);
   // Ground truth: no error and no attitude columns in the summary.
   const TrialResult truth = run_trial(quad({"stop.max_time=120"}), 2, {});
   EXPECT_EQ(truth.vehicle.mean_attitude_error, 0.0);
@@ -197,6 +199,17 @@ TEST(Mahony, BadEstimatorSettingsAreRefusedWithTheirKeys) {
                 .find("navigation.attitude: imu needs agent.type quadrotor"),
             std::string::npos);
   EXPECT_NE(error_of({"agent.vehicle={preset: crazyflie, imu: {gyro_nois: 1}}"}).find("gyro_noise"),
+            std::string::npos);
+  // A gain the filter's step cannot follow, and a vehicle without an IMU of its own.
+  EXPECT_NE(error_of({"navigation.attitude=imu", "navigation.estimator.kp=5000"})
+                .find("navigation.estimator.kp: 5000 is too large for a 500 Hz IMU"),
+            std::string::npos);
+  EXPECT_NE(error_of({"navigation.attitude=imu", "agent.vehicle={preset: crazyflie, imu: none}"})
+                .find("navigation.attitude: imu, but the vehicle 'crazyflie' has no IMU"),
+            std::string::npos);
+  EXPECT_NE(error_of({"navigation.attitude=imu",
+                      "agent.vehicle={preset: crazyflie, imu: {gyro_noise: .inf}}"})
+                .find("agent.vehicle.imu.gyro_noise: must be a finite"),
             std::string::npos);
 }
 

@@ -52,6 +52,9 @@ class Checker {
   void positive(const std::string& key, double v) {
     if (finite(key, v) && !(v > 0)) fail(key, fmt::format("must be > 0, got {}", v));
   }
+  void nonnegative(const std::string& key, double v) {
+    if (finite(key, v) && !(v >= 0)) fail(key, fmt::format("must be >= 0, got {}", v));
+  }
   void inside(const std::string& key, const Vec3& p, const World& w) {
     for (int i = 0; i < w.dimensions; ++i) {
       if (!finite(key, p[i])) return;
@@ -243,8 +246,8 @@ std::vector<Problem> validate(World& w) {
     if (w.agent.type != AgentType::Quadrotor)
       c.fail("navigation.attitude",
              "imu needs agent.type quadrotor (the point agent has no attitude)");
-    if (!(w.navigation.estimator.kp > 0)) c.fail("navigation.estimator.kp", "must be > 0");
-    if (!(w.navigation.estimator.ki >= 0)) c.fail("navigation.estimator.ki", "must be >= 0");
+    c.positive("navigation.estimator.kp", w.navigation.estimator.kp);
+    c.nonnegative("navigation.estimator.ki", w.navigation.estimator.ki);
   }
   if (w.agent.battery && w.agent.type != AgentType::Quadrotor)
     c.fail("agent.battery", "needs agent.type quadrotor (the point agent draws no power)");
@@ -277,11 +280,16 @@ std::vector<Problem> validate(World& w) {
       c.fail("agent.vehicle.rotor_speed_max",
              fmt::format("gives {:.3g} N of thrust, not enough to lift {:.3g} N", v.max_thrust(),
                          v.mass * 9.81));
-    if (!(v.k_h >= 0)) c.fail("agent.vehicle.k_h", "must be >= 0");
-    if (!(v.k_flap >= 0)) c.fail("agent.vehicle.k_flap", "must be >= 0");
-    if (!(v.motor_noise >= 0)) c.fail("agent.vehicle.motor_noise", "must be >= 0");
-    if (w.navigation.attitude == AttitudeSource::Imu) {
-      const auto& m = v.imu;
+    c.nonnegative("agent.vehicle.k_h", v.k_h);
+    c.finite("agent.vehicle.k_flap", v.k_flap);  // either sign: docs/model.md says why
+    c.nonnegative("agent.vehicle.motor_noise", v.motor_noise);
+    if (w.navigation.attitude == AttitudeSource::Imu && !v.imu) {
+      c.fail("navigation.attitude",
+             fmt::format("imu, but the vehicle '{}' has no IMU of its own; give "
+                         "agent.vehicle.imu",
+                         v.name));
+    } else if (w.navigation.attitude == AttitudeSource::Imu) {
+      const auto& m = *v.imu;
       c.positive("agent.vehicle.imu.rate", m.rate);
       if (m.rate > a.physics_rate)
         c.fail("agent.vehicle.imu.rate",
@@ -291,23 +299,31 @@ std::vector<Problem> validate(World& w) {
         if (std::abs(k - std::round(k)) > 1e-9 * k)
           c.fail("agent.vehicle.imu.rate",
                  fmt::format("must divide agent.physics_rate ({} Hz) evenly", a.physics_rate));
+        // The filter's step must stay small against its gain: k_p dt <= 0.1.
+        if (std::isfinite(w.navigation.estimator.kp) && w.navigation.estimator.kp / m.rate > 0.1)
+          c.fail("navigation.estimator.kp",
+                 fmt::format("{} is too large for a {} Hz IMU (k_p / rate must be at most 0.1)",
+                             w.navigation.estimator.kp, m.rate));
       }
       for (auto [key, x] : {std::pair{"gyro_noise", m.gyro_noise},
                             {"gyro_bias_walk", m.gyro_bias_walk},
                             {"accel_noise", m.accel_noise},
                             {"accel_bias_walk", m.accel_bias_walk}})
-        if (!(x >= 0)) c.fail(std::string("agent.vehicle.imu.") + key, "must be >= 0");
+        c.nonnegative(std::string("agent.vehicle.imu.") + key, x);
     }
     if (a.battery) {
       const auto& b = *a.battery;
-      c.positive("agent.battery.capacity", b.capacity);
+      if (c.finite("agent.battery.capacity_mah", b.capacity * 1000) && !(b.capacity > 0))
+        c.fail("agent.battery.capacity_mah", fmt::format("must be > 0, got {}", b.capacity * 1000));
       if (b.cells < 1 || b.cells > 24) c.fail("agent.battery.cells", "must be from 1 to 24");
-      if (!(b.resistance >= 0)) c.fail("agent.battery.resistance", "must be >= 0");
+      c.nonnegative("agent.battery.resistance", b.resistance);
       c.positive("agent.battery.cutoff", b.cutoff);
-      if (!(b.efficiency > 0 && b.efficiency <= 1))
+      if (c.finite("agent.battery.efficiency", b.efficiency) &&
+          !(b.efficiency > 0 && b.efficiency <= 1))
         c.fail("agent.battery.efficiency", "must be in (0, 1]");
-      if (!(b.avionics_power >= 0)) c.fail("agent.battery.avionics_power", "must be >= 0");
-      if (!(b.initial_charge > 0 && b.initial_charge <= 1))
+      c.nonnegative("agent.battery.avionics_power", b.avionics_power);
+      if (c.finite("agent.battery.initial_charge", b.initial_charge) &&
+          !(b.initial_charge > 0 && b.initial_charge <= 1))
         c.fail("agent.battery.initial_charge", "must be in (0, 1]");
       if (b.soc.size() < 2 || b.soc.size() != b.ocv.size())
         c.fail("agent.battery.ocv", "needs soc and ocv lists of one length, at least 2");
@@ -315,11 +331,12 @@ std::vector<Problem> validate(World& w) {
         bool rising = b.soc.front() == 0 && b.soc.back() == 1;
         for (std::size_t i = 1; i < b.soc.size(); ++i)
           rising = rising && b.soc[i] > b.soc[i - 1] && b.ocv[i] >= b.ocv[i - 1];
-        for (double x : b.ocv) rising = rising && x > 0;
+        for (double x : b.ocv) rising = rising && std::isfinite(x) && x > 0;
         if (!rising)
           c.fail("agent.battery.soc",
-                 "must rise strictly from 0 to 1, with positive ocv volts that do not fall");
-        else if (open_circuit_voltage(b, b.initial_charge) <= b.cutoff * b.cells)
+                 "must rise strictly from 0 to 1, with finite positive ocv volts that do not fall");
+        else if (std::isfinite(b.initial_charge) && std::isfinite(b.cutoff) &&
+                 open_circuit_voltage(b, b.initial_charge) <= b.cutoff * b.cells)
           c.fail("agent.battery.initial_charge",
                  "leaves the open-circuit voltage at or below the cut-off: it starts empty");
       }

@@ -413,7 +413,7 @@ std::string format_summary(const World& w, const TrialResult& r) {
     const double wh = r.vehicle.electrical_energy / 3600;
     s += fmt::format("  battery: {:.3g} Wh drawn, {:.0f}% left{}, {:.4g} rewards/Wh\n", wh,
                      100 * r.vehicle.remaining_charge,
-                     r.status == Status::BatteryDepleted ? " (depleted: " + r.failure + ")" : "",
+                     r.status == Status::BatteryDepleted ? " (" + r.failure + ")" : "",
                      wh > 0 ? static_cast<double>(r.rewards_collected) / wh : 0.0);
   }
   if (r.quadrotor && r.vehicle.attitude_estimated)

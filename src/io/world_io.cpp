@@ -253,7 +253,11 @@ BatteryParams battery_fields(Reader& r, const YAML::Node& n, const std::string& 
   r.check_map(n, key, "agent.battery");
   if (auto x = n["name"]) b.name = r.text(x, key + ".name");
   if (auto x = n["capacity_mah"]) b.capacity = r.number(x, key + ".capacity_mah") / 1000;
-  if (auto x = n["cells"]) b.cells = static_cast<int>(r.integer(x, key + ".cells"));
+  if (auto x = n["cells"]) {
+    const std::int64_t c = r.integer(x, key + ".cells");
+    if (c < 1 || c > 24) r.fail(key + ".cells", x, fmt::format("must be from 1 to 24, got {}", c));
+    b.cells = static_cast<int>(c);
+  }
   if (auto x = n["soc"]) b.soc = numbers(r, x, key + ".soc");
   if (auto x = n["ocv"]) b.ocv = numbers(r, x, key + ".ocv");
   if (auto x = n["resistance"]) b.resistance = r.number(x, key + ".resistance");
@@ -315,7 +319,10 @@ VehicleParams vehicle_fields(Reader& r, const YAML::Node& n, const std::string& 
   if (auto x = n["motor_noise"]) v.motor_noise = r.number(x, key + ".motor_noise");
   if (auto x = n["imu"]) {
     r.record(key + ".imu", x);
-    v.imu = imu_fields(r, x, key + ".imu", v.imu);
+    if (x.IsScalar() && x.Scalar() == "none")
+      v.imu.reset();
+    else
+      v.imu = imu_fields(r, x, key + ".imu", v.imu.value_or(ImuParams{}));
   }
   if (auto x = n["battery"]) {
     r.record(key + ".battery", x);
@@ -894,7 +901,7 @@ nlohmann::ordered_json agent_json(const World& w) {
              {"k_h", v.k_h},
              {"k_flap", v.k_flap},
              {"motor_noise", v.motor_noise},
-             {"imu", imu_json(v.imu)},
+             {"imu", v.imu ? imu_json(*v.imu) : J("none")},
              {"battery", v.battery ? battery_json(*v.battery) : J("none")}}},
            {"gains",
             {{"kp", v3(g.kp)},

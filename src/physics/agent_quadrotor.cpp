@@ -114,8 +114,6 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
     sum_attitude_error_ += e;
     max_attitude_error_ = std::max(max_attitude_error_, e);
   }
-  // An empty battery ends the search where it is: the energy budget is spent.
-  if (sim_.battery_depleted()) return fail(FailureKind::BatteryDepleted, sim_.battery()->why());
   if (sim_.diverged()) {
     return fail(FailureKind::LostControl, "the controller asked for a non-finite force or torque");
   }
@@ -156,6 +154,9 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
     return fail(FailureKind::Crashed,
                 fmt::format("hit the ground descending at {:.2f} m/s", sim_.descent_before_step()));
   }
+  // An empty battery ends the search where it is: the energy budget is spent. Checked
+  // last, so a vehicle that crashes or loses control on the same step says so.
+  if (sim_.battery_depleted()) return fail(FailureKind::BatteryDepleted, sim_.battery()->why());
   return true;
 }
 

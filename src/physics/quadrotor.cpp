@@ -1,6 +1,7 @@
 #include "levysim/physics/quadrotor.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace levysim {
 
@@ -22,9 +23,11 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
   rotor_pos_ = c.vehicle.rotor_positions();
   if (c.battery) battery_.emplace(*c.battery);
   if (c.attitude_from_imu) {
-    imu_.emplace(c.vehicle.imu, Rng(c.seed, Stream::Imu));
+    if (!c.vehicle.imu)
+      throw std::invalid_argument("attitude from the IMU, but the vehicle has no IMU");
+    imu_.emplace(*c.vehicle.imu, Rng(c.seed, Stream::Imu));
     estimator_.emplace(c.estimator, state_.q_WB);
-    imu_every_ = std::max(1, static_cast<int>(std::lround(c.physics_rate / c.vehicle.imu.rate)));
+    imu_every_ = std::max(1, static_cast<int>(std::lround(c.physics_rate / c.vehicle.imu->rate)));
   }
   if (c.vehicle.motor_noise > 0) {
     // Exact discretisation of an OU process with the motor's time constant: stationary

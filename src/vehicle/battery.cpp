@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace levysim {
 namespace {
@@ -64,6 +65,11 @@ double open_circuit_voltage(const BatteryParams& b, double s) {
 }
 
 Battery::Battery(const BatteryParams& b) : p_(b), soc_(b.initial_charge) {
+  if (b.soc.size() < 2 || b.soc.size() != b.ocv.size() || !(b.capacity > 0) || b.cells < 1 ||
+      !(b.efficiency > 0))
+    throw std::invalid_argument(
+        "Battery: needs soc and ocv tables of one length (at least 2), a positive capacity, "
+        "cells and efficiency");
   voltage_ = open_circuit_voltage(p_, soc_);
 }
 
@@ -84,6 +90,7 @@ bool Battery::draw(double shaft_power, double dt) {
   energy_ += voltage_ * current_ * dt;
   soc_ -= current_ * dt / (3600 * p_.capacity);
   if (voltage_ < p_.cutoff * p_.cells) {
+    soc_ = std::max(0.0, soc_);
     depleted_ = true;
     char b[128];
     std::snprintf(b, sizeof b,

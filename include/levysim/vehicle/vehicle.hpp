@@ -57,10 +57,12 @@ struct VehicleParams {
   /// Ornstein-Uhlenbeck process with this standard deviation and the motor's time
   /// constant (so the figure does not depend on the physics rate). 0: none.
   double motor_noise = 0;
-  /// The vehicle's IMU (used when navigation.attitude is imu).
-  ImuParams imu = bmi088();
-  /// The vehicle's own battery (agent.battery: preset), if it has one.
-  std::optional<BatteryParams> battery = crazyflie_battery();
+  /// The vehicle's IMU (used when navigation.attitude is imu), if it has one. Only the
+  /// presets (crazyflie(), hummingbird()) carry one: a vehicle file without `imu:` has none,
+  /// and navigation.attitude: imu is then refused rather than given someone else's.
+  std::optional<ImuParams> imu;
+  /// The vehicle's own battery (agent.battery: preset), if it has one; likewise.
+  std::optional<BatteryParams> battery;
   /// The yaw sign of each rotor (0..3) under `spin`.
   std::array<double, 4> yaw_signs() const;
 
