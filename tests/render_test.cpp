@@ -361,6 +361,53 @@ TEST_F(RenderTest, SweepFiguresAsPngSvgAndPdf) {
   EXPECT_THROW(renderer_->sweep_chart(kSummary, "no_such_metric", "a"), RenderError);
 }
 
+TEST_F(RenderTest, TheMuOptFigureMarksThePeaksAndBothPredictions) {
+  // A study folder as `levysim study mu-opt` writes it: study.csv and L<lambda>/summary.csv.
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("levysim_mo_{}", ::getpid());
+  for (const char* L : {"100", "1000"}) {
+    std::filesystem::create_directories(dir / (std::string("L") + L));
+    std::ofstream sum(dir / (std::string("L") + L) / "summary.csv");
+    sum << "point,search.mu,n,efficiency_mean,efficiency_sd,efficiency_ci95\n";
+    const double scale = std::string(L) == "100" ? 1.0 : 0.1;
+    for (int i = 0; i < 9; ++i) {
+      const double mu = 1.2 + 0.2 * i;
+      sum << fmt::format("{},{},10,{},0.001,{}\n", i, mu,
+                         scale * 0.012 * (1 - 0.2 * (mu - 2.1) * (mu - 2.1)), scale * 0.0004);
+    }
+  }
+  std::ofstream(dir / "study.csv")
+      << "lambda_over_rd,mu_opt,mu_opt_se,mu_opt_lo95,mu_opt_hi95,mu_opt_window_min,"
+         "mu_opt_window_max,peak_lambda_eta,predicted_1_over_ln,predicted_1_over_ln2\n"
+         "100,2.087,0.016,2.064,2.127,2.087,2.093,1.216,1.783,1.953\n"
+         "1000,2.060,0.016,2.018,2.077,2.034,2.066,1.300,1.855,1.979\n";
+  for (const char* size : {"3.5x2.6in", "7x3.5in"}) {
+    FigureOptions fo;
+    const FigureSize fs = parse_figsize(size);
+    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    const Figure f = renderer_->mu_opt_figure(dir.string(), fo);
+    expect_no_overlaps(*renderer_, f, std::string("mu_opt ") + size);
+    // Two series of lambda eta (efficiency times lambda: 1.2 at the top for both).
+    std::size_t markers = 0, peaks = 0;
+    for (const auto& c : f.circles) markers += c.clip;
+    EXPECT_EQ(markers, 18u);
+    for (const auto& p : f.paths) peaks += p.closed && p.clip && p.points.size() == 4;
+    EXPECT_EQ(peaks, 2u);  // the fitted peaks' diamonds
+    // Four predictions, dashed 2 - 1/ln and dotted 2 - 1/ln^2, at their mu.
+    std::vector<double> dashed;
+    for (const auto& p : f.paths)
+      if (p.clip && !p.dash.empty()) dashed.push_back(p.points[0].x);
+    EXPECT_EQ(dashed.size(), 4u);
+    std::vector<std::string> legend;
+    for (const auto& t : f.texts)
+      if (t.role == "legend") legend.push_back(t.text);
+    EXPECT_EQ(legend, (std::vector<std::string>{"λ/r_d = 100", "λ/r_d = 1000", "fitted peak",
+                                                "2 − 1/ln(λ/r_d)", "2 − 1/ln²(λ/r_d)"}));
+  }
+  std::filesystem::remove_all(dir);
+  EXPECT_THROW(renderer_->mu_opt_figure((dir / "none").string(), FigureOptions{}), std::exception);
+}
+
 TEST(FigureSize, ParsesUnitsAndRefusesNonsense) {
   EXPECT_DOUBLE_EQ(parse_figsize("3.5x2.6in").width_pt, 252);
   EXPECT_NEAR(parse_figsize("89x66mm").width_pt, 252.283, 1e-3);

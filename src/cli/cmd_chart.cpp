@@ -23,8 +23,11 @@ class ChartCommand final : public Command {
             "chart",
             "Redraw a sweep's charts from its summary.csv: a metric against a grid axis (one\n"
             "line per value of a second axis), and the heatmap over two numeric axes, as PNG,\n"
-            "SVG or PDF at a physical size")) {
-    app_->add_option("sweep", dir_, "Sweep folder (holds summary.csv)")->required();
+            "SVG or PDF at a physical size; of a `levysim study mu-opt` folder, its mu_opt "
+            "figure")) {
+    app_->add_option("sweep", dir_,
+                     "Sweep folder (holds summary.csv), or a study folder (study.csv)")
+        ->required();
     app_->add_option("--metric", metric_,
                      "Metric to chart: efficiency, rewards_collected, time, distance, visits, "
                      "flights, energy_wh, rewards_per_wh")
@@ -38,6 +41,16 @@ class ChartCommand final : public Command {
   }
   int run() override {
     const auto [formats, fo] = figure_options(fig_);  // every option before any work
+    if (fs::exists(fs::path(dir_) / "study.csv")) {
+      // A mu_opt study folder: its figure.
+      const std::string out = out_.empty() ? dir_ : out_;
+      std::error_code ec;
+      fs::create_directories(out, ec);
+      if (ec) throw std::invalid_argument(fmt::format("--out {}: {}", out, ec.message()));
+      for (const auto& p : render_plugin().study_chart(dir_, out, formats, fo))
+        fmt::print("  wrote {}\n", p);
+      return 0;
+    }
     const fs::path summary = fs::path(dir_) / "summary.csv";
     std::ifstream in(summary);
     if (!in)

@@ -248,6 +248,13 @@ class StudyCommand final : public Command {
     study_mu_opt(default_world_named("viswanathan_nondestructive"), lambdas_, parse_grid_axis(mu_),
                  trials_, threads_, path_, out_, false);
     fmt::print("  wrote {}/study.csv\n", out_);
+    // Its figure; a drawing failure is a warning, never a lost study.
+    try {
+      for (const auto& p : render_plugin().study_chart(out_, out_, {"png"}, FigureOptions{}))
+        fmt::print("  wrote {}\n", p);
+    } catch (const std::exception& e) {
+      log_warn("levysim: the study's figure was skipped: {}", e.what());
+    }
     return 0;
   }
 

@@ -39,6 +39,16 @@ class Plugin final : public RenderPlugin {
     return written;
   }
 
+  std::vector<std::string> study_chart(const std::string& study_dir, const std::string& out_dir,
+                                       const std::vector<std::string>& formats,
+                                       const FigureOptions& fo) override {
+    RenderOptions ro;
+    ro.theme = fo.theme;
+    Renderer r(ro);
+    return write_figure(r, r.mu_opt_figure(study_dir, fo),
+                        (std::filesystem::path(out_dir) / "mu_opt").string(), formats, fo.dpi);
+  }
+
   RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
                           bool antialias) override {
     RenderBenchResult out{};

@@ -883,26 +883,53 @@ std::vector<double> fitting_ticks(Font& font, double lo, double hi, double lengt
 
 }  // namespace
 
-Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
-                                    const std::string& axis, const std::string& series_axis,
-                                    const FigureOptions& fo) {
-  const Csv c = parse_summary(summary_csv);
-  const Palette pal = palette(fo.theme);
-  Font& font = *font_;
-  // Series: one per value of series_axis (or one), points (x, mean, ci), in numeric order.
-  std::map<std::string, std::vector<std::array<double, 3>>, decltype(&numeric_less)> series(
-      &numeric_less);
+namespace {
+
+// A line chart's content, before layout: series of (x, mean, 95% half-width), vertical
+// marks (predictions) and peaks with horizontal intervals (fits), and the legend.
+struct LineSeries {
+  std::string name;
+  Rgba color;
+  std::vector<std::array<double, 3>> pts;
+};
+struct VMark {
+  double x;
+  Rgba color;
+  std::vector<double> dash;
+};
+struct PeakMark {
+  double x, y, lo, hi;  // the peak at (x, y), its x interval [lo, hi]
+  Rgba color;
+};
+struct LegendEntry {
+  enum Style { Series, Line, Peak } style;
+  std::string text;
+  Rgba color;
+  std::vector<double> dash;
+};
+struct LineChartSpec {
+  std::string x_label, y_label, title, title_short;  // short: when the title does not fit
+  std::string y_label_short;
+  std::vector<LineSeries> series;
+  std::vector<VMark> vmarks;
+  std::vector<PeakMark> peaks;
+  std::string legend_title;
+  std::vector<LegendEntry> legend;
+};
+
+Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
+                         const FigureOptions& fo) {
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
-  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
-    const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
-                 ci = c.num(r, metric + "_ci95");
-    if (!std::isfinite(x) || !std::isfinite(m)) continue;
-    const double e = std::isfinite(ci) ? ci : 0;
-    series[series_axis.empty() ? "" : c.t.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
-        .push_back({x, m, e});
-    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, m - e), y1 = std::max(y1, m + e);
-  }
-  if (series.empty()) throw RenderError(fmt::format("no finite {} values to chart", metric));
+  for (const auto& s : spec.series)
+    for (const auto& p : s.pts) {
+      x0 = std::min(x0, p[0]), x1 = std::max(x1, p[0]);
+      y0 = std::min(y0, p[1] - p[2]), y1 = std::max(y1, p[1] + p[2]);
+    }
+  for (const auto& v : spec.vmarks) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
+  for (const auto& k : spec.peaks)
+    x0 = std::min(x0, k.lo), x1 = std::max(x1, k.hi), y0 = std::min(y0, k.y),
+    y1 = std::max(y1, k.y);
+  if (!(x1 >= x0) || !(y1 >= y0)) throw RenderError("nothing finite to chart");
   if (x1 <= x0) x0 -= 0.5, x1 += 0.5;
   if (!(y1 > y0)) y0 -= 0.5, y1 += 0.5;
   // Padding keeps every marker and bar off the frame.
@@ -913,33 +940,46 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
   f.width = fo.width_pt, f.height = fo.height_pt;
   f.background = pal.background;
   const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
-  // The legend, measured first: it goes inside the plot where no data is, else outside.
-  const bool legend = series.size() > 1;
-  std::vector<std::string> names;
-  for (const auto& [name, pts] : series) names.push_back(name);
-  const std::string legend_title = axis_label(series_axis);
+  const auto& legend = spec.legend;
+  const bool has_legend = !legend.empty();
+  const std::string& legend_title = spec.legend_title;
   // The legend as a column (inside a corner, or right of the plot) or as one row above
   // the plot, whichever keeps clear of the data and fits.
   double legend_w = 0, legend_h = 0, row_w = 0;
   const double swatch = 1.6 * tp, row_h = 1.35 * tp;
-  if (legend) {
-    legend_w = text_width_pt(font, legend_title, tp);
-    row_w = text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
-    for (const auto& n : names) {
-      legend_w = std::max(legend_w, swatch + 0.4 * tp + text_width_pt(font, n, tp));
-      row_w += swatch + 0.3 * tp + text_width_pt(font, n, tp) + 0.9 * tp;
+  const bool titled = !legend_title.empty();
+  // Above the plot the entries wrap into rows (at most three) of the figure's width.
+  std::vector<std::vector<std::size_t>> rows_of;
+  if (has_legend) {
+    if (titled) {
+      legend_w = text_width_pt(font, legend_title, tp);
+      row_w = text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
+    }
+    double x = 0.5 * tp + row_w;
+    rows_of.emplace_back();
+    for (std::size_t i = 0; i < legend.size(); ++i) {
+      const auto& e = legend[i];
+      legend_w = std::max(legend_w, swatch + 0.4 * tp + text_width_pt(font, e.text, tp));
+      const double w = swatch + 0.3 * tp + text_width_pt(font, e.text, tp) + 0.9 * tp;
+      if (x + w > fo.width_pt - 0.5 * tp && !rows_of.back().empty()) {
+        rows_of.emplace_back();
+        x = 0.5 * tp;
+      }
+      rows_of.back().push_back(i);
+      x += w;
+      row_w = std::max(row_w, x);
     }
     legend_w += 0.8 * tp;
-    legend_h = row_h * static_cast<double>(names.size() + 1) + 0.5 * tp;
+    legend_h = row_h * static_cast<double>(legend.size() + (titled ? 1 : 0)) + 0.5 * tp;
   }
-  // The title, shortened to fit the width: without its note, then smaller.
-  std::string title =
-      fmt::format("{} against {} (mean, 95% interval)", axis_label(metric), axis_label(axis));
+  const double rows_h = row_h * static_cast<double>(rows_of.size());
+  // The title, shortened to fit the width, then smaller.
+  std::string title = spec.title;
   double title_pt = fo.title_pt;
   if (fo.title) {
     const double room = fo.width_pt - 1.0 * tp;
-    if (text_width_pt(font, title, title_pt) > room)
-      title = fmt::format("{} against {}", axis_label(metric), axis_label(axis));
+    if (text_width_pt(font, title, title_pt) > room && !spec.title_short.empty())
+      title = spec.title_short;
     while (title_pt > 5 && text_width_pt(font, title, title_pt) > room) title_pt -= 0.5;
   }
   const double title_h = fo.title ? 1.8 * title_pt : 0.6 * tp;
@@ -953,7 +993,7 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
   auto layout = [&](Place where) {
     // Room above the plot for the top tick's label, and right of it for the last x label.
     const double R = where == Column ? legend_w + 1.0 * tp : 0.8 * tp + 0.5 * last_xw;
-    const double T = (where == Row ? title_h + row_h + 0.4 * tp : title_h) + 0.6 * tp;
+    const double T = (where == Row ? title_h + rows_h + 0.4 * tp : title_h) + 0.6 * tp;
     yt = fitting_ticks(font, y0, y1, fo.height_pt - B - T, tp, false);
     double ytw = 0;
     for (double v : yt) ytw = std::max(ytw, text_width_pt(font, tick_label(v), tp));
@@ -988,18 +1028,30 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
       f.text({P.x0 - 3 - gap, Y(v) + 0.28 * tp}, tick_label(v), tp, pal.text, Align::Right, false,
              "tick");
     }
-    f.text({(P.x0 + P.x1) / 2, fo.height_pt - 0.5 * lp}, axis_label(axis), lp, pal.text,
-           Align::Center, false, "label");
-    f.text({1.06 * lp, (P.y0 + P.y1) / 2}, axis_label(metric), lp, pal.text, Align::Center, true,
-           "label");
+    f.text({(P.x0 + P.x1) / 2, fo.height_pt - 0.5 * lp}, spec.x_label, lp, pal.text, Align::Center,
+           false, "label");
+    {
+      // The y label within the plot's height: its short form, then smaller.
+      std::string yl = spec.y_label;
+      double ylp = lp;
+      if (text_width_pt(font, yl, ylp) > P.height() && !spec.y_label_short.empty())
+        yl = spec.y_label_short;
+      while (ylp > 5 && text_width_pt(font, yl, ylp) > P.height()) ylp -= 0.5;
+      f.text({1.06 * lp, (P.y0 + P.y1) / 2}, yl, ylp, pal.text, Align::Center, true, "label");
+    }
     if (fo.title)
       f.text({0.5 * tp, 1.25 * title_pt}, title, title_pt, pal.text, Align::Left, false, "title");
+    // Vertical marks across the plot (predictions): data too, for the legend's placement.
+    for (const auto& v : spec.vmarks) {
+      f.line({X(v.x), P.y0}, {X(v.x), P.y1}, v.color, 0.9, v.dash, true);
+      f.data_boxes.push_back(segment_box({X(v.x), P.y0}, {X(v.x), P.y1}, 0.5));
+    }
     // Series, each offset sideways by a few points so their bars do not hide each other.
-    const double n = static_cast<double>(series.size());
-    std::size_t k = 0;
-    for (auto& [name, pts] : series) {
+    const double n = static_cast<double>(spec.series.size());
+    for (std::size_t k = 0; k < spec.series.size(); ++k) {
+      auto& pts = spec.series[k].pts;
       std::sort(pts.begin(), pts.end());
-      const Rgba col = series_color(k);
+      const Rgba col = spec.series[k].color;
       const double off = (static_cast<double>(k) - (n - 1) / 2) * std::min(3.0, 0.6 * tp);
       FigurePath curve;
       curve.stroke = col, curve.width = 1.0, curve.clip = true;
@@ -1017,27 +1069,54 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
         f.circles.push_back(dot);
       }
       f.paths.push_back(curve);
-      ++k;
     }
-    if (!legend) return true;
-    auto swatch_at = [&](double x, double y, std::size_t i) {
-      const Rgba col = series_color(i);
-      f.line({x, y - 0.3 * tp}, {x + swatch, y - 0.3 * tp}, col, 1.0);
-      FigureCircle dot;
-      dot.c = {x + swatch / 2, y - 0.3 * tp}, dot.r = 1.8, dot.fill = col;
-      f.circles.push_back(dot);
+    // Peaks: a diamond with its horizontal interval.
+    for (const auto& k : spec.peaks) {
+      const Pt m{X(k.x), Y(k.y)};
+      f.line({X(k.lo), m.y}, {X(k.hi), m.y}, k.color, 1.2, {}, true);
+      for (double e : {k.lo, k.hi})
+        f.line({X(e), m.y - 2}, {X(e), m.y + 2}, k.color, 1.0, {}, true);
+      FigurePath d;
+      d.points = {{m.x, m.y - 3}, {m.x + 3, m.y}, {m.x, m.y + 3}, {m.x - 3, m.y}};
+      d.closed = true, d.fill = pal.background, d.stroke = k.color, d.width = 1.0, d.clip = true;
+      f.paths.push_back(d);
+      f.data_boxes.push_back({X(k.lo) - 1, m.y - 3, X(k.hi) + 1, m.y + 3});
+    }
+    if (!has_legend) return true;
+    auto swatch_at = [&](double x, double y, const LegendEntry& e) {
+      const double cy = y - 0.3 * tp;
+      if (e.style == LegendEntry::Peak) {
+        f.line({x, cy}, {x + swatch, cy}, e.color, 1.2);
+        FigurePath d;
+        const double c = x + swatch / 2;
+        d.points = {{c, cy - 3}, {c + 3, cy}, {c, cy + 3}, {c - 3, cy}};
+        d.closed = true, d.fill = pal.background, d.stroke = e.color, d.width = 1.0;
+        f.paths.push_back(d);
+        return;
+      }
+      f.line({x, cy}, {x + swatch, cy}, e.color, e.style == LegendEntry::Line ? 0.9 : 1.0, e.dash);
+      if (e.style == LegendEntry::Series) {
+        FigureCircle dot;
+        dot.c = {x + swatch / 2, cy}, dot.r = 1.8, dot.fill = e.color;
+        f.circles.push_back(dot);
+      }
     };
     if (where == Row) {
-      if (row_w > fo.width_pt - tp) return false;
-      double x = 0.5 * tp;
-      const double y = title_h + row_h;
-      f.text({x, y}, legend_title + ":", tp, pal.text, Align::Left, false, "legend");
-      x += text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        swatch_at(x, y, i);
-        x += swatch + 0.3 * tp;
-        f.text({x, y}, names[i], tp, pal.text, Align::Left, false, "legend");
-        x += text_width_pt(font, names[i], tp) + 0.9 * tp;
+      if (rows_of.size() > 3 || row_w > fo.width_pt - 0.5 * tp) return false;
+      for (std::size_t r = 0; r < rows_of.size(); ++r) {
+        double x = 0.5 * tp;
+        const double y = title_h + row_h * static_cast<double>(r + 1);
+        if (titled && r == 0) {
+          f.text({x, y}, legend_title + ":", tp, pal.text, Align::Left, false, "legend");
+          x += text_width_pt(font, legend_title + ":", tp) + 0.6 * tp;
+        }
+        for (std::size_t i : rows_of[r]) {
+          const auto& e = legend[i];
+          swatch_at(x, y, e);
+          x += swatch + 0.3 * tp;
+          f.text({x, y}, e.text, tp, pal.text, Align::Left, false, "legend");
+          x += text_width_pt(font, e.text, tp) + 0.9 * tp;
+        }
       }
       return true;
     }
@@ -1060,20 +1139,96 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
       bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
       bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
       f.paths.push_back(bg);
-      f.text({box.x0 + 0.4 * tp, box.y0 + row_h}, legend_title, tp, pal.text, Align::Left, false,
-             "legend");
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        const double y = box.y0 + row_h * static_cast<double>(i + 2);
-        swatch_at(box.x0 + 0.4 * tp, y, i);
-        f.text({box.x0 + 0.8 * tp + swatch, y}, names[i], tp, pal.text, Align::Left, false,
-               "legend");
+      double y = box.y0 + row_h;
+      if (titled) {
+        f.text({box.x0 + 0.4 * tp, y}, legend_title, tp, pal.text, Align::Left, false, "legend");
+        y += row_h;
+      }
+      for (const auto& e : legend) {
+        swatch_at(box.x0 + 0.4 * tp, y, e);
+        f.text({box.x0 + 0.8 * tp + swatch, y}, e.text, tp, pal.text, Align::Left, false, "legend");
+        y += row_h;
       }
       return true;
     }
     return false;
   };
-  if (!build(Inside) && !build(Row)) build(Column);
+  if (!build(Inside) && !build(Row) && !build(Column))
+    throw RenderError(fmt::format("a {:.0f} x {:.0f} pt figure has no room for this chart's legend",
+                                  fo.width_pt, fo.height_pt));
   return f;
+}
+
+}  // namespace
+
+Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
+                                    const std::string& axis, const std::string& series_axis,
+                                    const FigureOptions& fo) {
+  const Csv c = parse_summary(summary_csv);
+  // Series: one per value of series_axis (or one), points (x, mean, ci), in numeric order.
+  std::map<std::string, std::vector<std::array<double, 3>>, decltype(&numeric_less)> series(
+      &numeric_less);
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
+    const double x = c.num(r, axis), m = c.num(r, metric + "_mean"),
+                 ci = c.num(r, metric + "_ci95");
+    if (!std::isfinite(x) || !std::isfinite(m)) continue;
+    series[series_axis.empty() ? "" : c.t.rows[r][static_cast<std::size_t>(c.col(series_axis))]]
+        .push_back({x, m, std::isfinite(ci) ? ci : 0});
+  }
+  if (series.empty()) throw RenderError(fmt::format("no finite {} values to chart", metric));
+  LineChartSpec spec;
+  spec.x_label = axis_label(axis);
+  spec.y_label = axis_label(metric);
+  spec.title = fmt::format("{} against {} (mean, 95% interval)", spec.y_label, spec.x_label);
+  spec.title_short = fmt::format("{} against {}", spec.y_label, spec.x_label);
+  std::size_t k = 0;
+  for (auto& [name, pts] : series) {
+    spec.series.push_back({name, series_color(k), pts});
+    if (series.size() > 1) spec.legend.push_back({LegendEntry::Series, name, series_color(k), {}});
+    ++k;
+  }
+  if (series.size() > 1) spec.legend_title = axis_label(series_axis);
+  return line_chart_figure(*font_, palette(fo.theme), std::move(spec), fo);
+}
+
+Figure Renderer::mu_opt_figure(const std::string& study_dir, const FigureOptions& fo) {
+  namespace fs = std::filesystem;
+  const fs::path dir(study_dir);
+  const CsvTable study = read_csv_file((dir / "study.csv").string());
+  LineChartSpec spec;
+  spec.x_label = axis_label("search.mu");
+  spec.y_label = "search efficiency λη (visits per mean free path)";
+  spec.y_label_short = "efficiency λη";
+  spec.title = "The optimal Lévy exponent (means, 95% intervals; fitted peaks, bootstrap 95%)";
+  spec.title_short = "The optimal Lévy exponent";
+  for (std::size_t r = 0; r < study.rows.size(); ++r) {
+    const double L = study.number(r, "lambda_over_rd");
+    const Rgba col = series_color(r);
+    const std::string sub =
+        fmt::format("L{}", study.rows[r][static_cast<std::size_t>(study.column("lambda_over_rd"))]);
+    const Csv c{read_csv_file((dir / sub / "summary.csv").string())};
+    LineSeries s{fmt::format("λ/r_d = {:g}", L), col, {}};
+    for (std::size_t i = 0; i < c.t.rows.size(); ++i) {
+      const double mu = c.num(i, "search.mu"), m = c.num(i, "efficiency_mean"),
+                   e = c.num(i, "efficiency_ci95");
+      if (std::isfinite(mu) && std::isfinite(m))
+        s.pts.push_back({mu, L * m, std::isfinite(e) ? L * e : 0});
+    }
+    spec.series.push_back(s);
+    spec.legend.push_back({LegendEntry::Series, s.name, col, {}});
+    const double opt = study.number(r, "mu_opt");
+    if (std::isfinite(opt))
+      spec.peaks.push_back({opt, study.number(r, "peak_lambda_eta"), study.number(r, "mu_opt_lo95"),
+                            study.number(r, "mu_opt_hi95"), col});
+    spec.vmarks.push_back({study.number(r, "predicted_1_over_ln"), col, {3, 2}});
+    spec.vmarks.push_back({study.number(r, "predicted_1_over_ln2"), col, {1, 1.5}});
+  }
+  if (spec.series.empty()) throw RenderError((dir / "study.csv").string() + ": no rows");
+  const Rgba ink = palette(fo.theme).text;
+  spec.legend.push_back({LegendEntry::Peak, "fitted peak", ink, {}});
+  spec.legend.push_back({LegendEntry::Line, "2 − 1/ln(λ/r_d)", ink, {3, 2}});
+  spec.legend.push_back({LegendEntry::Line, "2 − 1/ln²(λ/r_d)", ink, {1, 1.5}});
+  return line_chart_figure(*font_, palette(fo.theme), std::move(spec), fo);
 }
 
 Figure Renderer::sweep_heatmap_figure(const std::string& summary_csv, const std::string& metric,

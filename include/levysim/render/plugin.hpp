@@ -46,6 +46,11 @@ class RenderPlugin {
                                               const std::string& out_dir) = 0;
   /// The sweep's charts; returns the paths written.
   virtual std::vector<std::string> sweep_charts(const SweepChartRequest& request) = 0;
+  /// The mu_opt study's figure (Renderer::mu_opt_figure) as out_dir/mu_opt.<format>.
+  virtual std::vector<std::string> study_chart(const std::string& study_dir,
+                                               const std::string& out_dir,
+                                               const std::vector<std::string>& formats,
+                                               const FigureOptions& figure) = 0;
   /// Times the top view of `run` `repeats` times, writing it to png_path.
   virtual RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
                                   bool antialias) = 0;

@@ -79,6 +79,11 @@ class Renderer {
   Figure sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
                             const std::string& axis, const std::string& series_axis,
                             const FigureOptions& options);
+  /// The mu_opt study's figure from its folder (study.csv and L<lambda>/summary.csv):
+  /// lambda eta against mu with 95% intervals per lambda/r_d, the fitted peak with its
+  /// bootstrap interval, and both predictions 2 - 1/ln(lambda/r_d) (dashed) and
+  /// 2 - 1/ln(lambda/r_d)^2 (dotted) marked in each series' colour.
+  Figure mu_opt_figure(const std::string& study_dir, const FigureOptions& options);
   /// A metric over two numeric axes as a heatmap (viridis), each cell's mean and 95%
   /// interval written in it, with a labelled colour bar.
   Figure sweep_heatmap_figure(const std::string& summary_csv, const std::string& metric,
