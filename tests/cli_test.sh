@@ -55,6 +55,11 @@ for f in top.png view3d.png charts.png; do [ -s "$tmp/png/$f" ] || { echo "FAIL 
 grep -aq "levysim $version" "$tmp/png/top.png" || { echo "FAIL top.png does not record the version"; fail=1; }
 check "run --render" 0 "$bin" run worlds/paper_single_cluster.yaml --set stop.max_time=500 --out "$tmp/rr" --render --render-out "$tmp/rr_png" --quiet
 [ -s "$tmp/rr_png/top.png" ] || { echo "FAIL run --render wrote no top.png"; fail=1; }
+check "render charts in every format" 0 "$bin" render "$tmp/paper_four_clusters_3d" --out "$tmp/png_fmt" --format png,svg,pdf --figsize 3.5x4in --dpi 150 --no-title
+for f in top.png view3d.png charts.png charts.svg charts.pdf; do [ -s "$tmp/png_fmt/$f" ] || { echo "FAIL render --format: no $f"; fail=1; }; done
+grep -q "<text" "$tmp/png_fmt/charts.svg" || { echo "FAIL render --format: the charts SVG holds no text"; fail=1; }
+check "render bad format" 2 "$bin" render "$tmp/paper_four_clusters_3d" --out "$tmp/png_badfmt" --format gif
+[ ! -e "$tmp/png_badfmt" ] || { echo "FAIL render wrote something before refusing --format"; fail=1; }
 check "render bad size" 2 "$bin" render "$tmp/paper_four_clusters_3d" --size 800 --out "$tmp/png2"
 check "render summary-only run" 2 "$bin" render "$tmp/lean" --out "$tmp/png3"
 grep -q "trajectory.csv: missing" "$tmp/err" || { echo "FAIL render of a summary-only run: $(cat "$tmp/err")"; fail=1; }

@@ -408,6 +408,45 @@ TEST_F(RenderTest, TheMuOptFigureMarksThePeaksAndBothPredictions) {
   EXPECT_THROW(renderer_->mu_opt_figure((dir / "none").string(), FigureOptions{}), std::exception);
 }
 
+TEST_F(RenderTest, RunChartsAreAFigureWhoseLabelsCrossNothing) {
+  // A real two-cluster run, flown by the quadrotor (four panels: rewards, distance,
+  // altitude, tracking error), and the idealized one (two).
+  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml",
+                             {"stop.max_time=8000"});
+  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
+  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_charts_{}", ::getpid());
+  write_run((dir / "run").string(), w, t, true);
+  const RunData run = load_run((dir / "run").string());
+  ASSERT_GE(run.arrival_order.size(), 2u);
+  for (const char* size : {"7x5.25in", "3.5x4in", "7x3in"}) {
+    FigureOptions fo;
+    const FigureSize fs = parse_figsize(size);
+    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    const Figure f = renderer_->run_charts_figure(run, fo);
+    expect_no_overlaps(*renderer_, f, std::string("run charts ") + size);
+    // The legend lists every arrival, in arrival order, each in its cluster's colour.
+    std::vector<std::string> legend;
+    for (const auto& x : f.texts)
+      if (x.role == "legend") legend.push_back(x.text);
+    ASSERT_EQ(legend.size(), run.arrival_order.size()) << size;
+    for (std::size_t k = 0; k < legend.size(); ++k)
+      EXPECT_TRUE(legend[k].starts_with(fmt::format("cluster {}:", run.arrival_order[k])));
+    // The curves are decimated: a few samples per point of width, not one per row.
+    std::size_t most = 0;
+    for (const auto& p : f.paths) most = std::max(most, p.points.size());
+    EXPECT_LT(most, static_cast<std::size_t>(5 * 4 * fo.width_pt));
+  }
+  // Written in every format asked, beside the raster views.
+  RenderOptions o;
+  o.formats = {"png", "svg", "pdf"};
+  Renderer r(o);
+  const auto files = r.render_all(run, (dir / "out").string());
+  for (const char* name : {"top.png", "charts.png", "charts.svg", "charts.pdf"})
+    EXPECT_TRUE(fs::exists(dir / "out" / name)) << name;
+  EXPECT_EQ(read_png((dir / "out" / "charts.png").string()).width, 2100);  // 7 in at 300 dpi
+  fs::remove_all(dir);
+}
+
 TEST(FigureSize, ParsesUnitsAndRefusesNonsense) {
   EXPECT_DOUBLE_EQ(parse_figsize("3.5x2.6in").width_pt, 252);
   EXPECT_NEAR(parse_figsize("89x66mm").width_pt, 252.283, 1e-3);

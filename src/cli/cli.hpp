@@ -51,20 +51,6 @@ std::string default_world();
 /// when it is missing or from another build (so a render is refused before any work).
 RenderPlugin& render_plugin();
 
-struct RenderArgs {
-  std::string out;
-  std::string size = "1600x1200";
-  std::string theme = "light";
-  std::string color_by = "mode";
-  std::vector<double> camera;
-  bool view3d = false;
-  std::string antialias = "msaa";
-};
-/// Checks and converts the render options (CLI::ValidationError names the option).
-RenderOptions render_options(const RenderArgs& a);
-void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help);
-void render_to(const RunData& run, const RenderArgs& a, bool quiet);
-
 /// Figures for papers: formats, physical size, resolution, title (levysim chart, sweep).
 struct FigureArgs {
   std::string formats = "png";
@@ -74,7 +60,28 @@ struct FigureArgs {
   bool no_title = false;
   std::string theme = "light";
 };
-void add_figure_options(CLI::App* cmd, FigureArgs& a);
+struct RenderArgs {
+  std::string out;
+  std::string size = "1600x1200";
+  std::string theme = "light";
+  std::string color_by = "mode";
+  std::vector<double> camera;
+  bool view3d = false;
+  std::string antialias = "msaa";
+  /// charts.*: formats, size (default 7x5.25in), resolution, title.
+  FigureArgs figure = [] {
+    FigureArgs f;
+    f.figsize = "7x5.25in";
+    return f;
+  }();
+};
+/// Checks and converts the render options (CLI::ValidationError names the option).
+RenderOptions render_options(const RenderArgs& a);
+void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help);
+void render_to(const RunData& run, const RenderArgs& a, bool quiet);
+
+/// `theme`: also --chart-theme (commands whose pictures have no --theme of their own).
+void add_figure_options(CLI::App* cmd, FigureArgs& a, bool theme = true);
 /// Checks and converts them (CLI::ValidationError names the option): the formats asked
 /// and the FigureOptions.
 std::pair<std::vector<std::string>, FigureOptions> figure_options(const FigureArgs& a);

@@ -48,6 +48,8 @@ RenderOptions render_options(const RenderArgs& a) {
   }
   o.view3d_for_2d = a.view3d;
   o.antialias = a.antialias == "msaa";
+  std::tie(o.formats, o.figure) = figure_options(a.figure);
+  o.figure.theme = o.theme;
   return o;
 }
 
@@ -74,10 +76,13 @@ void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_hel
       ->check(CLI::IsMember({"msaa", "none"}))
       ->capture_default_str();
   cmd->add_option(out_help == "render" ? "--out" : "--render-out", a.out,
-                  "Folder for the PNGs (default: renders/<name>/seed-<N>)");
+                  "Folder for the pictures (default: renders/<name>/seed-<N>)");
+  // The charts are a figure: its format, size and type sizes (top.png and view3d.png
+  // stay raster at --size).
+  add_figure_options(cmd, a.figure, false);  // --theme governs every picture here
 }
 
-void add_figure_options(CLI::App* cmd, FigureArgs& a) {
+void add_figure_options(CLI::App* cmd, FigureArgs& a, bool theme) {
   cmd->add_option("--format", a.formats, "Figure files: any of png, svg, pdf, comma-separated")
       ->capture_default_str();
   cmd->add_option("--figsize", a.figsize,
@@ -88,9 +93,10 @@ void add_figure_options(CLI::App* cmd, FigureArgs& a) {
   cmd->add_option("--tick-pt", a.tick_pt, "Tick and legend text, points")->capture_default_str();
   cmd->add_option("--label-pt", a.label_pt, "Axis labels, points")->capture_default_str();
   cmd->add_flag("--no-title", a.no_title, "No title line (for a figure whose caption says it)");
-  cmd->add_option("--chart-theme", a.theme, "light or dark")
-      ->check(CLI::IsMember({"light", "dark"}))
-      ->capture_default_str();
+  if (theme)
+    cmd->add_option("--chart-theme", a.theme, "light or dark")
+        ->check(CLI::IsMember({"light", "dark"}))
+        ->capture_default_str();
 }
 
 std::pair<std::vector<std::string>, FigureOptions> figure_options(const FigureArgs& a) {

@@ -595,196 +595,10 @@ Image Renderer::perspective_view(const RunData& r) {
   return img;
 }
 
-namespace {
-
-struct Panel {
-  double x0, y0, x1, y1;  // plot rectangle, px
-  double t_max, v_max;
-  double X(double t) const { return x0 + (x1 - x0) * (t_max > 0 ? t / t_max : 0); }
-  double Y(double v) const { return y1 - (y1 - y0) * (v_max > 0 ? v / v_max : 0); }
-};
-
-// Decimates a time series to pixel columns, keeping each column's first, lowest,
-// highest and last samples in time order: a million samples draw as a few thousand
-// with every extreme kept.
-std::vector<std::pair<double, double>> per_column(const std::vector<std::pair<double, double>>& pts,
-                                                  const Panel& p) {
-  std::vector<std::pair<double, double>> out;
-  std::size_t i = 0;
-  while (i < pts.size()) {
-    const long col = static_cast<long>(p.X(pts[i].first));
-    std::size_t j = i, lo = i, hi = i;
-    while (j < pts.size() && static_cast<long>(p.X(pts[j].first)) == col) {
-      if (pts[j].second < pts[lo].second) lo = j;
-      if (pts[j].second > pts[hi].second) hi = j;
-      ++j;
-    }
-    const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
-    for (int k = 0; k < 4; ++k)
-      if (k == 0 || keep[k] != keep[k - 1]) out.push_back(pts[keep[k]]);
-    i = j;
-  }
-  return out;
-}
-
-}  // namespace
-
-Image Renderer::charts(const RunData& r) {
-  const int W = opt_.width, H = opt_.height;
-  const double s = W / 1600.0;
-  const Palette pal = palette(opt_.theme);
-  // Altitude for 3D worlds and for flown vehicles (whose 2D worlds have a flight height).
-  const bool altitude = r.world.dimensions == 3 || r.world.agent.type == AgentType::Quadrotor;
-  const double top = 130 * s, gap = 110 * s, bottom = 70 * s, left = 120 * s, right = 60 * s;
-  const double t_max = std::max(r.time, 1e-9);
-
-  // Series.
-  std::vector<std::pair<double, double>> rewards{{0, 0}}, dist{{0, 0}}, alt;
-  {
-    std::vector<double> t;
-    for (double c : r.collected_time)
-      if (!std::isnan(c)) t.push_back(c);
-    std::sort(t.begin(), t.end());
-    for (std::size_t i = 0; i < t.size(); ++i)
-      rewards.emplace_back(t[i], static_cast<double>(i + 1));
-    rewards.emplace_back(t_max, static_cast<double>(t.size()));
-    double d = 0;
-    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
-      if (i > 0 && !is_wrap(r.trajectory[i - 1], r.trajectory[i]))
-        d += (r.trajectory[i].p - r.trajectory[i - 1].p).norm();
-      dist.emplace_back(r.trajectory[i].t, d);
-      alt.emplace_back(r.trajectory[i].t, r.trajectory[i].p.z());
-    }
-  }
-  struct Spec {
-    std::string title, ylabel;
-    std::vector<std::pair<double, double>>* series;
-    double v_lo, v_hi;
-    Rgba color;
-    bool step;
-  };
-  std::vector<Spec> specs = {
-      {"Rewards collected over time", "rewards", &rewards, 0,
-       std::max(1.0, static_cast<double>(r.rewards_total)), pal.collected, true},
-      {"Distance travelled over time", "distance (m)", &dist, 0,
-       std::max(1.0, dist.back().second * 1.05), pal.forage, false}};
-  if (altitude) {
-    double lo = r.world.arena.min.z(), hi = r.world.arena.max.z();
-    if (r.world.dimensions == 2) {
-      lo = kInf, hi = -kInf;
-      for (const auto& q : alt) lo = std::min(lo, q.second), hi = std::max(hi, q.second);
-      if (alt.empty()) lo = hi = 0;
-      lo = std::floor(lo - 0.5), hi = std::ceil(hi + 0.5);
-    }
-    specs.push_back({"Altitude over time", "z (m)", &alt, lo, hi, pal.collect, false});
-  }
-  std::vector<std::pair<double, double>> err;
-  if (r.tracking_error.size() == r.trajectory.size() && !r.tracking_error.empty()) {
-    double hi = 0;
-    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
-      err.emplace_back(r.trajectory[i].t, r.tracking_error[i]);
-      hi = std::max(hi, r.tracking_error[i]);
-    }
-    specs.push_back({"Tracking error over time", "error (m)", &err, 0, std::max(0.01, hi * 1.1),
-                     pal.start, false});
-  }
-  const int n_panels = static_cast<int>(specs.size());
-  const double ph = (H - top - bottom - gap * (n_panels - 1)) / n_panels;
-
-  gl_->begin(W, H, opt_.antialias ? 4 : 1);
-  pixel_projection(W, H);
-  clear(pal.background);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  std::vector<Panel> panels;
-  std::vector<std::vector<double>> yticks;
-  const auto tt = nice_ticks(0, t_max, 8);
-  for (int k = 0; k < n_panels; ++k) {
-    const auto& sp = specs[static_cast<std::size_t>(k)];
-    Panel p{left,  top + k * (ph + gap), W - right, top + k * (ph + gap) + ph,
-            t_max, sp.v_hi - sp.v_lo};
-    panels.push_back(p);
-    Batch lines;
-    const auto yt = nice_ticks(sp.v_lo, sp.v_hi, 5);
-    yticks.push_back(yt);
-    for (double v : yt) lines.line(p.x0, p.Y(v - sp.v_lo), p.x1, p.Y(v - sp.v_lo), pal.grid);
-    for (double t : tt) lines.line(p.X(t), p.y0, p.X(t), p.y1, pal.grid);
-    glLineWidth(1.0f);
-    lines.draw(GL_LINES);
-    lines.clear();
-    lines.line(p.x0, p.y1, p.x1, p.y1, pal.frame), lines.line(p.x0, p.y0, p.x0, p.y1, pal.frame);
-    // Each cluster's first collection, dashed, and its first detection, dotted (the two
-    // differ when a cluster is sighted while collecting a neighbour).
-    for (std::size_t c = 0; c < r.clusters.size(); ++c) {
-      const double tc = r.clusters[c].first_collection_time;
-      const double td = r.clusters[c].first_detection_time;
-      if (!std::isnan(tc))
-        for (double y = p.y0; y < p.y1; y += 12 * s)
-          lines.line(p.X(tc), y, p.X(tc), std::min(p.y1, y + 6 * s), cluster_color(c));
-      if (!std::isnan(td) && td != tc)
-        for (double y = p.y0; y < p.y1; y += 8 * s)
-          lines.line(p.X(td), y, p.X(td), std::min(p.y1, y + 2 * s), cluster_color(c));
-    }
-    glLineWidth(static_cast<float>(1.5 * s));
-    lines.draw(GL_LINES);
-    lines.clear();
-    const auto pts = per_column(*sp.series, p);
-    Batch curve;
-    const double lw = 2.2 * s;
-    for (std::size_t i = 1; i < pts.size(); ++i) {
-      const double xa = p.X(pts[i - 1].first), xb = p.X(pts[i].first);
-      const double ya = p.Y(pts[i - 1].second - sp.v_lo), yb = p.Y(pts[i].second - sp.v_lo);
-      if (sp.step && pts.size() < static_cast<std::size_t>(p.x1 - p.x0)) {
-        thick_line(curve, xa, ya, xb, ya, lw, sp.color);
-        thick_line(curve, xb, ya, xb, yb, lw, sp.color);
-      } else {
-        thick_line(curve, xa, ya, xb, yb, lw, sp.color);
-      }
-    }
-    curve.draw(GL_TRIANGLES);
-  }
-  Image img;
-  img.width = W, img.height = H;
-  img.rgba = gl_->end();
-  const int fs = static_cast<int>(std::lround(19 * s));
-  font_->draw(img, left, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
-  font_->draw(img, left, 78 * s, subtitle_of(r), fs, pal.muted);
-  for (int k = 0; k < n_panels; ++k) {
-    const auto& p = panels[static_cast<std::size_t>(k)];
-    const auto& sp = specs[static_cast<std::size_t>(k)];
-    font_->draw(img, p.x0, p.y0 - 14 * s, sp.title, static_cast<int>(22 * s), pal.text);
-    for (double v : yticks[static_cast<std::size_t>(k)])
-      font_->draw(img, p.x0 - 10 * s, p.Y(v - sp.v_lo) + 7 * s, tick_label(v), fs, pal.text,
-                  Align::Right);
-    for (double t : tt)
-      font_->draw(img, p.X(t), p.y1 + 26 * s, tick_label(t), fs, pal.text, Align::Center);
-    font_->draw(img, p.x0 - 84 * s, (p.y0 + p.y1) / 2, sp.ylabel, fs, pal.text, Align::Center,
-                true);
-    if (k != 0) continue;
-    // First-arrival labels once, in the first panel, stacked in arrival order.
-    for (std::size_t rank = 0; rank < r.arrival_order.size(); ++rank) {
-      const auto c = static_cast<std::size_t>(r.arrival_order[rank]);
-      const double td = r.clusters[c].first_detection_time;
-      const double tc = r.clusters[c].first_collection_time;
-      const double ta = std::isnan(tc) ? td : tc;
-      const std::string label =
-          std::isnan(tc) ? fmt::format("cluster {} detected at {:.0f} s, none collected", c, td)
-                         : fmt::format("cluster {} first collected at {:.0f} s (detected {:.0f} s)",
-                                       c, tc, td);
-      // Near the right edge the label goes to the left of its marker.
-      const bool left = p.X(ta) + font_->width(label, fs) + 10 * s > p.x1;
-      font_->draw(img, p.X(ta) + (left ? -5 : 5) * s,
-                  p.y0 + 22 * s + 22 * s * static_cast<double>(rank), label, fs, cluster_color(c),
-                  left ? Align::Right : Align::Left);
-    }
-  }
-  font_->draw(img, (left + W - right) / 2, H - 14 * s, "time (s)", fs, pal.text, Align::Center);
-  return img;
-}
+namespace {}  // namespace
 
 namespace {
 
-// summary.csv with missing columns is a rendering error, not an I/O one.
 struct Csv {
   CsvTable t;
   int col(const std::string& n) const {
@@ -1161,6 +975,242 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
 
 }  // namespace
 
+Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
+  const Palette pal = palette(fo.theme);
+  Font& font = *font_;
+  const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
+  // Altitude for 3D worlds and for flown vehicles (whose 2D worlds have a flight height).
+  const bool altitude = r.world.dimensions == 3 || r.world.agent.type == AgentType::Quadrotor;
+  const double t_max = std::max(r.time, 1e-9);
+  std::vector<std::pair<double, double>> rewards{{0, 0}}, dist{{0, 0}}, alt, err;
+  {
+    std::vector<double> t;
+    for (double c : r.collected_time)
+      if (!std::isnan(c)) t.push_back(c);
+    std::sort(t.begin(), t.end());
+    for (std::size_t i = 0; i < t.size(); ++i)
+      rewards.emplace_back(t[i], static_cast<double>(i + 1));
+    rewards.emplace_back(t_max, static_cast<double>(t.size()));
+    double d = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      if (i > 0 && !is_wrap(r.trajectory[i - 1], r.trajectory[i]))
+        d += (r.trajectory[i].p - r.trajectory[i - 1].p).norm();
+      dist.emplace_back(r.trajectory[i].t, d);
+      alt.emplace_back(r.trajectory[i].t, r.trajectory[i].p.z());
+    }
+  }
+  struct Spec {
+    std::string title, ylabel;
+    const std::vector<std::pair<double, double>>* series;
+    double v_lo, v_hi;
+    bool step;
+  };
+  std::vector<Spec> specs = {{"Rewards collected over time", "rewards", &rewards, 0,
+                              std::max(1.0, static_cast<double>(r.rewards_total)), true},
+                             {"Distance travelled over time", "distance (m)", &dist, 0,
+                              std::max(1.0, dist.back().second * 1.05), false}};
+  if (altitude) {
+    double lo = r.world.arena.min.z(), hi = r.world.arena.max.z();
+    if (r.world.dimensions == 2) {
+      lo = kInf, hi = -kInf;
+      for (const auto& q : alt) lo = std::min(lo, q.second), hi = std::max(hi, q.second);
+      if (alt.empty()) lo = hi = 0;
+      lo = std::floor(lo - 0.5), hi = std::ceil(hi + 0.5);
+    }
+    specs.push_back({"Altitude over time", "z (m)", &alt, lo, hi, false});
+  }
+  if (r.tracking_error.size() == r.trajectory.size() && !r.tracking_error.empty()) {
+    double hi = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      err.emplace_back(r.trajectory[i].t, r.tracking_error[i]);
+      hi = std::max(hi, r.tracking_error[i]);
+    }
+    specs.push_back(
+        {"Tracking error over time", "error (m)", &err, 0, std::max(0.01, hi * 1.1), false});
+  }
+  // The legend of the first panel: each cluster's first arrival, in arrival order, in the
+  // cluster's colour (dashed: first collected; dotted: first detected). Colours mean
+  // clusters only: every curve is drawn in the text colour.
+  struct Entry {
+    std::string text;
+    Rgba color;
+    std::vector<double> dash;
+  };
+  std::vector<Entry> legend;
+  for (const int ci : r.arrival_order) {
+    const auto c = static_cast<std::size_t>(ci);
+    const double td = r.clusters[c].first_detection_time, tc = r.clusters[c].first_collection_time;
+    legend.push_back(
+        {std::isnan(tc)
+             ? fmt::format("cluster {}: detected {:.0f} s, none collected", c, td)
+             : fmt::format("cluster {}: first collected {:.0f} s (detected {:.0f} s)", c, tc, td),
+         series_color(c),
+         {3, 2}});
+  }
+  const double swatch = 1.6 * tp, row_h = 1.35 * tp;
+  double legend_w = 0;
+  for (const auto& e : legend)
+    legend_w = std::max(legend_w, swatch + 0.4 * tp + text_width_pt(font, e.text, tp));
+  legend_w += 0.8 * tp;
+  const double legend_h = row_h * static_cast<double>(legend.size()) + 0.5 * tp;
+
+  Figure f;
+  f.width = fo.width_pt, f.height = fo.height_pt;
+  f.background = pal.background;
+  // Title and subtitle, shortened to fit.
+  std::string title = title_of(r), sub = subtitle_of(r);
+  double title_pt = fo.title_pt;
+  while (fo.title && title_pt > 5 && text_width_pt(font, title, title_pt) > fo.width_pt - tp)
+    title_pt -= 0.5;
+  double sub_pt = tp;
+  while (fo.title && sub_pt > 4.5 && text_width_pt(font, sub, sub_pt) > fo.width_pt - tp)
+    sub_pt -= 0.5;
+  const double head = fo.title ? 1.5 * title_pt + 1.5 * sub_pt + 0.4 * tp : 0.4 * tp;
+  const double n = static_cast<double>(specs.size());
+  const double panel_title = 1.5 * lp;  // each panel's title line above it
+  const double bottom = 3 + gap + 1.2 * tp + 0.5 * lp + 1.2 * lp;  // x ticks and label
+  const double between = 0.6 * tp;                                 // under each panel but the last
+  const double xt_last = text_width_pt(font, tick_label(t_max), tp);
+  // The panels' y ticks, and the left margin their widest label needs.
+  auto build = [&](bool legend_above) {
+    f.paths.clear(), f.circles.clear(), f.texts.clear(), f.data_boxes.clear();
+    const double top =
+        head + (legend_above ? row_h * static_cast<double>(legend.size()) + 0.3 * tp : 0);
+    const double ph = (fo.height_pt - top - bottom - n * panel_title - (n - 1) * between) / n;
+    if (ph < 24) return false;
+    std::vector<std::vector<double>> yts;
+    double ytw = 0;
+    for (const auto& sp : specs) {
+      yts.push_back(fitting_ticks(font, sp.v_lo, sp.v_hi, ph, tp, false));
+      for (double v : yts.back()) ytw = std::max(ytw, text_width_pt(font, tick_label(v), tp));
+    }
+    const double L = 1.9 * lp + ytw + gap + 3, R = fo.width_pt - 0.8 * tp - 0.5 * xt_last;
+    const auto tt = fitting_ticks(font, 0, t_max, R - L, tp, true);
+    if (fo.title) {
+      f.text({0.5 * tp, 1.2 * title_pt}, title, title_pt, pal.text, Align::Left, false, "title");
+      f.text({0.5 * tp, 1.5 * title_pt + 1.1 * sub_pt}, sub, sub_pt, pal.muted, Align::Left, false,
+             "title");
+    }
+    Box first{};
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      const auto& sp = specs[k];
+      const double y0 = top + panel_title + static_cast<double>(k) * (ph + panel_title + between);
+      const Box P{L, y0, R, y0 + ph};
+      if (k == 0) first = P;
+      auto X = [&](double t) { return P.x0 + P.width() * t / t_max; };
+      auto Y = [&](double v) { return P.y1 - P.height() * (v - sp.v_lo) / (sp.v_hi - sp.v_lo); };
+      f.clip_box = P;  // the last panel's; each panel's data is checked against its own box below
+      f.text({P.x0, y0 - 0.45 * lp}, sp.title, lp, pal.text, Align::Left, false, "label");
+      for (double v : yts[k]) {
+        f.line({P.x0, Y(v)}, {P.x1, Y(v)}, pal.grid, 0.4);
+        f.line({P.x0 - 3, Y(v)}, {P.x0, Y(v)}, pal.frame, 0.8);
+        f.text({P.x0 - 3 - gap, Y(v) + 0.28 * tp}, tick_label(v), tp, pal.text, Align::Right, false,
+               "tick");
+      }
+      for (double t : tt) {
+        f.line({X(t), P.y0}, {X(t), P.y1}, pal.grid, 0.4);
+        f.line({X(t), P.y1}, {X(t), P.y1 + (k + 1 == specs.size() ? 3 : 0)}, pal.frame, 0.8);
+        if (k + 1 == specs.size())
+          f.text({X(t), P.y1 + 3 + gap + 0.76 * tp}, tick_label(t), tp, pal.text, Align::Center,
+                 false, "tick");
+      }
+      f.line({P.x0, P.y1}, {P.x1, P.y1}, pal.frame, 0.8);
+      f.line({P.x0, P.y0}, {P.x0, P.y1}, pal.frame, 0.8);
+      f.data_boxes.push_back(segment_box({P.x0, P.y1}, {P.x1, P.y1}, 0.4));
+      f.data_boxes.push_back(segment_box({P.x0, P.y0}, {P.x0, P.y1}, 0.4));
+      {
+        std::string yl = sp.ylabel;
+        double ylp = lp;
+        while (ylp > 5 && text_width_pt(font, yl, ylp) > P.height()) ylp -= 0.5;
+        f.text({1.06 * lp, (P.y0 + P.y1) / 2}, yl, ylp, pal.text, Align::Center, true, "label");
+      }
+      // Arrivals: dashed at the first collection, dotted at the first detection.
+      for (std::size_t c = 0; c < r.clusters.size(); ++c) {
+        const double tc = r.clusters[c].first_collection_time,
+                     td = r.clusters[c].first_detection_time;
+        if (!std::isnan(tc)) f.line({X(tc), P.y0}, {X(tc), P.y1}, series_color(c), 0.9, {3, 2});
+        if (!std::isnan(td) && td != tc)
+          f.line({X(td), P.y0}, {X(td), P.y1}, series_color(c), 0.9, {1, 1.5});
+        for (double t : {tc, td})
+          if (!std::isnan(t)) f.data_boxes.push_back(segment_box({X(t), P.y0}, {X(t), P.y1}, 0.5));
+      }
+      // The curve, decimated to four samples a point of width (each column's first,
+      // lowest, highest and last), so a million samples stay a few thousand.
+      const auto& pts = *sp.series;
+      const double cols = 4 * P.width();
+      FigurePath curve;
+      curve.stroke = pal.text, curve.width = 1.0;
+      std::size_t i = 0;
+      auto add = [&](double t, double v) {
+        const Pt q{X(t), Y(std::clamp(v, sp.v_lo, sp.v_hi))};
+        if (!curve.points.empty()) {
+          if (sp.step) {
+            const Pt corner{q.x, curve.points.back().y};
+            f.data_boxes.push_back(segment_box(curve.points.back(), corner, 0.6));
+            curve.points.push_back(corner);
+          }
+          f.data_boxes.push_back(segment_box(curve.points.back(), q, 0.6));
+        }
+        curve.points.push_back(q);
+      };
+      while (i < pts.size()) {
+        const long col = static_cast<long>(pts[i].first / t_max * cols);
+        std::size_t j = i, lo = i, hi = i;
+        while (j < pts.size() && static_cast<long>(pts[j].first / t_max * cols) == col) {
+          if (pts[j].second < pts[lo].second) lo = j;
+          if (pts[j].second > pts[hi].second) hi = j;
+          ++j;
+        }
+        const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
+        for (int q = 0; q < 4; ++q)
+          if (q == 0 || keep[q] != keep[q - 1]) add(pts[keep[q]].first, pts[keep[q]].second);
+        i = j;
+      }
+      f.paths.push_back(curve);
+    }
+    const Box& P = first;
+    f.text({(L + R) / 2, fo.height_pt - 0.5 * lp}, "time (s)", lp, pal.text, Align::Center, false,
+           "label");
+    if (legend.empty()) return true;
+    auto entry = [&](double x, double y, const Entry& e) {
+      f.line({x, y - 0.3 * tp}, {x + swatch, y - 0.3 * tp}, e.color, 0.9, e.dash);
+      f.text({x + swatch + 0.4 * tp, y}, e.text, tp, pal.text, Align::Left, false, "legend");
+    };
+    if (legend_above) {
+      for (std::size_t k = 0; k < legend.size(); ++k)
+        entry(0.5 * tp, head + row_h * static_cast<double>(k + 1), legend[k]);
+      return true;
+    }
+    for (const Pt& at : {Pt{P.x0 + 0.3 * tp, P.y0 + 0.3 * tp},
+                         Pt{P.x1 - legend_w - 0.3 * tp, P.y1 - legend_h - 0.3 * tp},
+                         Pt{P.x1 - legend_w - 0.3 * tp, P.y0 + 0.3 * tp},
+                         Pt{P.x0 + 0.3 * tp, P.y1 - legend_h - 0.3 * tp}}) {
+      const Box box{at.x, at.y, at.x + legend_w, at.y + legend_h};
+      bool clear = box.x0 >= P.x0 && box.x1 <= P.x1;
+      for (const Box& d : f.data_boxes) clear = clear && !grow(box, 1).intersects(d);
+      for (const auto& t : f.texts) clear = clear && !box.intersects(text_box(font, t));
+      if (!clear) continue;
+      FigurePath bg;
+      bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
+      bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
+      f.paths.push_back(bg);
+      for (std::size_t k = 0; k < legend.size(); ++k)
+        entry(box.x0 + 0.4 * tp, box.y0 + row_h * static_cast<double>(k + 1), legend[k]);
+      return true;
+    }
+    return false;
+  };
+  if (!build(false) && !build(true))
+    throw RenderError(fmt::format("a {:.0f} x {:.0f} pt figure is too small for this run's charts",
+                                  fo.width_pt, fo.height_pt));
+  f.clip_box = {0, 0, f.width, f.height};  // every panel's data is inside its own axes
+  return f;
+}
+
+Image Renderer::charts(const RunData& r) {
+  return rasterize(run_charts_figure(r, opt_.figure), opt_.figure.dpi);
+}
+
 Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
                                     const std::string& axis, const std::string& series_axis,
                                     const FigureOptions& fo) {
@@ -1501,7 +1551,10 @@ std::vector<std::string> Renderer::render_all(const RunData& r, const std::strin
   };
   save("top.png", top_view(r));
   if (r.world.dimensions == 3 || opt_.view3d_for_2d) save("view3d.png", perspective_view(r));
-  save("charts.png", charts(r));
+  for (auto& p : write_figure(*this, run_charts_figure(r, opt_.figure),
+                              (std::filesystem::path(out_dir) / "charts").string(), opt_.formats,
+                              opt_.figure.dpi))
+    out.push_back(std::move(p));
   return out;
 }
 

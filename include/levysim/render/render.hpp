@@ -30,6 +30,15 @@ struct Camera {
   double fov_deg = 35;        ///< vertical field of view
 };
 
+/// A figure's physical size, resolution and type sizes (README, "Figures for papers").
+struct FigureOptions {
+  double width_pt = 252, height_pt = 187.2;  ///< 3.5 x 2.6 inches, one journal column
+  double dpi = 300;                          ///< raster output only
+  double tick_pt = 8, label_pt = 9, title_pt = 9;
+  bool title = true;  ///< false: no title line (the caption says it)
+  Theme theme = Theme::Light;
+};
+
 struct RenderOptions {
   int width = 1600;  ///< px
   int height = 1200;
@@ -41,15 +50,15 @@ struct RenderOptions {
   /// about twice as fast for paths of a million vertices (README, Speed).
   bool antialias = true;
   std::string font;  ///< TrueType file; empty: DejaVu Sans
-};
-
-/// A figure's physical size, resolution and type sizes (README, "Figures for papers").
-struct FigureOptions {
-  double width_pt = 252, height_pt = 187.2;  ///< 3.5 x 2.6 inches, one journal column
-  double dpi = 300;                          ///< raster output only
-  double tick_pt = 8, label_pt = 9, title_pt = 9;
-  bool title = true;  ///< false: no title line (the caption says it)
-  Theme theme = Theme::Light;
+  /// charts.* as figures (top.png and view3d.png stay raster, at width x height):
+  /// 7 x 5.25 inches at 300 dpi by default, in each of `formats` (png, svg, pdf).
+  FigureOptions figure = charts_figure();
+  std::vector<std::string> formats{"png"};
+  static FigureOptions charts_figure() {
+    FigureOptions f;
+    f.width_pt = 504, f.height_pt = 378;
+    return f;
+  }
 };
 
 /// Where the top view puts the arena: equal metres per pixel on both axes.
@@ -70,6 +79,11 @@ class Renderer {
 
   Image top_view(const RunData& run);
   Image perspective_view(const RunData& run);
+  /// The seed paper's charts as a figure: rewards collected and distance travelled over
+  /// time (altitude and tracking error for flown vehicles), stacked on one time axis, each
+  /// cluster's first collection dashed and first detection dotted in its colour, with a
+  /// legend of the arrivals where it crosses no curve.
+  Figure run_charts_figure(const RunData& run, const FigureOptions& options);
   Image charts(const RunData& run);
 
   /// A sweep's metric against one grid axis: means with 95% confidence bars, one line
