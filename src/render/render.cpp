@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 #include <numbers>
+#include <optional>
 
 namespace levysim {
 namespace {
@@ -676,6 +677,29 @@ Box grow(Box b, double d) {
   return {b.x0 - d, b.y0 - d, b.x1 + d, b.y1 + d};
 }
 
+// The first of `corners` where a w x h box stays inside `bounds`, 1 pt clear of every data
+// box and clear of every text already placed; none if no corner is.
+std::optional<Box> clear_corner(Font& font, const Figure& f, const std::vector<Pt>& corners,
+                                double w, double h, const Box& bounds) {
+  for (const Pt& at : corners) {
+    const Box box{at.x, at.y, at.x + w, at.y + h};
+    bool clear =
+        box.x0 >= bounds.x0 && box.y0 >= bounds.y0 && box.x1 <= bounds.x1 && box.y1 <= bounds.y1;
+    for (const Box& d : f.data_boxes) clear = clear && !grow(box, 1).intersects(d);
+    for (const auto& t : f.texts) clear = clear && !box.intersects(text_box(font, t));
+    if (clear) return box;
+  }
+  return std::nullopt;
+}
+
+// A legend's box: the background colour, a grid-coloured outline.
+void legend_frame(Figure& f, const Box& box, const Palette& pal) {
+  FigurePath bg;
+  bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
+  bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
+  f.paths.push_back(bg);
+}
+
 Box segment_box(Pt a, Pt b, double half) {
   return {std::min(a.x, b.x) - half, std::min(a.y, b.y) - half, std::max(a.x, b.x) + half,
           std::max(a.y, b.y) + half};
@@ -943,16 +967,10 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
                  {P.x0 + 0.3 * tp, P.y0 + 0.3 * tp},
                  {P.x1 - legend_w - 0.3 * tp, P.y1 - legend_h - 0.3 * tp},
                  {P.x0 + 0.3 * tp, P.y1 - legend_h - 0.3 * tp}};
-    for (const Pt& at : corners) {
-      const Box box{at.x, at.y, at.x + legend_w, at.y + legend_h};
-      bool clear = box.x1 <= fo.width_pt && box.y1 <= fo.height_pt;
-      for (const Box& d : f.data_boxes) clear = clear && !grow(box, 1).intersects(d);
-      for (const auto& t : f.texts) clear = clear && !box.intersects(text_box(font, t));
-      if (!clear) continue;
-      FigurePath bg;
-      bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
-      bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
-      f.paths.push_back(bg);
+    if (const auto at =
+            clear_corner(font, f, corners, legend_w, legend_h, {0, 0, fo.width_pt, fo.height_pt})) {
+      const Box& box = *at;
+      legend_frame(f, box, pal);
       double y = box.y0 + row_h;
       if (titled) {
         f.text({box.x0 + 0.4 * tp, y}, legend_title, tp, pal.text, Align::Left, false, "legend");
@@ -1181,19 +1199,13 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
         entry(0.5 * tp, head + row_h * static_cast<double>(k + 1), legend[k]);
       return true;
     }
-    for (const Pt& at : {Pt{P.x0 + 0.3 * tp, P.y0 + 0.3 * tp},
-                         Pt{P.x1 - legend_w - 0.3 * tp, P.y1 - legend_h - 0.3 * tp},
-                         Pt{P.x1 - legend_w - 0.3 * tp, P.y0 + 0.3 * tp},
-                         Pt{P.x0 + 0.3 * tp, P.y1 - legend_h - 0.3 * tp}}) {
-      const Box box{at.x, at.y, at.x + legend_w, at.y + legend_h};
-      bool clear = box.x0 >= P.x0 && box.x1 <= P.x1;
-      for (const Box& d : f.data_boxes) clear = clear && !grow(box, 1).intersects(d);
-      for (const auto& t : f.texts) clear = clear && !box.intersects(text_box(font, t));
-      if (!clear) continue;
-      FigurePath bg;
-      bg.points = {{box.x0, box.y0}, {box.x1, box.y0}, {box.x1, box.y1}, {box.x0, box.y1}};
-      bg.closed = true, bg.fill = pal.background, bg.stroke = pal.grid, bg.width = 0.5;
-      f.paths.push_back(bg);
+    const std::vector<Pt> corners = {{P.x0 + 0.3 * tp, P.y0 + 0.3 * tp},
+                                     {P.x1 - legend_w - 0.3 * tp, P.y1 - legend_h - 0.3 * tp},
+                                     {P.x1 - legend_w - 0.3 * tp, P.y0 + 0.3 * tp},
+                                     {P.x0 + 0.3 * tp, P.y1 - legend_h - 0.3 * tp}};
+    if (const auto at = clear_corner(font, f, corners, legend_w, legend_h, P)) {
+      const Box& box = *at;
+      legend_frame(f, box, pal);
       for (std::size_t k = 0; k < legend.size(); ++k)
         entry(box.x0 + 0.4 * tp, box.y0 + row_h * static_cast<double>(k + 1), legend[k]);
       return true;
