@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
@@ -47,6 +48,26 @@ bool near_color(Rgba a, Rgba b, int tol = 40) {
   return std::abs(a.r - b.r) <= tol && std::abs(a.g - b.g) <= tol && std::abs(a.b - b.b) <= tol;
 }
 
+// The overlap rule: no text box comes within 1 pt of another or of any data box, and
+// every text box lies inside the figure.
+void expect_no_overlaps(Renderer& r, const Figure& f, const std::string& what) {
+  std::vector<Box> boxes;
+  for (const auto& t : f.texts) {
+    const Box b = text_box(r.font(), t);
+    boxes.push_back({b.x0 - 0.5, b.y0 - 0.5, b.x1 + 0.5, b.y1 + 0.5});
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const Box& b = boxes[i];
+    EXPECT_TRUE(b.x0 >= -0.5 && b.y0 >= -0.5 && b.x1 <= f.width + 0.5 && b.y1 <= f.height + 0.5)
+        << what << ": '" << f.texts[i].text << "' leaves the figure";
+    for (std::size_t j = i + 1; j < boxes.size(); ++j)
+      EXPECT_FALSE(b.intersects(boxes[j]))
+          << what << ": '" << f.texts[i].text << "' meets '" << f.texts[j].text << "'";
+    for (const Box& d : f.data_boxes)
+      EXPECT_FALSE(b.intersects(d)) << what << ": '" << f.texts[i].text << "' meets the data";
+  }
+}
+
 class RenderTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { renderer_ = new Renderer(RenderOptions{}); }
@@ -57,36 +78,104 @@ Renderer* RenderTest::renderer_ = nullptr;
 
 TEST_F(RenderTest, TopViewPixels) {
   const RunData run = tiny_run();
-  const Image img = renderer_->top_view(run);
-  ASSERT_EQ(img.width, 1600);
-  ASSERT_EQ(img.height, 1200);
+  const Image img = renderer_->top_view(run);  // 7 x 5.25 in at 300 dpi
+  ASSERT_EQ(img.width, 2100);
+  ASSERT_EQ(img.height, 1575);
   EXPECT_EQ(img.at(0, 0), (Rgba{255, 255, 255, 255}));  // light background
-  const TopLayout L = top_layout(run.world, 1600, 1200);
-  auto px = [&](double x, double y) {
-    return img.at(static_cast<int>(L.x(x)), static_cast<int>(L.y(y)));
+  // The arena's place in the figure: its clip box, at equal metres per point.
+  const Figure f = renderer_->top_figure(run, renderer_->run_figure());
+  const double k = 300 / 72.0, m = f.clip_box.width() / 100.0;  // pt per m
+  auto at = [&](double x, double y) {
+    return std::pair<int, int>{static_cast<int>((f.clip_box.x0 + x * m) * k),
+                               static_cast<int>((f.clip_box.y1 - y * m) * k)};
   };
-  // A 1.4 px line covers one or two pixel rows: the best of the three rows across it.
+  auto px = [&](double x, double y) {
+    const auto [cx, cy] = at(x, y);
+    return img.at(cx, cy);
+  };
+  // A thin line covers one or two pixel rows: the best of the three rows across it.
   auto best_across = [&](double x, double y, Rgba want) {
-    const int cx = static_cast<int>(L.x(x)), cy = static_cast<int>(L.y(y));
+    const auto [cx, cy] = at(x, y);
     int best = 1000;
-    for (int dy = -1; dy <= 1; ++dy) {
+    for (int dy = -2; dy <= 2; ++dy) {
       const Rgba c = img.at(cx, cy + dy);
       best = std::min(
           best, std::max({std::abs(c.r - want.r), std::abs(c.g - want.g), std::abs(c.b - want.b)}));
     }
     return best;
   };
-  EXPECT_LE(best_across(53.7, 47.3, {31, 119, 180}), 30) << "forage colour on the segment";
-  EXPECT_LE(best_across(26.1, 47.3, {31, 119, 180}), 30);
-  EXPECT_TRUE(near_color(px(80, 20), {44, 160, 44})) << "collected reward";
-  EXPECT_TRUE(near_color(px(20, 80), {150, 150, 150}, 20)) << "remaining reward";
+  EXPECT_LE(best_across(53.7, 47.3, {0, 114, 178}), 30) << "forage colour on the segment";
+  EXPECT_LE(best_across(26.1, 47.3, {0, 114, 178}), 30);
+  EXPECT_TRUE(near_color(px(80, 20), {0, 158, 115})) << "collected reward";
+  EXPECT_TRUE(near_color(px(20, 80), {160, 160, 160}, 20)) << "remaining reward";
   EXPECT_TRUE(near_color(px(53.7, 33.3), {247, 247, 247}, 3)) << "empty arena";
-  EXPECT_FALSE(near_color(px(53.7, 33.3), {31, 119, 180})) << "no path where none was flown";
+  EXPECT_FALSE(near_color(px(53.7, 33.3), {0, 114, 178})) << "no path where none was flown";
   // Text in the title band: dark pixels where the title is written.
   int dark = 0;
   for (int y = 10; y < 60; ++y)
-    for (int x = 100; x < 700; ++x) dark += img.at(x, y).r < 100;
+    for (int x = 20; x < 700; ++x) dark += img.at(x, y).r < 100;
   EXPECT_GT(dark, 500);
+}
+
+TEST_F(RenderTest, TheTopViewsLegendIsWhatIsDrawnAndItsTextCrossesNothing) {
+  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml",
+                             {"stop.max_time=4000", "search.drift.velocity=[1.0, -1.0]"});
+  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
+  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_top_{}", ::getpid());
+  write_run((dir / "run").string(), w, t, true);
+  const RunData run = load_run((dir / "run").string());
+  fs::remove_all(dir);
+  // One column, square (the legend under the arena), and the default (beside it).
+  for (const char* size : {"7x5.25in", "3.5x3.5in", "5x5in"}) {
+    FigureOptions fo;
+    const FigureSize fs = parse_figsize(size);
+    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    const Figure f = renderer_->top_figure(run, fo);
+    expect_no_overlaps(*renderer_, f, std::string("top view ") + size);
+    std::vector<std::string> legend;
+    for (const auto& x : f.texts)
+      if (x.role == "legend") legend.push_back(x.text);
+    auto has = [&](const std::string& s) {
+      return std::find(legend.begin(), legend.end(), s) != legend.end();
+    };
+    EXPECT_TRUE(has("cluster 0") && has("cluster 1") && has("start") && has("end"));
+    EXPECT_TRUE(has("mean drift 1.41 m/s")) << "the drift's arrow and speed";
+    // Both kinds of reward are drawn here, so both are listed; neither would be otherwise.
+    EXPECT_TRUE(has("reward left") && has("reward collected"));
+    // The detection circle is dashed in the plot and in the legend.
+    std::size_t dashed_rings = 0;
+    for (const auto& c : f.circles) dashed_rings += !c.dash.empty();
+    EXPECT_EQ(dashed_rings, 2u);
+    // The path is clipped to the arena, and collected rewards are drawn after it (on top).
+    ASSERT_EQ(f.strips.size(), 1u);
+    EXPECT_TRUE(f.strips[0].clip);
+    EXPECT_LT(f.strips[0].points.size(), run.trajectory.size() + 1);
+    // The caption line names the wind.
+    bool caption = false;
+    for (const auto& x : f.texts)
+      caption = caption || x.text.find("drift 1.41 m/s towards 315°") != std::string::npos;
+    EXPECT_TRUE(caption);
+  }
+  // Too small for it all: a clear error that says what to do.
+  FigureOptions tiny;
+  tiny.width_pt = 150, tiny.height_pt = 100;
+  try {
+    renderer_->top_figure(run, tiny);
+    ADD_FAILURE() << "a 150 x 100 pt top view was drawn";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("try --figsize"), std::string::npos) << e.what();
+  }
+  // Colours mean one thing: no cluster outline shares a path's, a reward's or a marker's.
+  const Figure f = renderer_->top_figure(run, RenderOptions::charts_figure());
+  std::set<std::uint32_t> rings, others;
+  for (const auto& c : f.circles) {
+    if (!c.clip) continue;  // the legend's swatches repeat the drawn colours
+    (c.stroke.a && c.dash.empty() ? rings : others)
+        .insert((c.stroke.a ? c.stroke : c.fill).r << 16 | (c.stroke.a ? c.stroke : c.fill).g << 8 |
+                (c.stroke.a ? c.stroke : c.fill).b);
+  }
+  for (const auto& c : f.strips[0].colors) others.insert(c.r << 16 | c.g << 8 | c.b);
+  for (std::uint32_t r : rings) EXPECT_EQ(others.count(r), 0u) << std::hex << r;
 }
 
 TEST_F(RenderTest, PerspectiveViewIsDepthCorrect) {
@@ -103,7 +192,7 @@ TEST_F(RenderTest, PerspectiveViewIsDepthCorrect) {
   o.camera.elevation_deg = 0;
   Renderer r(o);
   const Image img = r.perspective_view(run);
-  EXPECT_TRUE(near_color(img.at(800, 600), {44, 160, 44}))
+  EXPECT_TRUE(near_color(img.at(800, 600), {0, 158, 115}))
       << "the near (collected) reward hides the far one";
 }
 
@@ -183,26 +272,6 @@ std::string three_series() {
                                 : 20,
                        mean[j][i], ci[j][i]);
   return s;
-}
-
-// The overlap rule: no text box comes within 1 pt of another or of any data box, and
-// every text box lies inside the figure.
-void expect_no_overlaps(Renderer& r, const Figure& f, const std::string& what) {
-  std::vector<Box> boxes;
-  for (const auto& t : f.texts) {
-    const Box b = text_box(r.font(), t);
-    boxes.push_back({b.x0 - 0.5, b.y0 - 0.5, b.x1 + 0.5, b.y1 + 0.5});
-  }
-  for (std::size_t i = 0; i < boxes.size(); ++i) {
-    const Box& b = boxes[i];
-    EXPECT_TRUE(b.x0 >= -0.5 && b.y0 >= -0.5 && b.x1 <= f.width + 0.5 && b.y1 <= f.height + 0.5)
-        << what << ": '" << f.texts[i].text << "' leaves the figure";
-    for (std::size_t j = i + 1; j < boxes.size(); ++j)
-      EXPECT_FALSE(b.intersects(boxes[j]))
-          << what << ": '" << f.texts[i].text << "' meets '" << f.texts[j].text << "'";
-    for (const Box& d : f.data_boxes)
-      EXPECT_FALSE(b.intersects(d)) << what << ": '" << f.texts[i].text << "' meets the data";
-  }
 }
 
 TEST_F(RenderTest, SweepFiguresKeepTheirTextClearOfEachOtherAndTheData) {

@@ -334,15 +334,21 @@ class Run:
 
     def render(self, directory: Union[str, _os.PathLike], *, size: tuple = (1600, 1200),
                theme: str = "light", color_by: str = "mode", view3d: bool = False,
-               antialias: bool = True, camera: Optional[Sequence[float]] = None) -> list:
-        """Renders the run as ``levysim render`` does (top.png, charts.png, view3d.png for 3D
+               antialias: bool = True, camera: Optional[Sequence[float]] = None,
+               figsize: str = "7x5.25in", dpi: float = 300, formats: Sequence[str] = ("png",),
+               title: bool = True) -> list:
+        """Renders the run as ``levysim render`` does (top and charts, and view3d.png for 3D
         worlds or with ``view3d``) into ``directory``; returns the paths written.
 
-        ``size`` is (width, height) in pixels, ``theme`` light or dark, ``color_by`` mode or
-        time, ``camera`` (azimuth, elevation[, distance]) in degrees and m.
+        The top view and the charts are figures: ``figsize`` ("7x5.25in", "89x66mm"),
+        ``dpi`` for their PNG, ``formats`` any of png, svg, pdf, ``title`` False for none.
+        ``size`` is the 3D view's (width, height) in pixels, ``theme`` light or dark (every
+        picture), ``color_by`` mode or time, ``camera`` (azimuth, elevation[, distance]) in
+        degrees and m.
         """
         o = _c.RenderOptions()
         o.width, o.height = int(size[0]), int(size[1])
+        o.figsize, o.dpi, o.formats, o.title = figsize, float(dpi), list(formats), bool(title)
         o.theme, o.color_by, o.view3d, o.antialias = theme, color_by, bool(view3d), bool(antialias)
         if camera is not None:
             o.camera = [float(c) for c in camera]

@@ -349,6 +349,34 @@ PYBIND11_MODULE(_levysim, m) {
               throw std::invalid_argument("color_by: must be mode or time, got " + c);
             o.color_by = c == "time" ? ColorBy::Time : ColorBy::Mode;
           })
+      .def_property(
+          "figsize",
+          [](const RenderOptions& o) {
+            return fmt::format("{}x{}pt", o.figure.width_pt, o.figure.height_pt);
+          },
+          [](RenderOptions& o, const std::string& size) {
+            const FigureSize f = parse_figsize(size);  // std::invalid_argument: ValueError
+            o.figure.width_pt = f.width_pt, o.figure.height_pt = f.height_pt;
+          })
+      .def_property(
+          "dpi", [](const RenderOptions& o) { return o.figure.dpi; },
+          [](RenderOptions& o, double dpi) {
+            if (!(dpi >= 72 && dpi <= 1200))
+              throw std::invalid_argument(fmt::format("dpi: must be from 72 to 1200, got {}", dpi));
+            o.figure.dpi = dpi;
+          })
+      .def_property(
+          "formats", [](const RenderOptions& o) { return o.formats; },
+          [](RenderOptions& o, const std::vector<std::string>& f) {
+            for (const auto& x : f)
+              if (x != "png" && x != "svg" && x != "pdf")
+                throw std::invalid_argument("formats: each must be png, svg or pdf, got " + x);
+            if (f.empty()) throw std::invalid_argument("formats: name at least one");
+            o.formats = f;
+          })
+      .def_property(
+          "title", [](const RenderOptions& o) { return o.figure.title; },
+          [](RenderOptions& o, bool t) { o.figure.title = t; })
       .def_readwrite("view3d", &RenderOptions::view3d_for_2d)
       .def_readwrite("antialias", &RenderOptions::antialias)
       .def_property(

@@ -165,14 +165,19 @@ def test_render_writes_the_clis_pngs(cli, worlds, tmp_path, name):
     w = levysim.load_world(worlds / f"{name}.yaml", {"stop.max_time": 600.0})
     r = levysim.run(w)
     r.save(tmp_path / "run")
-    paths = r.render(tmp_path / "py", size=(640, 480), theme="dark")
+    paths = r.render(tmp_path / "py", size=(640, 480), theme="dark", figsize="5x4in", dpi=150,
+                     formats=("png", "svg"))
     cli("render", tmp_path / "run", "--out", tmp_path / "cli", "--size", "640x480",
-        "--theme", "dark")
-    assert {"charts.png", "top.png"} <= {os.path.basename(p) for p in paths}
+        "--theme", "dark", "--figsize", "5x4in", "--dpi", "150", "--format", "png,svg")
+    assert {"charts.png", "top.png", "charts.svg", "top.svg"} <= {os.path.basename(p) for p in paths}
     for p in paths:
         assert (tmp_path / "cli" / os.path.basename(p)).read_bytes() == open(p, "rb").read()
     with pytest.raises(ValueError, match="theme"):
         r.render(tmp_path / "x", theme="sepia")
+    with pytest.raises(ValueError, match="figsize"):
+        r.render(tmp_path / "x", figsize="3.5x2")
+    with pytest.raises(ValueError, match="formats"):
+        r.render(tmp_path / "x", formats=("gif",))
     # save() guards a folder that holds a run, as the CLI does.
     with pytest.raises(FileExistsError):
         r.save(tmp_path / "run")

@@ -118,6 +118,22 @@ void write_atomically(const std::string& path, const std::string& bytes) {
 
 }  // namespace
 
+std::vector<StripRun> strip_runs(const FigureStrip& k) {
+  // Consecutive segments of one colour become one polyline: segment i (ending at point i)
+  // has colors[i]; a break at i starts a new run there.
+  std::vector<StripRun> runs;
+  std::size_t b = 0;
+  for (std::size_t i = 1; i < k.points.size(); ++i) {
+    while (b < k.breaks.size() && k.breaks[b] < i) ++b;
+    if (b < k.breaks.size() && k.breaks[b] == i) continue;  // no segment leads to a break
+    if (!runs.empty() && runs.back().last == i - 1 && runs.back().color == k.colors[i])
+      runs.back().last = i;
+    else
+      runs.push_back({i - 1, i, k.colors[i]});
+  }
+  return runs;
+}
+
 std::string svg_text(const Figure& f) {
   std::string s = fmt::format(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -130,20 +146,38 @@ std::string svg_text(const Figure& f) {
       "</clipPath></defs>\n",
       num(c.x0), num(c.y0), num(c.width()), num(c.height()));
   s += fmt::format("<rect width=\"100%\" height=\"100%\"{}/>\n", paint("fill", f.background));
-  for (const auto& p : f.paths) {
-    std::string d;
-    for (std::size_t i = 0; i < p.points.size(); ++i)
-      d += fmt::format("{}{} {}", i ? " L" : "M", num(p.points[i].x), num(p.points[i].y));
-    if (p.closed) d += " Z";
-    s += fmt::format("<path d=\"{}\"{}{} stroke-width=\"{}\"{} stroke-linejoin=\"round\"{}/>\n", d,
-                     paint("fill", p.fill), paint("stroke", p.stroke), num(p.width),
-                     dash_attr(p.dash), p.clip ? " clip-path=\"url(#plot)\"" : "");
+  for (int layer = 0; layer < 2; ++layer) {
+    for (const auto& p : f.paths) {
+      if (p.layer != layer) continue;
+      std::string d;
+      for (std::size_t i = 0; i < p.points.size(); ++i)
+        d += fmt::format("{}{} {}", i ? " L" : "M", num(p.points[i].x), num(p.points[i].y));
+      if (p.closed) d += " Z";
+      s += fmt::format("<path d=\"{}\"{}{} stroke-width=\"{}\"{} stroke-linejoin=\"round\"{}/>\n",
+                       d, paint("fill", p.fill), paint("stroke", p.stroke), num(p.width),
+                       dash_attr(p.dash), p.clip ? " clip-path=\"url(#plot)\"" : "");
+    }
+    if (layer == 0)
+      for (const auto& k : f.strips)
+        for (const auto& run : strip_runs(k)) {
+          std::string d;
+          for (std::size_t i = run.first; i <= run.last; ++i)
+            d += fmt::format("{}{} {}", i == run.first ? "M" : " L", num(k.points[i].x),
+                             num(k.points[i].y));
+          s += fmt::format(
+              "<path d=\"{}\" fill=\"none\"{} stroke-width=\"{}\" stroke-linejoin=\"round\" "
+              "stroke-linecap=\"round\"{}/>\n",
+              d, paint("stroke", run.color), num(k.width),
+              k.clip ? " clip-path=\"url(#plot)\"" : "");
+        }
+    for (const auto& k : f.circles) {
+      if (k.layer != layer) continue;
+      s += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"{}\"{}{} stroke-width=\"{}\"{}{}/>\n",
+                       num(k.c.x), num(k.c.y), num(k.r), paint("fill", k.fill),
+                       paint("stroke", k.stroke), num(k.width), dash_attr(k.dash),
+                       k.clip ? " clip-path=\"url(#plot)\"" : "");
+    }
   }
-  for (const auto& k : f.circles)
-    s += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"{}\"{}{} stroke-width=\"{}\"{}{}/>\n",
-                     num(k.c.x), num(k.c.y), num(k.r), paint("fill", k.fill),
-                     paint("stroke", k.stroke), num(k.width), dash_attr(k.dash),
-                     k.clip ? " clip-path=\"url(#plot)\"" : "");
   for (const auto& t : f.texts) {
     const char* anchor = t.align == Align::Left     ? "start"
                          : t.align == Align::Center ? "middle"
@@ -211,22 +245,37 @@ void write_pdf(const std::string& path, const Figure& f) {
   cairo_t* cr = cairo_create(surface);
   source(cr, f.background);
   cairo_paint(cr);
-  for (const auto& p : f.paths) {
-    if (p.points.empty()) continue;
-    begin_clip(cr, f, p.clip);
-    cairo_move_to(cr, p.points[0].x, p.points[0].y);
-    for (std::size_t i = 1; i < p.points.size(); ++i)
-      cairo_line_to(cr, p.points[i].x, p.points[i].y);
-    if (p.closed) cairo_close_path(cr);
-    fill_and_stroke(cr, p.fill, p.stroke, p.width, p.dash);
-    cairo_restore(cr);
-  }
-  for (const auto& k : f.circles) {
-    begin_clip(cr, f, k.clip);
-    cairo_new_sub_path(cr);
-    cairo_arc(cr, k.c.x, k.c.y, k.r, 0, 2 * std::numbers::pi);
-    fill_and_stroke(cr, k.fill, k.stroke, k.width, k.dash);
-    cairo_restore(cr);
+  for (int layer = 0; layer < 2; ++layer) {
+    for (const auto& p : f.paths) {
+      if (p.points.empty() || p.layer != layer) continue;
+      begin_clip(cr, f, p.clip);
+      cairo_move_to(cr, p.points[0].x, p.points[0].y);
+      for (std::size_t i = 1; i < p.points.size(); ++i)
+        cairo_line_to(cr, p.points[i].x, p.points[i].y);
+      if (p.closed) cairo_close_path(cr);
+      fill_and_stroke(cr, p.fill, p.stroke, p.width, p.dash);
+      cairo_restore(cr);
+    }
+    if (layer == 0)
+      for (const auto& k : f.strips) {
+        begin_clip(cr, f, k.clip);
+        cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+        for (const auto& run : strip_runs(k)) {
+          cairo_move_to(cr, k.points[run.first].x, k.points[run.first].y);
+          for (std::size_t i = run.first + 1; i <= run.last; ++i)
+            cairo_line_to(cr, k.points[i].x, k.points[i].y);
+          fill_and_stroke(cr, Rgba{0, 0, 0, 0}, run.color, k.width, {});
+        }
+        cairo_restore(cr);
+      }
+    for (const auto& k : f.circles) {
+      if (k.layer != layer) continue;
+      begin_clip(cr, f, k.clip);
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, k.c.x, k.c.y, k.r, 0, 2 * std::numbers::pi);
+      fill_and_stroke(cr, k.fill, k.stroke, k.width, k.dash);
+      cairo_restore(cr);
+    }
   }
   for (const auto& t : f.texts) {
     cairo_save(cr);

@@ -57,6 +57,8 @@ class Plugin final : public RenderPlugin {
     const auto t0 = std::chrono::steady_clock::now();
     RenderOptions ro;
     ro.antialias = antialias;
+    // 1600 x 1200 px: a 5.33 x 4 inch figure at 300 dpi, the size the bench has always drawn.
+    ro.figure.width_pt = 1600 * 72.0 / 300, ro.figure.height_pt = 1200 * 72.0 / 300;
     Renderer renderer{ro};
     out.context_s = seconds_since(t0);
     out.render_s = out.png_s = 1e300;

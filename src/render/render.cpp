@@ -25,19 +25,24 @@ struct Palette {
 };
 
 Palette palette(Theme t) {
+  // A colour means one thing: blue the Lévy (mode A) path, vermillion the mode B path,
+  // bluish green a collected reward, grey a remaining one; markers (start, end, the
+  // detection circle) in the text colour; clusters in cluster_color's, which none of
+  // these use (Okabe and Ito's colour-blind-safe set throughout).
   if (t == Theme::Dark)
     return {{17, 19, 24},    {26, 29, 36},    {52, 57, 68},   {120, 126, 138}, {230, 230, 230},
-            {150, 155, 165}, {78, 161, 255},  {255, 92, 92},  {138, 143, 152}, {95, 211, 95},
-            {0, 200, 190},   {255, 255, 255}, {235, 235, 235}};
+            {150, 155, 165}, {86, 180, 233},  {255, 128, 64}, {138, 143, 152}, {0, 200, 150},
+            {235, 235, 235}, {255, 255, 255}, {235, 235, 235}};
   return {{255, 255, 255}, {247, 247, 247}, {222, 222, 222}, {90, 90, 90},    {30, 30, 30},
-          {110, 110, 110}, {31, 119, 180},  {214, 39, 40},   {150, 150, 150}, {44, 160, 44},
-          {0, 128, 128},   {0, 0, 0},       {40, 40, 40}};
+          {110, 110, 110}, {0, 114, 178},   {213, 94, 0},    {160, 160, 160}, {0, 158, 115},
+          {30, 30, 30},    {0, 0, 0},       {40, 40, 40}};
 }
 
-// Colours for cluster outlines and arrival markers (tab10 without red and blue).
+// Cluster outlines and arrivals: orange, reddish purple, yellow (Okabe-Ito), then brown,
+// pink and grey; none is a path's, a reward's or a marker's colour.
 Rgba cluster_color(std::size_t k) {
-  static const Rgba c[] = {{255, 127, 14}, {148, 103, 189}, {140, 86, 75},  {227, 119, 194},
-                           {188, 189, 34}, {23, 190, 207},  {127, 127, 127}};
+  static const Rgba c[] = {{230, 159, 0}, {204, 121, 167}, {240, 228, 66},
+                           {140, 86, 75}, {227, 119, 194}, {127, 127, 127}};
   return c[k % std::size(c)];
 }
 
@@ -237,8 +242,8 @@ std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, Color
     items.push_back({LegendItem::Line, pal.forage, "Lévy foraging (A)"});
     items.push_back({LegendItem::Line, pal.collect, "local collection (B)"});
   }
-  items.push_back({LegendItem::Dot, pal.remaining, "reward, remaining"});
-  items.push_back({LegendItem::Dot, pal.collected, "reward, collected"});
+  items.push_back({LegendItem::Dot, pal.remaining, "reward left"});
+  items.push_back({LegendItem::Dot, pal.collected, "reward collected"});
   for (std::size_t k = 0; k < r.world.rewards.clusters.size() && k < 6; ++k)
     items.push_back({LegendItem::Ring, cluster_color(k), fmt::format("cluster {}", k)});
   items.push_back({LegendItem::Dot, pal.start, "start"});
@@ -253,192 +258,8 @@ bool collected_by_end(const RunData& r, std::size_t i) {
 
 }  // namespace
 
-TopLayout top_layout(const World& w, int W, int H) {
-  // Title band, legend panel on the right, axis margins.
-  const double s = W / 1600.0;
-  const double top = 96 * s, bottom = 90 * s, left = 100 * s, right = 300 * s;
-  const auto& a = w.arena;
-  const double span_x = a.max.x() - a.min.x(), span_y = a.max.y() - a.min.y();
-  TopLayout L;
-  L.scale = std::min((W - left - right) / span_x, (H - top - bottom) / span_y);
-  L.px0 = left + ((W - left - right) - span_x * L.scale) / 2;
-  L.py0 = top + ((H - top - bottom) - span_y * L.scale) / 2;
-  L.min = a.min;
-  L.max = a.max;
-  return L;
-}
-
 Image Renderer::top_view(const RunData& r) {
-  const int W = opt_.width, H = opt_.height;
-  const Palette pal = palette(opt_.theme);
-  const auto& a = r.world.arena;
-  const double s = W / 1600.0;  // layout scale against the default size
-  const double top = 96 * s, left = 100 * s, right = 300 * s;
-  const double span_x = a.max.x() - a.min.x();
-  const TopLayout L = top_layout(r.world, W, H);
-  const double scale = L.scale;
-  auto X = [&](double x) { return L.x(x); };
-  auto Y = [&](double y) { return L.y(y); };
-
-  gl_->begin(W, H, opt_.antialias ? 4 : 1);
-  pixel_projection(W, H);
-  clear(pal.background);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-
-  Batch tris, lines;
-  // Arena and grid.
-  const double x0 = X(a.min.x()), x1 = X(a.max.x()), y0 = Y(a.max.y()), y1 = Y(a.min.y());
-  tris.add(x0, y0, 0, pal.arena), tris.add(x1, y0, 0, pal.arena), tris.add(x1, y1, 0, pal.arena);
-  tris.add(x0, y0, 0, pal.arena), tris.add(x1, y1, 0, pal.arena), tris.add(x0, y1, 0, pal.arena);
-  tris.draw(GL_TRIANGLES);
-  tris.clear();
-  const auto xt = nice_ticks(a.min.x(), a.max.x(), 8), yt = nice_ticks(a.min.y(), a.max.y(), 8);
-  for (double v : xt) lines.line(X(v), y0, X(v), y1 + 8 * s, pal.grid);
-  for (double v : yt) lines.line(x0 - 8 * s, Y(v), x1, Y(v), pal.grid);
-  glLineWidth(static_cast<float>(1.0 * s));
-  lines.draw(GL_LINES);
-  lines.clear();
-  lines.line(x0, y0, x1, y0, pal.frame), lines.line(x1, y0, x1, y1, pal.frame);
-  lines.line(x1, y1, x0, y1, pal.frame), lines.line(x0, y1, x0, y0, pal.frame);
-  for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k) {
-    const auto& c = r.world.rewards.clusters[k];
-    circle(lines, X(c.center.x()), Y(c.center.y()), c.radius * scale, cluster_color(k));
-  }
-  glLineWidth(static_cast<float>(1.5 * s));
-  lines.draw(GL_LINES);
-  lines.clear();
-
-  // Rewards: remaining under collected, both under the path.
-  const double dot = std::clamp(scale * 0.25, 1.2, 3.0) * s;
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t i = 0; i < r.rewards.size(); ++i) {
-      const bool got = collected_by_end(r, i);
-      if (got != (pass == 1)) continue;
-      disc(tris, X(r.rewards[i].position.x()), Y(r.rewards[i].position.y()), dot,
-           got ? pal.collected : pal.remaining);
-    }
-  tris.draw(GL_TRIANGLES);
-  tris.clear();
-
-  // The path, decimated in screen space: vertices closer than a pixel to the last one
-  // drawn are skipped. Besides saving time this matters for densely logged paths (the
-  // quadrotor's 50 Hz rows): GL's diamond-exit rule leaves gaps between sub-pixel
-  // segments, and the line would come out dotted.
-  const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
-  // One line strip per stretch between periodic wraps, flat-shaded so that each segment
-  // takes the colour of the vertex it reaches (the mode it was flown in): half the
-  // vertices of independent lines, which matters for million-point paths.
-  Batch path;
-  path.xyz.reserve(3 * r.trajectory.size());
-  path.rgba.reserve(4 * r.trajectory.size());
-  std::vector<GLint> first;
-  std::vector<GLsizei> count;
-  const TrajectoryPoint* last = nullptr;
-  double lx = 0, ly = 0;
-  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
-    const auto& v = r.trajectory[i];
-    const double x = X(v.p.x()), y = Y(v.p.y());
-    const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end);
-    if (!last || is_wrap(*last, v)) {
-      first.push_back(static_cast<GLint>(path.xyz.size() / 3));
-      count.push_back(0);
-    } else {
-      const double dx = x - lx, dy = y - ly;
-      const bool keep = i + 1 == r.trajectory.size() || r.trajectory[i + 1].mode != v.mode ||
-                        last->mode != v.mode || is_wrap(v, r.trajectory[i + 1]);
-      if (dx * dx + dy * dy < 1.0 && !keep) continue;
-    }
-    path.add(x, y, 0, c);
-    ++count.back();
-    last = &v;
-    lx = x, ly = y;
-  }
-  // The path is opaque: without blending llvmpipe writes samples without reading them.
-  glDisable(GL_BLEND);
-  glShadeModel(GL_FLAT);
-  glLineWidth(static_cast<float>(1.0 * s));
-  path.draw_strips(first, count);
-  glShadeModel(GL_SMOOTH);
-  glEnable(GL_BLEND);
-
-  // Markers: start, end, detection radius at the end, scale bar.
-  if (!r.trajectory.empty()) {
-    const auto& e = r.trajectory.back().p;
-    circle(lines, X(e.x()), Y(e.y()), r.world.search.detection_radius * scale, pal.detection, true);
-  }
-  // Scale bar: the largest 1, 2 or 5 times a power of ten within a fifth of the width.
-  double bar_m = std::pow(10.0, std::floor(std::log10(span_x / 5)));
-  for (double f : {5.0, 2.0})
-    if (bar_m * f <= span_x / 5) {
-      bar_m *= f;
-      break;
-    }
-  const double bx = x0 + 24 * s, by = y1 - 28 * s;
-  for (int k = 0; k < 3; ++k)
-    lines.line(bx, by - 1 + k * 0.7, bx + bar_m * scale, by - 1 + k * 0.7, pal.text);
-  lines.line(bx, by - 7 * s, bx, by + 7 * s, pal.text);
-  lines.line(bx + bar_m * scale, by - 7 * s, bx + bar_m * scale, by + 7 * s, pal.text);
-  glLineWidth(static_cast<float>(2.0 * s));
-  lines.draw(GL_LINES);
-  lines.clear();
-  disc(tris, X(r.world.start.x()), Y(r.world.start.y()), 9 * s, pal.start);
-  if (!r.trajectory.empty()) {
-    const auto& e = r.trajectory.back().p;
-    const double h = 7 * s;
-    tris.add(X(e.x()) - h, Y(e.y()) - h, 0, pal.end),
-        tris.add(X(e.x()) + h, Y(e.y()) - h, 0, pal.end);
-    tris.add(X(e.x()) + h, Y(e.y()) + h, 0, pal.end),
-        tris.add(X(e.x()) - h, Y(e.y()) - h, 0, pal.end);
-    tris.add(X(e.x()) + h, Y(e.y()) + h, 0, pal.end),
-        tris.add(X(e.x()) - h, Y(e.y()) + h, 0, pal.end);
-  }
-  tris.draw(GL_TRIANGLES);
-  tris.clear();
-
-  const auto items = legend_items(r, pal, opt_.color_by);
-  const double lgx = W - right + 30 * s, lgy = top + 40 * s;
-  draw_legend_geometry(items, lgx, lgy, lines, tris, s);
-  glLineWidth(1.0f);
-  lines.draw(GL_LINES);
-  tris.draw(GL_TRIANGLES);
-  if (opt_.color_by == ColorBy::Time) {
-    // Colour bar for time.
-    Batch bar;
-    const double cx = lgx, cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s,
-                 cw = 24 * s, ch = 220 * s;
-    for (int k = 0; k < 64; ++k) {
-      const Rgba c = viridis(1.0 - k / 63.0);
-      const double ya = cy + ch * k / 64, yb = cy + ch * (k + 1) / 64;
-      bar.add(cx, ya, 0, c), bar.add(cx + cw, ya, 0, c), bar.add(cx + cw, yb, 0, c);
-      bar.add(cx, ya, 0, c), bar.add(cx + cw, yb, 0, c), bar.add(cx, yb, 0, c);
-    }
-    bar.draw(GL_TRIANGLES);
-  }
-  Image img;
-  img.width = W, img.height = H;
-  img.rgba = gl_->end();
-
-  // Text.
-  const int fs = static_cast<int>(std::lround(20 * s));
-  font_->draw(img, left, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
-  font_->draw(img, left, 78 * s, subtitle_of(r), fs, pal.muted);
-  for (double v : xt)
-    font_->draw(img, X(v), y1 + 32 * s, tick_label(v), fs, pal.text, Align::Center);
-  for (double v : yt)
-    font_->draw(img, x0 - 14 * s, Y(v) + 7 * s, tick_label(v), fs, pal.text, Align::Right);
-  font_->draw(img, (x0 + x1) / 2, y1 + 66 * s, "x (m)", fs, pal.text, Align::Center);
-  font_->draw(img, x0 - 66 * s, (y0 + y1) / 2, "y (m)", fs, pal.text, Align::Center, true);
-  font_->draw(img, bx + bar_m * scale / 2, by - 14 * s, fmt::format("{:g} m", bar_m), fs, pal.text,
-              Align::Center);
-  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
-  if (opt_.color_by == ColorBy::Time) {
-    const double cy = lgy + 34.0 * s * static_cast<double>(items.size()) + 30 * s;
-    font_->draw(img, lgx, cy - 10 * s, "time (s)", fs, pal.text);
-    font_->draw(img, lgx + 34 * s, cy + 8 * s, fmt::format("{:.0f}", t_end), fs, pal.text);
-    font_->draw(img, lgx + 34 * s, cy + 226 * s, "0", fs, pal.text);
-  }
-  return img;
+  return rasterize(top_figure(r, run_figure()), opt_.figure.dpi);
 }
 
 namespace {
@@ -993,6 +814,334 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
 
 }  // namespace
 
+Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
+  const Palette pal = palette(fo.theme);
+  Font& font = *font_;
+  const auto& a = r.world.arena;
+  const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
+  const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  const bool by_time = opt_.color_by == ColorBy::Time;
+  // Drift runs show what carried the searcher: the quadrotor's mean wind, or the idealized
+  // searcher's drift velocity (search.drift).
+  const bool flown = r.world.agent.type == AgentType::Quadrotor;
+  const Vec3 wind = flown ? r.world.wind.mean : r.world.search.drift_velocity;
+  const double wind_speed = std::hypot(wind.x(), wind.y());
+  const char* carrier = flown ? "wind" : "drift";
+
+  // The legend: exactly what is drawn, each item as it is drawn.
+  struct Item {
+    enum Kind { Line, Dot, Ring, Square, Arrow, Scale } kind;
+    Rgba color;
+    std::string label;
+    std::vector<double> dash;
+  };
+  std::vector<Item> items;
+  if (!by_time) {
+    items.push_back({Item::Line, pal.forage, "Lévy flight (mode A)", {}});
+    items.push_back({Item::Line, pal.collect, "collection (mode B)", {}});
+  }
+  bool any_remaining = false, any_collected = false;
+  for (std::size_t i = 0; i < r.rewards.size(); ++i)
+    (collected_by_end(r, i) ? any_collected : any_remaining) = true;
+  if (any_remaining) items.push_back({Item::Dot, pal.remaining, "reward left", {}});
+  if (any_collected) items.push_back({Item::Dot, pal.collected, "reward collected", {}});
+  for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k)
+    items.push_back({Item::Ring, cluster_color(k), fmt::format("cluster {}", k), {}});
+  items.push_back({Item::Dot, pal.start, "start", {}});
+  if (!r.trajectory.empty()) {
+    items.push_back({Item::Square, pal.end, "end", {}});
+    items.push_back({Item::Ring, pal.detection, "detection radius (end)", {2, 1.5}});
+  }
+  if (wind_speed > 0)
+    items.push_back(
+        {Item::Arrow, pal.text, fmt::format("mean {} {:.3g} m/s", carrier, wind_speed), {}});
+  const double swatch = 1.8 * tp, row_h = 1.45 * tp;
+  double legend_w = 0;
+  for (const auto& it : items)
+    legend_w = std::max(legend_w, swatch + 0.5 * tp + text_width_pt(font, it.label, tp));
+  const double bar_w = by_time ? 0.9 * tp : 0;
+
+  Figure f;
+  f.width = fo.width_pt, f.height = fo.height_pt;
+  f.background = pal.background;
+  std::string title = title_of(r), sub = subtitle_of(r);
+  if (wind_speed > 0)
+    sub +=
+        fmt::format("  ·  {} {:.3g} m/s towards {:.0f}°", carrier, wind_speed,
+                    std::fmod(std::atan2(wind.y(), wind.x()) * 180 / std::numbers::pi + 360, 360));
+  double title_pt = fo.title_pt, sub_pt = tp;
+  while (fo.title && title_pt > 5 && text_width_pt(font, title, title_pt) > fo.width_pt - tp)
+    title_pt -= 0.5;
+  // The caption line: smaller to fit, down to 6 pt; then in two lines, broken at the
+  // separator nearest its middle.
+  std::vector<std::string> subs{sub};
+  while (fo.title && sub_pt > 6 && text_width_pt(font, sub, sub_pt) > fo.width_pt - tp)
+    sub_pt -= 0.5;
+  if (fo.title && text_width_pt(font, sub, sub_pt) > fo.width_pt - tp) {
+    const std::string sep = "  ·  ";
+    std::size_t best = std::string::npos;
+    for (std::size_t p = sub.find(sep); p != std::string::npos; p = sub.find(sep, p + 1))
+      if (best == std::string::npos || std::abs(static_cast<double>(p) - sub.size() / 2.0) <
+                                           std::abs(static_cast<double>(best) - sub.size() / 2.0))
+        best = p;
+    if (best != std::string::npos) subs = {sub.substr(0, best), sub.substr(best + sep.size())};
+    sub_pt = tp;
+    for (const auto& line : subs)
+      while (sub_pt > 4.5 && text_width_pt(font, line, sub_pt) > fo.width_pt - tp) sub_pt -= 0.5;
+  }
+  const double head =
+      fo.title ? 1.5 * title_pt + 1.5 * sub_pt * static_cast<double>(subs.size()) + 0.6 * tp
+               : 0.6 * tp;
+  // The arena at equal metres per point on both axes, left of the legend column.
+  const auto yt0 = nice_ticks(a.min.y(), a.max.y(), 8);
+  double ytw = 0;
+  for (double v : yt0) ytw = std::max(ytw, text_width_pt(font, tick_label(v), tp));
+  const double L = 1.9 * lp + ytw + gap + 3;
+  const double B = 3 + gap + 1.2 * tp + 0.5 * lp + 1.2 * lp;
+  const double span_x = a.max.x() - a.min.x(), span_y = a.max.y() - a.min.y();
+  // The legend as a column beside the arena, or as a grid of columns under it, whichever
+  // leaves the larger arena (the time colour bar needs the column).
+  const std::size_t n_items = items.size() + 1;  // and the scale bar
+  // Under the arena the entries flow left to right at their own widths, wrapping at the
+  // figure's width (the scale bar's entry counted at most 0.6 legend widths).
+  std::vector<double> widths;
+  for (const auto& it : items)
+    widths.push_back(swatch + 0.5 * tp + text_width_pt(font, it.label, tp) + 1.0 * tp);
+  widths.push_back(std::max(swatch, 0.6 * legend_w) + 0.5 * tp + text_width_pt(font, "5000 m", tp) +
+                   1.0 * tp);
+  std::vector<Pt> flow;  // each entry's (x offset, row), under the arena
+  auto flow_rows = [&]() {
+    flow.clear();
+    double x = 0;
+    int row = 0;
+    for (double w : widths) {
+      if (x > 0 && L + x + w > fo.width_pt - 0.3 * tp) x = 0, ++row;
+      flow.push_back({x, static_cast<double>(row)});
+      x += w;
+    }
+    return row + 1;
+  };
+  auto arena_scale = [&](bool below, int*) {
+    double R = legend_w + 1.2 * tp + (by_time ? bar_w + 4 * tp : 0), BB = B;
+    if (below) {
+      const double rows = flow_rows();
+      R = 0.8 * tp, BB = B + rows * row_h + 0.4 * tp;
+    } else if (static_cast<double>(n_items) * row_h + (by_time ? 8 * row_h : 0) >
+               fo.height_pt - head - B) {
+      return 0.0;  // the column does not fit the height
+    }
+    const double aw = fo.width_pt - L - R, ah = fo.height_pt - head - BB;
+    if (aw < 40 || ah < 40) return 0.0;  // pt: a smaller arena says nothing
+    return std::min(aw / span_x, ah / span_y);
+  };
+  const double s_col = arena_scale(false, nullptr);
+  const double s_below = by_time ? 0.0 : arena_scale(true, nullptr);
+  const bool below = s_below > s_col;
+  const double scale = std::max(s_col, s_below);  // pt per m
+  if (!(scale > 0))
+    throw RenderError(
+        fmt::format("a {:.0f} x {:.0f} pt figure is too small for the top view and its legend (try "
+                    "--figsize 3.5x3.5in, or --no-title, or a smaller --tick-pt)",
+                    fo.width_pt, fo.height_pt));
+  const double px0 = L, py0 = head;
+  auto X = [&](double x) { return px0 + (x - a.min.x()) * scale; };
+  auto Y = [&](double y) { return py0 + (a.max.y() - y) * scale; };
+  const Box P{X(a.min.x()), Y(a.max.y()), X(a.max.x()), Y(a.min.y())};
+  f.clip_box = P;
+  // Arena, grid and ticks (outside), frame.
+  FigurePath arena;
+  arena.points = {{P.x0, P.y0}, {P.x1, P.y0}, {P.x1, P.y1}, {P.x0, P.y1}};
+  arena.closed = true, arena.fill = pal.arena;
+  f.paths.push_back(arena);
+  f.data_boxes.push_back(P);  // nothing written inside the arena
+  const auto xt = fitting_ticks(font, a.min.x(), a.max.x(), P.width(), tp, true);
+  const auto yt = fitting_ticks(font, a.min.y(), a.max.y(), P.height(), tp, false);
+  for (double v : xt) {
+    f.line({X(v), P.y0}, {X(v), P.y1}, pal.grid, 0.4, {}, true);
+    f.line({X(v), P.y1}, {X(v), P.y1 + 3}, pal.frame, 0.8);
+    f.text({X(v), P.y1 + 3 + gap + 0.76 * tp}, tick_label(v), tp, pal.text, Align::Center, false,
+           "tick");
+  }
+  for (double v : yt) {
+    f.line({P.x0, Y(v)}, {P.x1, Y(v)}, pal.grid, 0.4, {}, true);
+    f.line({P.x0 - 3, Y(v)}, {P.x0, Y(v)}, pal.frame, 0.8);
+    f.text({P.x0 - 3 - gap, Y(v) + 0.28 * tp}, tick_label(v), tp, pal.text, Align::Right, false,
+           "tick");
+  }
+  const double xlabel_y = P.y1 + 3 + gap + 1.2 * tp + 1.0 * lp;
+  f.text({(P.x0 + P.x1) / 2, xlabel_y}, "x (m)", lp, pal.text, Align::Center, false, "label");
+  f.text({1.06 * lp, (P.y0 + P.y1) / 2}, "y (m)", lp, pal.text, Align::Center, true, "label");
+  if (fo.title) {
+    f.text({0.5 * tp, 1.2 * title_pt}, title, title_pt, pal.text, Align::Left, false, "title");
+    for (std::size_t i = 0; i < subs.size(); ++i)
+      f.text({0.5 * tp, 1.5 * title_pt + 1.1 * sub_pt + 1.5 * sub_pt * static_cast<double>(i)},
+             subs[i], sub_pt, pal.muted, Align::Left, false, "title");
+  }
+  // Remaining rewards under the path, collected ones over it (they would hide beneath the
+  // collection path), cluster outlines and markers over both.
+  const double dot = std::clamp(scale * 0.25, 0.35, 1.0);
+  for (std::size_t i = 0; i < r.rewards.size(); ++i)
+    if (!collected_by_end(r, i)) {
+      FigureCircle c;
+      c.c = {X(r.rewards[i].position.x()), Y(r.rewards[i].position.y())};
+      c.r = dot, c.fill = pal.remaining, c.clip = true;
+      f.circles.push_back(c);
+    }
+  // The path, decimated at one device pixel of the figure's dpi (vertices closer than that
+  // to the last one kept are dropped; mode changes and wraps are kept), clipped to the
+  // arena: what the PNG shows at its resolution, and the vector files at 300 dpi's.
+  FigureStrip path;
+  path.width = 0.5, path.clip = true;
+  {
+    const double px = 72.0 / std::max(fo.dpi, 72.0), px2 = px * px;
+    const TrajectoryPoint* last = nullptr;
+    double lx = 0, ly = 0;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      const auto& v = r.trajectory[i];
+      const double x = X(v.p.x()), y = Y(v.p.y());
+      if (last && !is_wrap(*last, v)) {
+        const bool keep = i + 1 == r.trajectory.size() || r.trajectory[i + 1].mode != v.mode ||
+                          last->mode != v.mode || is_wrap(v, r.trajectory[i + 1]);
+        if ((x - lx) * (x - lx) + (y - ly) * (y - ly) < px2 && !keep) continue;
+      } else if (last) {
+        path.breaks.push_back(path.points.size());
+      }
+      path.points.push_back({x, y});
+      path.colors.push_back(trajectory_color(v, pal, opt_.color_by, t_end));
+      last = &v;
+      lx = x, ly = y;
+    }
+  }
+  f.strips.push_back(std::move(path));
+  for (std::size_t i = 0; i < r.rewards.size(); ++i)
+    if (collected_by_end(r, i)) {
+      FigureCircle c;
+      c.c = {X(r.rewards[i].position.x()), Y(r.rewards[i].position.y())};
+      c.r = dot, c.fill = pal.collected, c.clip = true;
+      f.circles.push_back(c);
+    }
+  for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k) {
+    const auto& c = r.world.rewards.clusters[k];
+    FigureCircle ring;
+    ring.c = {X(c.center.x()), Y(c.center.y())};
+    ring.r = c.radius * scale, ring.stroke = cluster_color(k), ring.width = 0.9, ring.clip = true;
+    ring.layer = 1;
+    f.circles.push_back(ring);
+  }
+  {
+    FigureCircle st;
+    st.c = {X(r.world.start.x()), Y(r.world.start.y())};
+    st.r = 2.4, st.fill = pal.start, st.layer = 1, st.clip = true;
+    f.circles.push_back(st);
+  }
+  if (!r.trajectory.empty()) {
+    const auto& e = r.trajectory.back().p;
+    FigureCircle det;
+    det.c = {X(e.x()), Y(e.y())};
+    det.r = r.world.search.detection_radius * scale, det.stroke = pal.detection, det.width = 0.8;
+    det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
+    f.circles.push_back(det);
+    FigurePath sq;
+    const double h = 2.0, ex = X(e.x()), ey = Y(e.y());
+    sq.points = {{ex - h, ey - h}, {ex + h, ey - h}, {ex + h, ey + h}, {ex - h, ey + h}};
+    sq.closed = true, sq.fill = pal.end, sq.layer = 1, sq.clip = true;
+    f.paths.push_back(sq);
+  }
+  // A scale bar as the legend's last entry: 1, 2 or 5 times a power of ten metres, as
+  // long as fits the legend column.
+  double bar_m = 0;
+  {
+    const double room = std::max(swatch, 0.6 * legend_w) / scale;  // m
+    bar_m = std::pow(10.0, std::floor(std::log10(room)));
+    for (double m : {5.0, 2.0})
+      if (bar_m * m <= room) {
+        bar_m *= m;
+        break;
+      }
+    items.push_back({Item::Scale, pal.text, fmt::format("{:g} m", bar_m), {}});
+  }
+  // The legend: a column right of the arena, or a grid under it.
+  double lx = P.x1 + 1.0 * tp;
+  double ly = P.y0 + row_h * 0.8;
+  const double grid_x = L, grid_y = xlabel_y + 0.5 * lp + 0.9 * row_h;
+  std::size_t index = 0;
+  for (const auto& it : items) {
+    if (below) {
+      lx = grid_x + flow[index].x;
+      ly = grid_y + row_h * flow[index].y;
+    }
+    ++index;
+    const double cy = ly - 0.3 * tp, cx = lx + swatch / 2;
+    switch (it.kind) {
+      case Item::Line:
+        f.line({lx, cy}, {lx + swatch, cy}, it.color, 1.2);
+        break;
+      case Item::Dot: {
+        FigureCircle c;
+        c.c = {cx, cy}, c.r = 1.6, c.fill = it.color;
+        f.circles.push_back(c);
+        break;
+      }
+      case Item::Ring: {
+        FigureCircle c;
+        c.c = {cx, cy}, c.r = 0.32 * tp, c.stroke = it.color, c.width = 0.9, c.dash = it.dash;
+        f.circles.push_back(c);
+        break;
+      }
+      case Item::Square: {
+        FigurePath q;
+        q.points = {{cx - 2, cy - 2}, {cx + 2, cy - 2}, {cx + 2, cy + 2}, {cx - 2, cy + 2}};
+        q.closed = true, q.fill = it.color;
+        f.paths.push_back(q);
+        break;
+      }
+      case Item::Arrow: {
+        // Pointing the way the wind blows, seen from above (y up on the page is north).
+        const double ux = wind.x() / wind_speed, uy = -wind.y() / wind_speed, h = swatch / 2;
+        const Pt tip{cx + ux * h, cy + uy * h}, tail{cx - ux * h, cy - uy * h};
+        f.line(tail, tip, it.color, 1.0);
+        FigurePath head;
+        const double hx = -ux * 0.35 * tp, hy = -uy * 0.35 * tp;
+        head.points = {tip,
+                       {tip.x + hx - hy * 0.6, tip.y + hy + hx * 0.6},
+                       {tip.x + hx + hy * 0.6, tip.y + hy - hx * 0.6}};
+        head.closed = true, head.fill = it.color;
+        f.paths.push_back(head);
+        break;
+      }
+      case Item::Scale:  // drawn below, at its own length
+        break;
+    }
+    double text_x = lx + swatch + 0.5 * tp;
+    if (it.kind == Item::Scale) {
+      const double len = bar_m * scale;
+      f.line({lx, cy}, {lx + len, cy}, it.color, 1.2);
+      f.line({lx, cy - 2}, {lx, cy + 2}, it.color, 0.8);
+      f.line({lx + len, cy - 2}, {lx + len, cy + 2}, it.color, 0.8);
+      text_x = lx + std::max(len, swatch) + 0.5 * tp;
+    }
+    f.text({text_x, ly}, it.label, tp, pal.text, Align::Left, false, "legend");
+    ly += row_h;
+  }
+  if (by_time) {
+    // The time colour bar under the legend, labelled.
+    const double cy = ly + 0.5 * tp, ch = std::min(6.0 * row_h, P.y1 - cy - tp);
+    if (ch > 2 * tp) {
+      for (int k = 0; k < 64; ++k) {
+        FigurePath sgm;
+        const double ya = cy + ch * k / 64.0, yb = cy + ch * (k + 1) / 64.0 + 0.3;
+        sgm.points = {{lx, ya}, {lx + bar_w, ya}, {lx + bar_w, yb}, {lx, yb}};
+        sgm.closed = true, sgm.fill = viridis(1.0 - k / 63.0);
+        f.paths.push_back(sgm);
+      }
+      f.text({lx + bar_w + 0.4 * tp, cy + 0.7 * tp}, fmt::format("{:.0f} s", t_end), tp, pal.text,
+             Align::Left, false, "legend");
+      f.text({lx + bar_w + 0.4 * tp, cy + ch}, "0 s", tp, pal.text, Align::Left, false, "legend");
+    }
+  }
+  return f;
+}
+
 Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
   const Palette pal = palette(fo.theme);
   Font& font = *font_;
@@ -1062,7 +1211,7 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
         {std::isnan(tc)
              ? fmt::format("cluster {}: detected {:.0f} s, none collected", c, td)
              : fmt::format("cluster {}: first collected {:.0f} s (detected {:.0f} s)", c, tc, td),
-         series_color(c),
+         cluster_color(c),
          {3, 2}});
   }
   const double swatch = 1.6 * tp, row_h = 1.35 * tp;
@@ -1146,9 +1295,9 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
       for (std::size_t c = 0; c < r.clusters.size(); ++c) {
         const double tc = r.clusters[c].first_collection_time,
                      td = r.clusters[c].first_detection_time;
-        if (!std::isnan(tc)) f.line({X(tc), P.y0}, {X(tc), P.y1}, series_color(c), 0.9, {3, 2});
+        if (!std::isnan(tc)) f.line({X(tc), P.y0}, {X(tc), P.y1}, cluster_color(c), 0.9, {3, 2});
         if (!std::isnan(td) && td != tc)
-          f.line({X(td), P.y0}, {X(td), P.y1}, series_color(c), 0.9, {1, 1.5});
+          f.line({X(td), P.y0}, {X(td), P.y1}, cluster_color(c), 0.9, {1, 1.5});
         for (double t : {tc, td})
           if (!std::isnan(t)) f.data_boxes.push_back(segment_box({X(t), P.y0}, {X(t), P.y1}, 0.5));
       }
@@ -1220,7 +1369,7 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
 }
 
 Image Renderer::charts(const RunData& r) {
-  return rasterize(run_charts_figure(r, opt_.figure), opt_.figure.dpi);
+  return rasterize(run_charts_figure(r, run_figure()), opt_.figure.dpi);
 }
 
 Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::string& metric,
@@ -1477,26 +1626,62 @@ Image Renderer::rasterize(const Figure& f, double dpi) {
       }
     }
   };
-  for (const auto& p : f.paths) {
-    if (p.points.size() < 2) continue;
-    use_clip(p.clip);
-    if (p.fill.a && p.points.size() >= 3)  // convex polygons (cells, boxes): a fan
-      for (std::size_t i = 1; i + 1 < p.points.size(); ++i) {
-        tris.add(p.points[0].x * k, p.points[0].y * k, 0, p.fill);
-        tris.add(p.points[i].x * k, p.points[i].y * k, 0, p.fill);
-        tris.add(p.points[i + 1].x * k, p.points[i + 1].y * k, 0, p.fill);
+  for (int layer = 0; layer < 2; ++layer) {
+    for (const auto& p : f.paths) {
+      if (p.points.size() < 2 || p.layer != layer) continue;
+      use_clip(p.clip);
+      if (p.fill.a && p.points.size() >= 3)  // convex polygons (cells, boxes): a fan
+        for (std::size_t i = 1; i + 1 < p.points.size(); ++i) {
+          tris.add(p.points[0].x * k, p.points[0].y * k, 0, p.fill);
+          tris.add(p.points[i].x * k, p.points[i].y * k, 0, p.fill);
+          tris.add(p.points[i + 1].x * k, p.points[i + 1].y * k, 0, p.fill);
+        }
+      if (p.stroke.a) stroke(p.points, p.closed, p.width, p.stroke, p.dash);
+    }
+    if (layer == 0 && !f.strips.empty()) {
+      // Paths of up to millions of vertices: one GL line strip per run between breaks,
+      // flat-shaded so each segment takes its own colour (the vertex it reaches). Opaque:
+      // llvmpipe then writes samples without reading them.
+      for (const auto& st : f.strips) {
+        use_clip(st.clip);
+        tris.draw(GL_TRIANGLES);
+        tris.clear();
+        Batch path;
+        path.xyz.reserve(3 * st.points.size());
+        path.rgba.reserve(4 * st.points.size());
+        std::vector<GLint> first;
+        std::vector<GLsizei> count;
+        std::size_t b = 0;
+        for (std::size_t i = 0; i < st.points.size(); ++i) {
+          const bool brk = b < st.breaks.size() && st.breaks[b] == i;
+          if (brk) ++b;
+          if (i == 0 || brk) {
+            first.push_back(static_cast<GLint>(path.xyz.size() / 3));
+            count.push_back(0);
+          }
+          path.add(st.points[i].x * k, st.points[i].y * k, 0, st.colors[i]);
+          ++count.back();
+        }
+        glDisable(GL_BLEND);
+        glShadeModel(GL_FLAT);
+        glLineWidth(static_cast<float>(std::max(1.0, st.width * k)));
+        path.draw_strips(first, count);
+        glShadeModel(GL_SMOOTH);
+        glEnable(GL_BLEND);
       }
-    if (p.stroke.a) stroke(p.points, p.closed, p.width, p.stroke, p.dash);
-  }
-  for (const auto& c : f.circles) {
-    use_clip(c.clip);
-    if (c.fill.a) disc(tris, c.c.x * k, c.c.y * k, c.r * k, c.fill);
-    if (c.stroke.a) {
-      std::vector<Pt> ring;
-      for (int i = 0; i < 48; ++i)
-        ring.push_back({c.c.x + c.r * std::cos(2 * std::numbers::pi * i / 48),
-                        c.c.y + c.r * std::sin(2 * std::numbers::pi * i / 48)});
-      stroke(ring, true, c.width, c.stroke, c.dash);
+    }
+    for (const auto& c : f.circles) {
+      if (c.layer != layer) continue;
+      use_clip(c.clip);
+      if (c.fill.a) disc(tris, c.c.x * k, c.c.y * k, c.r * k, c.fill);
+      if (c.stroke.a) {
+        std::vector<Pt> ring;
+        const int n = std::clamp(static_cast<int>(c.r * k * 0.8), 48, 720);
+        for (int i = 0; i < n; ++i)
+          ring.push_back({c.c.x + c.r * std::cos(2 * std::numbers::pi * i / n),
+                          c.c.y + c.r * std::sin(2 * std::numbers::pi * i / n)});
+        stroke(ring, true, c.width, c.stroke, c.dash);
+      }
     }
   }
   use_clip(false);
@@ -1561,9 +1746,12 @@ std::vector<std::string> Renderer::render_all(const RunData& r, const std::strin
     write_png(p, img);
     out.push_back(p);
   };
-  save("top.png", top_view(r));
+  for (auto& p : write_figure(*this, top_figure(r, run_figure()),
+                              (std::filesystem::path(out_dir) / "top").string(), opt_.formats,
+                              opt_.figure.dpi))
+    out.push_back(std::move(p));
   if (r.world.dimensions == 3 || opt_.view3d_for_2d) save("view3d.png", perspective_view(r));
-  for (auto& p : write_figure(*this, run_charts_figure(r, opt_.figure),
+  for (auto& p : write_figure(*this, run_charts_figure(r, run_figure()),
                               (std::filesystem::path(out_dir) / "charts").string(), opt_.formats,
                               opt_.figure.dpi))
     out.push_back(std::move(p));

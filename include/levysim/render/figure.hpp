@@ -38,6 +38,18 @@ struct FigurePath {
   double width = 1;          ///< pt
   std::vector<double> dash;  ///< on, off lengths in pt; empty: solid
   bool clip = false;         ///< clipped to Figure::clip_box (data drawn inside the axes)
+  int layer = 0;             ///< 0, or 1: drawn after every layer-0 item (markers on top)
+};
+
+/// A polyline whose segments each have a colour (segment i runs from points[i - 1] to
+/// points[i] in colors[i]): a searcher's path, coloured by mode or time. `breaks` lists
+/// the indices where a new run starts (a periodic wrap): no segment leads to them.
+struct FigureStrip {
+  std::vector<Pt> points;
+  std::vector<Rgba> colors;  ///< one per point; colors[0] unused
+  std::vector<std::size_t> breaks;
+  double width = 0.5;  ///< pt
+  bool clip = false;
 };
 
 struct FigureCircle {
@@ -47,6 +59,7 @@ struct FigureCircle {
   double width = 1;
   std::vector<double> dash;
   bool clip = false;
+  int layer = 0;
 };
 
 struct FigureText {
@@ -65,11 +78,13 @@ struct Figure {
   Rgba background{255, 255, 255, 255};
   Box clip_box{0, 0, 0, 0};  ///< the plot area clipped paths and circles stay inside
   std::vector<FigurePath> paths;
+  std::vector<FigureStrip> strips;
   std::vector<FigureCircle> circles;
   std::vector<FigureText> texts;
   /// Boxes of the plotted data (curves, error bars, markers): labels must not cross them.
   std::vector<Box> data_boxes;
-  /// Draw order: paths, then circles, then texts; each in insertion order.
+  /// Draw order: for layer 0 then 1, paths, strips (layer 0 only), circles; then texts;
+  /// each in insertion order.
 
   void line(Pt a, Pt b, Rgba c, double width, std::vector<double> dash = {}, bool clip = false);
   FigureText& text(Pt at, std::string s, double size, Rgba c, Align a = Align::Left,
@@ -116,6 +131,13 @@ inline FigureSize parse_figsize(const std::string& s) {
     throw bad("each side must be from 1 to 40 inches");
   return f;
 }
+
+/// A strip's runs of one colour (point indices first..last), in order.
+struct StripRun {
+  std::size_t first, last;
+  Rgba color;
+};
+std::vector<StripRun> strip_runs(const FigureStrip& strip);
 
 /// SVG 1.1 with <text> elements (font DejaVu Sans); atomically written. Throws RenderError.
 void write_svg(const std::string& path, const Figure& f);

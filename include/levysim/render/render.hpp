@@ -61,22 +61,18 @@ struct RenderOptions {
   }
 };
 
-/// Where the top view puts the arena: equal metres per pixel on both axes.
-struct TopLayout {
-  double scale;     ///< px per m
-  double px0, py0;  ///< pixel of the arena's (min x, max y) corner
-  Vec3 min, max;    ///< arena, m
-  double x(double wx) const { return px0 + (wx - min.x()) * scale; }
-  double y(double wy) const { return py0 + (max.y() - wy) * scale; }
-};
-TopLayout top_layout(const World& world, int width, int height);
-
 class Renderer {
  public:
   /// Creates the off-screen context and loads the font. Throws RenderError.
   explicit Renderer(const RenderOptions& options);
   ~Renderer();
 
+  /// The top view as a figure: the arena at equal metres per point, rewards (remaining
+  /// under the path, collected over it), the path decimated at one pixel of options.dpi
+  /// and clipped to the arena, cluster outlines, start, end and the dashed detection
+  /// circle, a scale bar, the wind's arrow and speed for drift runs, and a legend of
+  /// exactly what is drawn, drawn the same way.
+  Figure top_figure(const RunData& run, const FigureOptions& options);
   Image top_view(const RunData& run);
   Image perspective_view(const RunData& run);
   /// The seed paper's charts as a figure: rewards collected and distance travelled over
@@ -112,6 +108,13 @@ class Renderer {
   Image sweep_heatmap(const std::string& summary_csv, const std::string& metric,
                       const std::string& x_axis, const std::string& y_axis);
   FigureOptions figure_options() const;
+  /// The run figures' options: RenderOptions::figure in this renderer's theme (--theme
+  /// governs every picture of a run).
+  FigureOptions run_figure() const {
+    FigureOptions f = opt_.figure;
+    f.theme = opt_.theme;
+    return f;
+  }
   Font& font() { return *font_; }
 
   /// Renders every scene for the run into out_dir (created if needed), each PNG written
