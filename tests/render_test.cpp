@@ -196,6 +196,28 @@ TEST_F(RenderTest, PerspectiveViewIsDepthCorrect) {
       << "the near (collected) reward hides the far one";
 }
 
+TEST_F(RenderTest, ThePerspectiveLegendListsOnlyWhatItDraws) {
+  // The 3D view draws no cluster outlines, so neither its legend: no pixel anywhere in a
+  // cluster's colour (the old legend had a ring of cluster 0's orange).
+  const World w =
+      load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_four_clusters_3d.yaml",
+                 {"stop.max_time=1500"});
+  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
+  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_v3_{}", ::getpid());
+  write_run((dir / "run").string(), w, t, true);
+  const RunData run = load_run((dir / "run").string());
+  fs::remove_all(dir);
+  const Image img = renderer_->perspective_view(run);
+  int orange = 0, purple = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      orange += near_color(img.at(x, y), {230, 159, 0}, 12);
+      purple += near_color(img.at(x, y), {204, 121, 167}, 12);
+    }
+  EXPECT_EQ(orange, 0);
+  EXPECT_EQ(purple, 0);
+}
+
 TEST_F(RenderTest, ChartsAndPngRoundTrip) {
   const RunData run = tiny_run();
   const Image img = renderer_->charts(run);

@@ -236,19 +236,21 @@ void draw_legend_text(Font& font, Image& img, const std::vector<LegendItem>& ite
               static_cast<int>(std::lround(20 * s)), text);
 }
 
+bool collected_by_end(const RunData& r, std::size_t i);
+
+// The 3D view's legend: exactly what it draws (no cluster outlines, no detection ring).
 std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, ColorBy by) {
   std::vector<LegendItem> items;
   if (by == ColorBy::Mode) {
-    items.push_back({LegendItem::Line, pal.forage, "Lévy foraging (A)"});
-    items.push_back({LegendItem::Line, pal.collect, "local collection (B)"});
+    items.push_back({LegendItem::Line, pal.forage, "Lévy flight (mode A)"});
+    items.push_back({LegendItem::Line, pal.collect, "collection (mode B)"});
   }
-  items.push_back({LegendItem::Dot, pal.remaining, "reward left"});
-  items.push_back({LegendItem::Dot, pal.collected, "reward collected"});
-  for (std::size_t k = 0; k < r.world.rewards.clusters.size() && k < 6; ++k)
-    items.push_back({LegendItem::Ring, cluster_color(k), fmt::format("cluster {}", k)});
+  bool left = false, got = false;
+  for (std::size_t i = 0; i < r.rewards.size(); ++i) (collected_by_end(r, i) ? got : left) = true;
+  if (left) items.push_back({LegendItem::Dot, pal.remaining, "reward left"});
+  if (got) items.push_back({LegendItem::Dot, pal.collected, "reward collected"});
   items.push_back({LegendItem::Dot, pal.start, "start"});
-  items.push_back({LegendItem::Square, pal.end, "end"});
-  items.push_back({LegendItem::Ring, pal.detection, "detection radius"});
+  if (!r.trajectory.empty()) items.push_back({LegendItem::Square, pal.end, "end"});
   return items;
 }
 
@@ -325,9 +327,10 @@ Image Renderer::perspective_view(const RunData& r) {
   Batch lines, pts;
   // Ground grid at the floor of the arena, and the arena box.
   const double floor_z = lo.z();
-  for (double v : nice_ticks(lo.x(), hi.x(), 10))
+  // The floor grid at the labelled ticks (below), so each label names a grid line.
+  for (double v : nice_ticks(lo.x(), hi.x(), 6))
     lines.add(v, lo.y(), floor_z, pal.grid), lines.add(v, hi.y(), floor_z, pal.grid);
-  for (double v : nice_ticks(lo.y(), hi.y(), 10))
+  for (double v : nice_ticks(lo.y(), hi.y(), 6))
     lines.add(lo.x(), v, floor_z, pal.grid), lines.add(hi.x(), v, floor_z, pal.grid);
   glLineWidth(static_cast<float>(1.0 * s));
   lines.draw(GL_LINES);
@@ -379,8 +382,7 @@ Image Renderer::perspective_view(const RunData& r) {
   glPointSize(static_cast<float>(14.0 * s));
   pts.draw(GL_POINTS);
   glDisable(GL_DEPTH_TEST);
-  auto items = legend_items(r, pal, opt_.color_by);
-  items.pop_back();  // no detection ring in this view
+  const auto items = legend_items(r, pal, opt_.color_by);
   const double lgx = W - 300 * s, lgy = 136 * s;
   pixel_projection(W, H);
   lines.clear();
@@ -396,19 +398,51 @@ Image Renderer::perspective_view(const RunData& r) {
   const int fs = static_cast<int>(std::lround(20 * s));
   font_->draw(img, 40 * s, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
   font_->draw(img, 40 * s, 78 * s, subtitle_of(r), fs, pal.muted);
-  // Axis names at the ends of the three axes through the low corner.
-  for (int axis = 0; axis < (is3d ? 3 : 2); ++axis) {
-    Vec3 p = lo;
-    p[axis] = hi[axis];
-    const auto q = project(P, V, p, W, H);
-    font_->draw(img, q.x(), q.y(), fmt::format("{} = {:g} m", "xyz"[axis], hi[axis]), fs, pal.muted,
-                Align::Center);
+  // Labelled axes with ticks, on the box edges nearest the camera: x and y along the floor
+  // edges through the floor corner nearest the eye, z up the vertical edge at the floor
+  // corner drawn leftmost. Tick marks point away from the box; labels sit beyond them.
+  {
+    const Vec3 near_corner(eye.x() > centre.x() ? hi.x() : lo.x(),
+                           eye.y() > centre.y() ? hi.y() : lo.y(), lo.z());
+    const double span = (hi - lo).maxCoeff(), tick = 0.025 * span;
+    auto put = [&](const Vec3& p, const std::string& text, bool muted) {
+      const auto q = project(P, V, p, W, H);
+      font_->draw(img, q.x(), q.y() + 7 * s, text, fs, muted ? pal.muted : pal.text, Align::Center);
+    };
+    for (int axis = 0; axis < 2; ++axis) {
+      const int other = 1 - axis;
+      Vec3 out = Vec3::Zero();  // away from the box, along the other floor axis
+      out[other] = near_corner[other] > centre[other] ? 1 : -1;
+      for (double v : nice_ticks(lo[axis], hi[axis], 6)) {
+        Vec3 p = near_corner;
+        p[axis] = v;
+        put(p + out * (3 * tick), tick_label(v), false);
+      }
+      Vec3 mid = near_corner;
+      mid[axis] = centre[axis];
+      put(mid + out * (9 * tick), fmt::format("{} (m)", "xy"[axis]), true);
+    }
+    if (is3d) {
+      // The floor corner drawn leftmost carries the z axis.
+      Vec3 best = lo;
+      double left = kInf;
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 c((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), lo.z());
+        const double x = project(P, V, c, W, H).x();
+        if (x < left) left = x, best = c;
+      }
+      Vec3 out(best.x() > centre.x() ? 1 : -1, best.y() > centre.y() ? 1 : -1, 0);
+      out.normalize();
+      for (double v : nice_ticks(lo.z(), hi.z(), 6)) {
+        Vec3 p = best;
+        p.z() = v;
+        put(p + out * (3 * tick), tick_label(v), false);
+      }
+      Vec3 mid = best;
+      mid.z() = centre.z();
+      put(mid + out * (9 * tick), "z (m)", true);
+    }
   }
-  const auto q = project(P, V, lo, W, H);
-  font_->draw(
-      img, q.x(), q.y() + 24 * s,
-      fmt::format("({:g}, {:g}{})", lo.x(), lo.y(), is3d ? fmt::format(", {:g}", lo.z()) : ""), fs,
-      pal.muted, Align::Center);
   draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
   font_->draw(img, 40 * s, H - 30 * s,
               fmt::format("camera: azimuth {:g}°, elevation {:g}°, distance {:.0f} m",
