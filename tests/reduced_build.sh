@@ -15,7 +15,7 @@ cmake -S "$src" -B "$red" -DCMAKE_BUILD_TYPE=Release -DLEVYSIM_PHYSICS=OFF -DLEV
   -DLEVYSIM_MPI=OFF -DLEVYSIM_TESTS=OFF >/dev/null
 cmake --build "$red" -j"$jobs" --target levysim_cli >/dev/null
 bin=$(cd "$red" && pwd)/levysim
-if ldd "$bin" | grep -qi -e bullet -e osmesa -e llvm -e freetype -e png -e mpi -e cairo; then
+if grep -qi -e bullet -e osmesa -e llvm -e freetype -e png -e mpi -e cairo < <(ldd "$bin"); then
   fail "the reduced binary links $(ldd "$bin" | grep -i -e bullet -e osmesa -e mpi -e cairo | head -1)"
 fi
 [ ! -e "$red/levysim_render.so" ] || fail "a render module was built"

@@ -24,10 +24,10 @@ for f in bin/levysim lib/levysim/levysim_render.so lib/liblevysim_core.a \
 done
 # No path from the source or build tree is compiled into what is installed.
 for f in "$p/bin/levysim" "$p/lib/levysim/levysim_render.so"; do
-  if strings "$f" | grep -qF -e "$src" -e "$build"; then fail "$f holds a build-tree path"; fi
+  if grep -qF -e "$src" -e "$build" < <(strings "$f"); then fail "$f holds a build-tree path"; fi
 done
 # The render module is loaded only when drawing: the binary itself maps no GL.
-if ldd "$p/bin/levysim" | grep -qi -e osmesa -e llvm -e freetype; then
+if grep -qi -e osmesa -e llvm -e freetype < <(ldd "$p/bin/levysim"); then
   fail "bin/levysim links the renderer's libraries"
 fi
 
@@ -53,7 +53,7 @@ cmake --build "$work/example" >/dev/null
 out=$("$work/example/levysim_example")
 echo "$out" | grep -q "paper_two_clusters (seed 1, 2D, levy 2): completed" || fail "example: $out"
 # levysim::core and levysim::io need no Bullet, GL, SQLite or MPI.
-if ldd "$work/example/levysim_example" | grep -qi -e bullet -e osmesa -e sqlite -e mpi; then
+if grep -qi -e bullet -e osmesa -e sqlite -e mpi < <(ldd "$work/example/levysim_example"); then
   fail "the example (core + io) pulls in Bullet, GL, SQLite or MPI"
 fi
 # A component whose dependency is missing fails softly, saying which package to install.
@@ -74,19 +74,22 @@ version=$("$p/bin/levysim" --version | awk '{print $2}')
 [ "$(basename "$deb")" = "levysim_${version}_amd64.deb" ] || fail "package name $(basename "$deb")"
 depends=$(dpkg-deb -f "$deb" Depends)
 for d in libbullet libosmesa6 libyaml-cpp libsqlite3 libpng16 libfreetype6 fonts-dejavu-core; do
-  echo "$depends" | grep -q "$d" || fail "Depends lacks $d: $depends"
+  grep -q "$d" <<< "$depends" || fail "Depends lacks $d: $depends"
 done
 # Every dependency is a package Debian has (this machine, which built it, holds it or a
 # package that provides it: libspdlog1.10 provides libspdlog1.10-fmt9).
-installed=$(dpkg-query -W -f='${db:Status-Abbrev} ${Package} ${Provides}\n' | awk '$1 == "ii"')
+installed=$(dpkg-query -W -f='${db:Status-Abbrev} ${Package} ${Provides}\n' | awk '$1 == "ii"' |
+  tr ', ' '\n\n')
+# A here-string, not a pipe into grep -q: under pipefail, grep -q leaving early makes the
+# writer die of SIGPIPE and the pipeline fail although it matched (a flaky FAIL, seen once).
 for d in $(echo "$depends" | tr ',' '\n' | sed 's/(.*//; s/ //g'); do
-  echo "$installed" | tr ', ' '\n\n' | grep -qx "$d" ||
+  grep -qx "$d" <<< "$installed" ||
     fail "dependency $d is neither an installed Debian package nor provided by one"
 done
 contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
 for f in ./usr/bin/levysim ./usr/lib/levysim/levysim_render.so \
   ./usr/share/levysim/worlds/vehicles/hummingbird.yaml ./usr/lib/cmake/levysim/levysimConfig.cmake; do
-  echo "$contents" | grep -qx "$f" || fail "the package lacks $f"
+  grep -qx "$f" <<< "$contents" || fail "the package lacks $f"
 done
 dpkg-deb -x "$deb" "$work/root"
 "$work/root/usr/bin/levysim" run -q --render --set stop.max_flights=200 --out deb_run \
