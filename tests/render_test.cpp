@@ -68,6 +68,27 @@ void expect_no_overlaps(Renderer& r, const Figure& f, const std::string& what) {
   }
 }
 
+// A real run of a shipped world, written to a folder and read back as `levysim render`
+// reads it (the folder is removed again).
+RunData saved_run(const std::string& world, const std::vector<std::string>& sets) {
+  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/" + world + ".yaml", sets);
+  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
+  const fs::path dir =
+      fs::temp_directory_path() / fmt::format("levysim_saved_{}_{}", world, ::getpid());
+  write_run((dir / "run").string(), w, t, true);
+  RunData run = load_run((dir / "run").string());
+  fs::remove_all(dir);
+  return run;
+}
+
+// FigureOptions of a size such as "3.5x2.6in".
+FigureOptions sized(const char* size) {
+  FigureOptions fo;
+  const FigureSize fs = parse_figsize(size);
+  fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+  return fo;
+}
+
 class RenderTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { renderer_ = new Renderer(RenderOptions{}); }
@@ -118,18 +139,11 @@ TEST_F(RenderTest, TopViewPixels) {
 }
 
 TEST_F(RenderTest, TheTopViewsLegendIsWhatIsDrawnAndItsTextCrossesNothing) {
-  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml",
-                             {"stop.max_time=4000", "search.drift.velocity=[1.0, -1.0]"});
-  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
-  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_top_{}", ::getpid());
-  write_run((dir / "run").string(), w, t, true);
-  const RunData run = load_run((dir / "run").string());
-  fs::remove_all(dir);
+  const RunData run =
+      saved_run("paper_two_clusters", {"stop.max_time=4000", "search.drift.velocity=[1.0, -1.0]"});
   // One column, square (the legend under the arena), and the default (beside it).
   for (const char* size : {"7x5.25in", "3.5x3.5in", "5x5in"}) {
-    FigureOptions fo;
-    const FigureSize fs = parse_figsize(size);
-    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    FigureOptions fo = sized(size);
     const Figure f = renderer_->top_figure(run, fo);
     expect_no_overlaps(*renderer_, f, std::string("top view ") + size);
     std::vector<std::string> legend;
@@ -166,7 +180,7 @@ TEST_F(RenderTest, TheTopViewsLegendIsWhatIsDrawnAndItsTextCrossesNothing) {
     EXPECT_NE(std::string(e.what()).find("try --figsize"), std::string::npos) << e.what();
   }
   // Colours mean one thing: no cluster outline shares a path's, a reward's or a marker's.
-  const Figure f = renderer_->top_figure(run, RenderOptions::charts_figure());
+  const Figure f = renderer_->top_figure(run, RenderOptions::run_figure_default());
   std::set<std::uint32_t> rings, others;
   for (const auto& c : f.circles) {
     if (!c.clip) continue;  // the legend's swatches repeat the drawn colours
@@ -199,14 +213,7 @@ TEST_F(RenderTest, PerspectiveViewIsDepthCorrect) {
 TEST_F(RenderTest, ThePerspectiveLegendListsOnlyWhatItDraws) {
   // The 3D view draws no cluster outlines, so neither its legend: no pixel anywhere in a
   // cluster's colour (the old legend had a ring of cluster 0's orange).
-  const World w =
-      load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_four_clusters_3d.yaml",
-                 {"stop.max_time=1500"});
-  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
-  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_v3_{}", ::getpid());
-  write_run((dir / "run").string(), w, t, true);
-  const RunData run = load_run((dir / "run").string());
-  fs::remove_all(dir);
+  const RunData run = saved_run("paper_four_clusters_3d", {"stop.max_time=1500"});
   const Image img = renderer_->perspective_view(run);
   int orange = 0, purple = 0;
   for (int y = 0; y < img.height; ++y)
@@ -299,9 +306,7 @@ std::string three_series() {
 TEST_F(RenderTest, SweepFiguresKeepTheirTextClearOfEachOtherAndTheData) {
   const std::string sum = three_series();
   for (const char* size : {"3.5x2.6in", "7x3.5in", "2.4x3in", "89x66mm"}) {
-    FigureOptions fo;
-    const FigureSize fs = parse_figsize(size);
-    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    FigureOptions fo = sized(size);
     for (bool title : {true, false}) {
       fo.title = title;
       const Figure line = renderer_->sweep_chart_figure(sum, "efficiency", "search.mu",
@@ -473,9 +478,7 @@ TEST_F(RenderTest, TheMuOptFigureMarksThePeaksAndBothPredictions) {
          "100,2.087,0.016,2.064,2.127,2.087,2.093,1.216,1.783,1.953\n"
          "1000,2.060,0.016,2.018,2.077,2.034,2.066,1.300,1.855,1.979\n";
   for (const char* size : {"3.5x2.6in", "7x3.5in"}) {
-    FigureOptions fo;
-    const FigureSize fs = parse_figsize(size);
-    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    FigureOptions fo = sized(size);
     const Figure f = renderer_->mu_opt_figure(dir.string(), fo);
     expect_no_overlaps(*renderer_, f, std::string("mu_opt ") + size);
     // Two series of lambda eta (efficiency times lambda: 1.2 at the top for both).
@@ -500,19 +503,12 @@ TEST_F(RenderTest, TheMuOptFigureMarksThePeaksAndBothPredictions) {
 }
 
 TEST_F(RenderTest, RunChartsAreAFigureWhoseLabelsCrossNothing) {
-  // A real two-cluster run, flown by the quadrotor (four panels: rewards, distance,
-  // altitude, tracking error), and the idealized one (two).
-  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/paper_two_clusters.yaml",
-                             {"stop.max_time=8000"});
-  const TrialResult t = run_trial(w, 1, TrialOptions{.full_logs = true});
+  // A real two-cluster run of the idealized searcher: two panels, two arrivals.
+  const RunData run = saved_run("paper_two_clusters", {"stop.max_time=8000"});
   const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_charts_{}", ::getpid());
-  write_run((dir / "run").string(), w, t, true);
-  const RunData run = load_run((dir / "run").string());
   ASSERT_GE(run.arrival_order.size(), 2u);
   for (const char* size : {"7x5.25in", "3.5x4in", "7x3in"}) {
-    FigureOptions fo;
-    const FigureSize fs = parse_figsize(size);
-    fo.width_pt = fs.width_pt, fo.height_pt = fs.height_pt;
+    FigureOptions fo = sized(size);
     const Figure f = renderer_->run_charts_figure(run, fo);
     expect_no_overlaps(*renderer_, f, std::string("run charts ") + size);
     // The legend lists every arrival, in arrival order, each in its cluster's colour.

@@ -61,7 +61,10 @@ void render_to(const RunData& run, const RenderArgs& a, bool quiet) {
 }
 
 void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help) {
-  cmd->add_option("--size", a.size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
+  cmd->add_option(
+         "--size", a.size,
+         "The 3D view's size WIDTHxHEIGHT in pixels (the top view and charts take --figsize)")
+      ->capture_default_str();
   cmd->add_option("--theme", a.theme, "light or dark")
       ->check(CLI::IsMember({"light", "dark"}))
       ->capture_default_str();

@@ -50,11 +50,11 @@ struct RenderOptions {
   /// about twice as fast for paths of a million vertices (README, Speed).
   bool antialias = true;
   std::string font;  ///< TrueType file; empty: DejaVu Sans
-  /// charts.* as figures (top.png and view3d.png stay raster, at width x height):
+  /// top.* and charts.* as figures (view3d.png stays raster, at width x height):
   /// 7 x 5.25 inches at 300 dpi by default, in each of `formats` (png, svg, pdf).
-  FigureOptions figure = charts_figure();
+  FigureOptions figure = run_figure_default();
   std::vector<std::string> formats{"png"};
-  static FigureOptions charts_figure() {
+  static FigureOptions run_figure_default() {
     FigureOptions f;
     f.width_pt = 504, f.height_pt = 378;
     return f;
