@@ -34,6 +34,8 @@ if(LEVYSIM_RENDER)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
   # Cairo writes the PDF figures (SVG is written directly: its text stays text).
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+  # FFmpeg's libraries encode the animations (MP4 through libx264, and GIF).
+  pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
   find_package(PNG REQUIRED)
   find_package(Freetype REQUIRED)
 endif()
@@ -124,9 +126,9 @@ endif()
 # render: OSMesa, PNG, FreeType; and the module the CLI loads only when it draws.
 if(LEVYSIM_RENDER)
   levysim_layer(render src/render/render.cpp src/render/image.cpp src/render/gl_context_osmesa.cpp
-    src/render/figure.cpp)
+    src/render/figure.cpp src/render/video.cpp)
   target_link_libraries(levysim_render PUBLIC levysim_io
-    PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PNG::PNG Freetype::Freetype)
+    PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PkgConfig::FFMPEG PNG::PNG Freetype::Freetype)
   add_library(levysim_render_module MODULE src/render/plugin.cpp)
   set_target_properties(levysim_render_module PROPERTIES OUTPUT_NAME levysim_render PREFIX ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
@@ -281,6 +283,6 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # dpkg-shlibdeps sees the binary and the render module; the font is data, not a library.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libspdlog-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libcairo2-dev, libpng-dev, libfreetype-dev, openmpi-bin")
+  "libeigen3-dev, libfmt-dev, nlohmann-json3-dev, libyaml-cpp-dev, libspdlog-dev, libsqlite3-dev, libbullet-dev, libosmesa6-dev, libcairo2-dev, libavcodec-dev, libavformat-dev, libswscale-dev, libpng-dev, libfreetype-dev, openmpi-bin")
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://example.invalid/levysim")
 include(CPack)

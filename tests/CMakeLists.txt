@@ -48,6 +48,11 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_test(NAME interrupts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(interrupts PROPERTIES TIMEOUT 300)
 
+# Animations end to end, read back by an independent MP4/GIF parser (audit/video_check.py).
+if(LEVYSIM_RENDER)
+  add_test(NAME animation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/animation_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
+endif()
+
 # The independent run-folder audit (Python + numpy, written from docs/model.md alone):
 # whole run folders over every foraging mode, boundary, dimension and collect rule, replayed
 # by brute force, and injected faults it must catch.

@@ -93,7 +93,7 @@ import sys, xml.dom.minidom
 d = xml.dom.minidom.parse(sys.argv[1])
 texts = [t.firstChild.data for t in d.getElementsByTagName("text") if t.firstChild]
 assert "Lévy exponent μ" in texts and "efficiency (visits/m)" in texts, texts
-assert d.documentElement.getAttribute("width") == "252.000pt", d.documentElement.getAttribute("width")
+assert d.documentElement.getAttribute("width") == "252pt", d.documentElement.getAttribute("width")
 PYEOF
 head -c 7 "$tmp/charts/efficiency.pdf" | grep -q "%PDF-1." || { echo "FAIL chart: not a PDF"; fail=1; }
 /usr/bin/python3 -c "

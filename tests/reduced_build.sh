@@ -15,8 +15,8 @@ cmake -S "$src" -B "$red" -DCMAKE_BUILD_TYPE=Release -DLEVYSIM_PHYSICS=OFF -DLEV
   -DLEVYSIM_MPI=OFF -DLEVYSIM_TESTS=OFF >/dev/null
 cmake --build "$red" -j"$jobs" --target levysim_cli >/dev/null
 bin=$(cd "$red" && pwd)/levysim
-if grep -qi -e bullet -e osmesa -e llvm -e freetype -e png -e mpi -e cairo < <(ldd "$bin"); then
-  fail "the reduced binary links $(ldd "$bin" | grep -i -e bullet -e osmesa -e mpi -e cairo | head -1)"
+if grep -qi -e bullet -e osmesa -e llvm -e freetype -e png -e mpi -e cairo -e avcodec < <(ldd "$bin"); then
+  fail "the reduced binary links $(ldd "$bin" | grep -i -e bullet -e osmesa -e mpi -e cairo -e avcodec | head -1)"
 fi
 [ ! -e "$red/levysim_render.so" ] || fail "a render module was built"
 

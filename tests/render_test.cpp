@@ -9,7 +9,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "levysim/core/trial.hpp"
@@ -431,7 +433,7 @@ TEST_F(RenderTest, SweepFiguresAsPngSvgAndPdf) {
   // SVG: well-formed enough to parse (the CLI test parses it), text as <text> elements.
   const std::string svg = svg_text(heat);
   EXPECT_TRUE(svg.starts_with("<?xml"));
-  EXPECT_NE(svg.find("width=\"252.000pt\" height=\"187.200pt\""), std::string::npos);
+  EXPECT_NE(svg.find("width=\"252pt\" height=\"187.2pt\""), std::string::npos);
   std::size_t texts = 0;
   for (std::size_t p = svg.find("<text"); p != std::string::npos; p = svg.find("<text", p + 1))
     ++texts;
@@ -532,6 +534,167 @@ TEST_F(RenderTest, RunChartsAreAFigureWhoseLabelsCrossNothing) {
     EXPECT_TRUE(fs::exists(dir / "out" / name)) << name;
   EXPECT_EQ(read_png((dir / "out" / "charts.png").string()).width, 2100);  // 7 in at 300 dpi
   fs::remove_all(dir);
+}
+
+// The animation: a frame shows the search up to its time and nothing after it.
+TEST_F(RenderTest, AnAnimationFrameShowsTheSearchUpToItsTime) {
+  const RunData run = tiny_run();  // x from 10 to 90 along y = 47.3 in 40 s; reward 0 at 12 s
+  const FigureOptions fo = renderer_->run_figure();
+  const double k = fo.dpi / 72.0;
+  auto frame_at = [&](double t) { return renderer_->top_frame(run, fo, t); };
+  const Figure f5 = frame_at(5), f20 = frame_at(20), f40 = frame_at(40);
+  // Frames keep one layout (the legend is sized for its longest text), so they do not jump.
+  EXPECT_EQ(f5.clip_box.x0, f40.clip_box.x0);
+  EXPECT_EQ(f5.clip_box.x1, f40.clip_box.x1);
+  const Box& P = f20.clip_box;
+  const double m = P.width() / 100.0;
+  const Image img = renderer_->rasterize(f20, fo.dpi);
+  auto px = [&](double x, double y) {
+    return img.at(static_cast<int>((P.x0 + x * m) * k), static_cast<int>((P.y1 - y * m) * k));
+  };
+  auto path_near = [&](double x) {
+    for (int dy = -2; dy <= 2; ++dy)
+      if (near_color(img.at(static_cast<int>((P.x0 + x * m) * k),
+                            static_cast<int>((P.y1 - 47.3 * m) * k) + dy),
+                     {0, 114, 178}, 30))
+        return true;
+    return false;
+  };
+  EXPECT_TRUE(path_near(30)) << "flown by t = 20 s";
+  EXPECT_TRUE(path_near(40)) << "up to the searcher (its detection circle crosses 45 m)";
+  EXPECT_FALSE(path_near(70)) << "not yet flown at t = 20 s";
+  EXPECT_FALSE(near_color(px(80, 20), {160, 160, 160}, 20)) << "collected at 12 s: gone";
+  EXPECT_FALSE(near_color(px(80, 20), {0, 158, 115})) << "and not drawn as collected";
+  EXPECT_TRUE(near_color(px(20, 80), {160, 160, 160}, 20)) << "never collected: still there";
+  const Image img5 = renderer_->rasterize(f5, fo.dpi);
+  EXPECT_TRUE(near_color(
+      img5.at(static_cast<int>((P.x0 + 80 * m) * k), static_cast<int>((P.y1 - 20 * m) * k)),
+      {160, 160, 160}, 20))
+      << "at t = 5 s the reward collected at 12 s is still there";
+  // The searcher's square is at x = 10 + 80 * 20 / 40 = 50 m.
+  EXPECT_TRUE(near_color(px(50, 47.3), {0, 0, 0}, 30));
+  std::set<std::string> texts;
+  for (const auto& t : f20.texts) texts.insert(t.text);
+  EXPECT_TRUE(texts.count("t = 20 s  ·  1/2 rewards")) << "the clock";
+  EXPECT_TRUE(texts.count("searcher"));
+  EXPECT_FALSE(texts.count("reward collected")) << "an animation draws no collected rewards";
+}
+
+TEST_F(RenderTest, AnAnimationFlagsEachClusterWhenItIsReached) {
+  const RunData run = saved_run("paper_two_clusters", {"stop.max_time=4000"});
+  ASSERT_EQ(run.clusters.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const double at = run.clusters[c].first_collection_time;
+    ASSERT_TRUE(at > 0 && at < 4000) << "cluster " << c << " is reached in this run";
+    const std::string flag = fmt::format("cluster {}: reached at {:.0f} s", c, at);
+    auto has_flag = [&](double t) {
+      const Figure f = renderer_->top_frame(run, renderer_->run_figure(), t);
+      return std::any_of(f.texts.begin(), f.texts.end(),
+                         [&](const FigureText& x) { return x.text == flag; });
+    };
+    EXPECT_FALSE(has_flag(at - 1)) << flag;
+    EXPECT_TRUE(has_flag(at)) << flag;
+  }
+}
+
+// Boxes of an ISO base media file, top level: (type, size).
+std::vector<std::pair<std::string, std::uint64_t>> mp4_boxes(const std::string& bytes) {
+  std::vector<std::pair<std::string, std::uint64_t>> out;
+  std::size_t at = 0;
+  while (at + 8 <= bytes.size()) {
+    std::uint64_t size = 0;
+    for (int i = 0; i < 4; ++i) size = size << 8 | static_cast<unsigned char>(bytes[at + i]);
+    out.emplace_back(bytes.substr(at + 4, 4), size);
+    if (size < 8) break;
+    at += size;
+  }
+  return out;
+}
+
+std::string slurp_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST_F(RenderTest, AnimationsAreWholeFilesOfTheFramesAsked) {
+  const RunData run = tiny_run();
+  const fs::path dir = fs::temp_directory_path() / fmt::format("levysim_anim_{}", ::getpid());
+  fs::create_directories(dir);
+  AnimationOptions o;
+  o.width = 320, o.height = 180, o.duration = 0.5, o.fps = 24;
+  o.path = (dir / "a.mp4").string();
+  const AnimationResult res = renderer_->animate(run, o);
+  EXPECT_EQ(res.frames, 12);            // 0.5 s at 24 frames per second
+  EXPECT_DOUBLE_EQ(res.speedup, 80.0);  // 40 s of search in 0.5 s
+  const std::string mp4 = slurp_file(o.path);
+  const auto boxes = mp4_boxes(mp4);
+  ASSERT_GE(boxes.size(), 3u);
+  EXPECT_EQ(boxes[0].first, "ftyp");
+  std::uint64_t total = 0;
+  std::set<std::string> types;
+  for (const auto& [type, size] : boxes) total += size, types.insert(type);
+  EXPECT_EQ(total, mp4.size()) << "the boxes tile the file: it is complete";
+  EXPECT_TRUE(types.count("moov") && types.count("mdat"));
+  // The same run and options give the same bytes.
+  renderer_->animate(run, o);
+  EXPECT_EQ(slurp_file(o.path), mp4);
+  // A GIF: the header, the logical screen size, and a trailer.
+  o.path = (dir / "a.gif").string();
+  renderer_->animate(run, o);
+  const std::string gif = slurp_file(o.path);
+  ASSERT_GT(gif.size(), 13u);
+  EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+  EXPECT_EQ(static_cast<unsigned char>(gif[6]) | static_cast<unsigned char>(gif[7]) << 8, 320);
+  EXPECT_EQ(static_cast<unsigned char>(gif[8]) | static_cast<unsigned char>(gif[9]) << 8, 180);
+  EXPECT_EQ(gif.back(), '\x3b');
+  // Stopped part-way, nothing is left: not the file, not a temporary.
+  o.path = (dir / "stopped.mp4").string();
+  const auto stopped =
+      renderer_->animate(run, o, [](std::int64_t done, std::int64_t) { return done < 5; });
+  EXPECT_TRUE(stopped.interrupted);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"a.gif", "a.mp4"}));
+  // Refused: an odd MP4 size, a name that is neither, a run with no trajectory.
+  o.path = (dir / "odd.mp4").string(), o.width = 321;
+  EXPECT_THROW(renderer_->animate(run, o), RenderError);
+  o.width = 320, o.path = (dir / "a.avi").string();
+  EXPECT_THROW(renderer_->animate(run, o), std::invalid_argument);
+  RunData empty = run;
+  empty.trajectory.clear();
+  o.path = (dir / "empty.mp4").string();
+  EXPECT_THROW(renderer_->animate(empty, o), RenderError);
+  EXPECT_FALSE(fs::exists(dir / "odd.mp4") || fs::exists(dir / "empty.mp4"));
+  fs::remove_all(dir);
+}
+
+TEST_F(RenderTest, The3DAnimationDrawsTheVehicleAtItsAttitude) {
+  // A flown run: one leg along x at 2 m, the body rolled 30 degrees half-way.
+  RunData run = tiny_run();
+  run.world = load_world_text(
+      "name: flown\ndimensions: 3\narena: {min: [0, 0, 0], max: [100, 100, 10]}\nstart: [10, "
+      "50, 2]\nagent: {type: quadrotor}\nsearch: {detection_radius: 5}\n",
+      "flown");
+  run.trajectory = {{0, {10, 50, 2}, Mode::Forage}, {40, {90, 50, 2}, Mode::Forage}};
+  const Eigen::Quaterniond level = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond rolled(Eigen::AngleAxisd(std::numbers::pi / 6, Vec3::UnitX()));
+  run.attitude = {level, level};
+  Camera cam;
+  cam.azimuth_deg = -90, cam.elevation_deg = 60;
+  const Image a = renderer_->perspective_at(run, cam, 800, 450, 20);
+  run.attitude = {rolled, rolled};
+  const Image b = renderer_->perspective_at(run, cam, 800, 450, 20);
+  int differ = 0;
+  for (int y = 0; y < 450; ++y)
+    for (int x = 0; x < 800; ++x) differ += !near_color(a.at(x, y), b.at(x, y), 10);
+  EXPECT_GT(differ, 50) << "the body turns with the attitude";
+  EXPECT_LT(differ, 20000) << "and nothing else changes";
+  // The whole run (t = +inf) is the static 3D view.
+  RenderOptions ro;
+  ro.width = 800, ro.height = 450, ro.camera = cam;
+  Renderer r(ro);
+  EXPECT_EQ(r.perspective_at(run, cam, 800, 450, kInf).rgba, r.perspective_view(run).rgba);
 }
 
 TEST(FigureSize, ParsesUnitsAndRefusesNonsense) {

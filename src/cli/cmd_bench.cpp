@@ -17,6 +17,7 @@
 #include "cli.hpp"
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
+#include "levysim/io/run_io.hpp"
 #include "levysim/io/world_io.hpp"
 
 namespace fs = std::filesystem;
@@ -61,6 +62,37 @@ int cmd_render_bench(int repeats, bool antialias) {
   fmt::print("  render (best of {}):      {:.3f} s\n", repeats, r.render_s);
   fmt::print("  PNG encode + write:      {:.3f} s\n", r.png_s);
   fmt::print("  render + write:          {:.3f} s  ({})\n", r.render_s + r.png_s, png);
+  return 0;
+}
+
+int cmd_figure_bench(int repeats) {
+  const fs::path dir =
+      fs::temp_directory_path() / fmt::format("levysim_figure_bench.{}", ::getpid());
+  fs::create_directories(dir);
+  constexpr double kSeconds = 20;
+  fmt::print(
+      "levysim bench --figures: the 1,000,000-point, 5000-reward top view (7 x 5.25 in) as PNG "
+      "(300 dpi), SVG and PDF, best of {};\n  then paper_two_clusters (seed 1): its top.png "
+      "against a {:.0f} s 1080p animation at 30 fps\n",
+      repeats, kSeconds);
+  RenderPlugin& plugin = render_plugin();
+  const World w = load_world(default_world_named("paper_two_clusters"));
+  const RunData paper = run_data(w, run_trial(w, 1, TrialOptions{.full_logs = true}));
+  const FigureBenchResult r =
+      plugin.figure_bench(render_bench_run(1000000, 5000), paper, repeats, kSeconds, dir.string());
+  fmt::print("  (a) PNG:  {:.3f} s  {:>6.1f} MB\n", r.png_s, r.png_bytes / 1e6);
+  fmt::print("  (b) SVG:  {:.3f} s  {:>6.1f} MB   (b)/(a) = {:.2f}\n", r.svg_s, r.svg_bytes / 1e6,
+             r.svg_s / r.png_s);
+  fmt::print("  (c) PDF:  {:.3f} s  {:>6.1f} MB   (c)/(a) = {:.2f}\n", r.pdf_s, r.pdf_bytes / 1e6,
+             r.pdf_s / r.png_s);
+  fmt::print("  paper_two_clusters: {} trajectory points\n", paper.trajectory.size());
+  fmt::print("  (d) its top.png:                  {:.3f} s\n", r.run_png_s);
+  fmt::print(
+      "  (e) its animation, {} frames ({}): {:.1f} s   (e)/(d) = {:.0f}, {:.1f} ms a frame\n",
+      r.frames, r.encoder, r.animation_s, r.animation_s / r.run_png_s,
+      1e3 * r.animation_s / static_cast<double>(r.frames));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
   return 0;
 }
 
@@ -219,6 +251,9 @@ class BenchCommand final : public Command {
     app_->add_option("--antialias", aa_, "With --render: msaa or none")
         ->check(CLI::IsMember({"msaa", "none"}));
     app_->add_flag("--render", render_, "Time rendering a 1M-point, 5000-reward top view instead");
+    app_->add_flag("--figures", figures_,
+                   "Time the 1M-point top view as PNG, SVG and PDF, and a 20 s 1080p animation "
+                   "against a PNG");
     app_->add_flag("--startup", startup_,
                    "Time whole processes: validate and a short run against --help and /bin/true");
   }
@@ -227,12 +262,13 @@ class BenchCommand final : public Command {
     if (memory_) return cmd_memory_bench();
     if (render_) return cmd_render_bench(o_.repeats, aa_ == "msaa");
     if (startup_) return cmd_startup_bench(o_.repeats);
+    if (figures_) return cmd_figure_bench(o_.repeats);
     return cmd_bench(o_);
   }
 
  private:
   BenchOptions o_;
-  bool render_ = false, quad_ = false, memory_ = false, startup_ = false;
+  bool render_ = false, quad_ = false, memory_ = false, startup_ = false, figures_ = false;
   std::string aa_ = "msaa";
 };
 

@@ -29,7 +29,10 @@ RunData run_data(const World& w, const TrialResult& r) {
   d.trajectory = r.trajectory;
   d.rewards = r.rewards;
   d.collected_time = r.first_collected;
-  for (const auto& v : r.vehicle_log) d.tracking_error.push_back(v.tracking_error);
+  for (const auto& v : r.vehicle_log) {
+    d.tracking_error.push_back(v.tracking_error);
+    d.attitude.push_back(v.q_WB);
+  }
   return d;
 }
 
@@ -169,7 +172,15 @@ RunData load_run(const std::string& dir_text) {
   if (!head.starts_with("t,x,y,z,mode"))
     throw RunError(fmt::format("{}:1: the header is not t,x,y,z,mode...", tp.string()));
   for_csv_rows(tp, vehicle ? 17 : 5, [&](const std::vector<std::string_view>& f, std::size_t line) {
-    if (vehicle) d.tracking_error.push_back(to_double(f[16], tp, line));
+    if (vehicle) {
+      d.tracking_error.push_back(to_double(f[16], tp, line));
+      const Eigen::Quaterniond q(to_double(f[5], tp, line), to_double(f[6], tp, line),
+                                 to_double(f[7], tp, line), to_double(f[8], tp, line));
+      if (!q.coeffs().allFinite() || std::abs(q.norm() - 1) > 1e-3)
+        throw RunError(fmt::format("{}:{}: the attitude qw,qx,qy,qz is not a unit quaternion",
+                                   tp.string(), line));
+      d.attitude.push_back(q.normalized());
+    }
     if (f[4] != "forage" && f[4] != "collect")
       throw RunError(fmt::format("{}:{}: mode '{}' is neither forage nor collect", tp.string(),
                                  line, f[4].substr(0, 20)));

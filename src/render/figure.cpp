@@ -82,8 +82,13 @@ std::string escape(const std::string& s) {
   return o;
 }
 
+// 1/100 pt (3.5 um on paper), trailing zeros dropped: a million-vertex path stays a
+// file that viewers open.
 std::string num(double v) {
-  return fmt::format("{:.3f}", v);
+  std::string t = fmt::format("{:.2f}", v);
+  while (t.back() == '0') t.pop_back();
+  if (t.back() == '.') t.pop_back();
+  return t == "-0" ? "0" : t;
 }
 
 std::string paint(const char* what, Rgba c) {
@@ -162,7 +167,8 @@ std::string svg_text(const Figure& f) {
         for (const auto& run : strip_runs(k)) {
           std::string d;
           for (std::size_t i = run.first; i <= run.last; ++i)
-            d += fmt::format("{}{} {}", i == run.first ? "M" : " L", num(k.points[i].x),
+            // After the first pair, pairs are implicit line-tos (SVG 1.1, 8.3.2).
+            d += fmt::format("{}{} {}", i == run.first ? "M" : " ", num(k.points[i].x),
                              num(k.points[i].y));
           s += fmt::format(
               "<path d=\"{}\" fill=\"none\"{} stroke-width=\"{}\" stroke-linejoin=\"round\" "

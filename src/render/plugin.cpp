@@ -49,6 +49,58 @@ class Plugin final : public RenderPlugin {
                         (std::filesystem::path(out_dir) / "mu_opt").string(), formats, fo.dpi);
   }
 
+  AnimationResult animate(
+      const RunData& run, const RenderOptions& options, const AnimationOptions& animation,
+      const std::function<bool(std::int64_t, std::int64_t)>& progress) override {
+    Renderer r(options);
+    return r.animate(run, animation, progress);
+  }
+
+  void animation_frame(const RunData& run, const RenderOptions& options,
+                       const AnimationOptions& animation, double t,
+                       const std::string& png_path) override {
+    Renderer r(options);
+    write_png(png_path, r.animation_frame(run, animation, t));
+  }
+
+  FigureBenchResult figure_bench(const RunData& big, const RunData& run, int repeats,
+                                 double seconds, const std::string& dir) override {
+    FigureBenchResult out{};
+    Renderer r{RenderOptions{}};
+    const FigureOptions fo = r.run_figure();
+    namespace fs = std::filesystem;
+    const std::string stem = (fs::path(dir) / "top").string();
+    // Each format from the run: the figure built (decimated at the PNG's pixel) and saved.
+    auto best = [&](const std::string& format) {
+      double t = 1e300;
+      for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        write_figure(r, r.top_figure(big, fo), stem, {format}, fo.dpi);
+        t = std::min(t, seconds_since(t0));
+      }
+      return t;
+    };
+    out.png_s = best("png"), out.svg_s = best("svg"), out.pdf_s = best("pdf");
+    out.png_bytes = fs::file_size(stem + ".png");
+    out.svg_bytes = fs::file_size(stem + ".svg");
+    out.pdf_bytes = fs::file_size(stem + ".pdf");
+    out.run_png_s = 1e300;
+    for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      write_figure(r, r.top_figure(run, fo), (fs::path(dir) / "run_top").string(), {"png"}, fo.dpi);
+      out.run_png_s = std::min(out.run_png_s, seconds_since(t0));
+    }
+    AnimationOptions ao;
+    ao.path = (fs::path(dir) / "run.mp4").string();
+    ao.duration = seconds;
+    const auto t0 = std::chrono::steady_clock::now();
+    const AnimationResult a = r.animate(run, ao);
+    out.animation_s = seconds_since(t0);
+    out.frames = a.frames;
+    out.encoder = a.encoder;
+    return out;
+  }
+
   RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
                           bool antialias) override {
     RenderBenchResult out{};

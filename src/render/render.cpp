@@ -2,6 +2,7 @@
 
 #include "levysim/io/csv.hpp"
 #include "levysim/render/figure.hpp"
+#include "levysim/render/video.hpp"
 
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
@@ -292,8 +293,37 @@ Eigen::Vector3d project(const Mat4& P, const Mat4& V, const Vec3& p, int w, int 
 
 }  // namespace
 
+namespace {
+
+// Where the searcher is at time t: between the trajectory's rows around t (the row it is
+// flying to gives the mode). `row` is that row's index (trajectory.size() past the end).
+struct Whereabouts {
+  Vec3 p;
+  Mode mode = Mode::Forage;
+  std::size_t row = 0;
+  double frac = 0;  // along the segment from row - 1 to row
+};
+
+Whereabouts where_at(const RunData& r, double t) {
+  const auto& tr = r.trajectory;
+  const auto it = std::upper_bound(tr.begin(), tr.end(), t,
+                                   [](double v, const TrajectoryPoint& q) { return v < q.t; });
+  const auto i = static_cast<std::size_t>(it - tr.begin());
+  if (i == 0) return {tr.front().p, tr.front().mode, 0, 0};
+  if (i == tr.size()) return {tr.back().p, tr.back().mode, i, 0};
+  const auto &u = tr[i - 1], &v = tr[i];
+  const double f = (t - u.t) / (v.t - u.t);  // v.t > t >= u.t
+  return {u.p + f * (v.p - u.p), v.mode, i, f};
+}
+
+}  // namespace
+
 Image Renderer::perspective_view(const RunData& r) {
-  const int W = opt_.width, H = opt_.height;
+  return perspective_at(r, opt_.camera, opt_.width, opt_.height, kInf);
+}
+
+Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H, double t_now) {
+  const bool animated = t_now < kInf;
   const double s = W / 1600.0;
   const Palette pal = palette(opt_.theme);
   const auto& a = r.world.arena;
@@ -302,7 +332,6 @@ Image Renderer::perspective_view(const RunData& r) {
       hi(a.max.x(), a.max.y(), is3d ? a.max.z() : 0.0);
   const Vec3 centre = (lo + hi) / 2;
   const double radius = (hi - lo).norm() / 2;
-  const auto& cam = opt_.camera;
   const double dist = cam.distance > 0
                           ? cam.distance
                           : radius / std::sin(cam.fov_deg * std::numbers::pi / 360.0) * 1.05;
@@ -358,31 +387,88 @@ Image Renderer::perspective_view(const RunData& r) {
 
   for (std::size_t i = 0; i < r.rewards.size(); ++i) {
     const auto& p = r.rewards[i].position;
-    pts.add(p.x(), p.y(), p.z(), collected_by_end(r, i) ? pal.collected : pal.remaining);
+    const bool got = collected_by_end(r, i);
+    if (animated && got && r.collected_time[i] <= t_now) continue;  // collected: gone
+    pts.add(p.x(), p.y(), p.z(), got && !animated ? pal.collected : pal.remaining);
   }
   glPointSize(static_cast<float>(3.0 * s));
   pts.draw(GL_POINTS);
   pts.clear();
 
   const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
-  for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+  // An animation draws the path up to t_now, and its last piece up to the searcher.
+  const Whereabouts now =
+      r.trajectory.empty() ? Whereabouts{r.world.start} : where_at(r, animated ? t_now : t_end);
+  const std::size_t rows = animated ? std::min(now.row, r.trajectory.size()) : r.trajectory.size();
+  for (std::size_t i = 1; i < rows; ++i) {
     const auto &u = r.trajectory[i - 1], &v = r.trajectory[i];
     if (is_wrap(u, v)) continue;
     const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end);
     lines.add(u.p.x(), u.p.y(), u.p.z(), c), lines.add(v.p.x(), v.p.y(), v.p.z(), c);
   }
+  if (animated && now.row > 0 && now.row < r.trajectory.size()) {
+    const auto& u = r.trajectory[now.row - 1];
+    const Rgba c = trajectory_color(r.trajectory[now.row], pal, opt_.color_by, t_end);
+    lines.add(u.p.x(), u.p.y(), u.p.z(), c), lines.add(now.p.x(), now.p.y(), now.p.z(), c);
+  }
   glLineWidth(static_cast<float>(1.5 * s));
   lines.draw(GL_LINES);
   lines.clear();
   pts.add(r.world.start.x(), r.world.start.y(), r.world.start.z(), pal.start);
-  if (!r.trajectory.empty()) {
-    const auto& e = r.trajectory.back().p;
-    pts.add(e.x(), e.y(), e.z(), pal.end);
-  }
+  // A flown vehicle in an animation: its body, arms and rotors at the logged attitude
+  // (slerped between rows), drawn `body_scale` times its size so that it shows.
+  const bool body = animated && !r.attitude.empty() && r.attitude.size() == r.trajectory.size();
+  const double arm_drawn = 0.03 * (hi - lo).head<2>().maxCoeff();
+  const double body_scale = arm_drawn / std::max(r.world.agent.vehicle.arm, 1e-6);
+  if (!r.trajectory.empty() && !body) pts.add(now.p.x(), now.p.y(), now.p.z(), pal.end);
   glPointSize(static_cast<float>(14.0 * s));
   pts.draw(GL_POINTS);
+  if (body) {
+    const std::size_t i = std::min(now.row, r.attitude.size() - 1);
+    const Eigen::Quaterniond q = i > 0 && now.row < r.attitude.size()
+                                     ? r.attitude[i - 1].slerp(now.frac, r.attitude[i])
+                                     : r.attitude[i];
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    lines.clear();
+    // Rotors 0 front-left, 1 rear-left, 2 rear-right, 3 front-right, at 45 degrees off
+    // the body's x axis; the front pair drawn in the text colour, the rear pair muted.
+    for (int k = 0; k < 4; ++k) {
+      const double ang = std::numbers::pi / 4 + std::numbers::pi / 2 * k;
+      const Vec3 tip = now.p + R * Vec3(std::cos(ang), std::sin(ang), 0) * arm_drawn;
+      const Rgba c = (k == 0 || k == 3) ? pal.end : pal.muted;
+      lines.add(now.p.x(), now.p.y(), now.p.z(), c), lines.add(tip.x(), tip.y(), tip.z(), c);
+      for (int j = 0; j < 16; ++j) {
+        const double a0 = 2 * std::numbers::pi * j / 16, a1 = 2 * std::numbers::pi * (j + 1) / 16;
+        const Vec3 p0 = tip + R * Vec3(std::cos(a0), std::sin(a0), 0) * (0.45 * arm_drawn);
+        const Vec3 p1 = tip + R * Vec3(std::cos(a1), std::sin(a1), 0) * (0.45 * arm_drawn);
+        lines.add(p0.x(), p0.y(), p0.z(), c), lines.add(p1.x(), p1.y(), p1.z(), c);
+      }
+    }
+    const Vec3 up = now.p + R * Vec3(0, 0, 0.6 * arm_drawn);  // the thrust axis
+    lines.add(now.p.x(), now.p.y(), now.p.z(), pal.muted),
+        lines.add(up.x(), up.y(), up.z(), pal.muted);
+    glLineWidth(static_cast<float>(2.5 * s));
+    lines.draw(GL_LINES);
+    lines.clear();
+  }
   glDisable(GL_DEPTH_TEST);
-  const auto items = legend_items(r, pal, opt_.color_by);
+  auto items = legend_items(r, pal, opt_.color_by);
+  if (animated) {
+    // Rewards are drawn until collected; the marker is where the searcher is now.
+    std::erase_if(items, [](const LegendItem& it) {
+      return it.label == "reward collected" || it.label == "reward left";
+    });
+    if (!r.rewards.empty())
+      items.insert(items.begin() + (opt_.color_by == ColorBy::Mode ? 2 : 0),
+                   {LegendItem::Dot, pal.remaining, "reward"});
+    if (body)
+      std::erase_if(items, [](const LegendItem& it) { return it.label == "end"; }),
+          items.push_back(
+              {LegendItem::Line, pal.end, fmt::format("quadrotor (drawn ×{:.0f})", body_scale)});
+    else
+      for (auto& it : items)
+        if (it.label == "end") it.label = "searcher";
+  }
   const double lgx = W - 300 * s, lgy = 136 * s;
   pixel_projection(W, H);
   lines.clear();
@@ -444,8 +530,26 @@ Image Renderer::perspective_view(const RunData& r) {
     }
   }
   draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
+  if (animated) {
+    // The clock and the rewards so far, and each cluster as it is reached, under the title.
+    std::int64_t got = 0;
+    for (std::size_t i = 0; i < r.rewards.size(); ++i)
+      got += collected_by_end(r, i) && r.collected_time[i] <= t_now;
+    font_->draw(img, 40 * s, 118 * s,
+                fmt::format("t = {:.0f} s  ·  {}/{} rewards", t_now, got, r.rewards_total),
+                static_cast<int>(26 * s), pal.text);
+    double y = 152 * s;
+    for (std::size_t c = 0; c < r.clusters.size(); ++c)
+      if (r.clusters[c].first_collection_time <= t_now) {
+        font_->draw(
+            img, 40 * s, y,
+            fmt::format("cluster {} reached at {:.0f} s", c, r.clusters[c].first_collection_time),
+            fs, cluster_color(c));
+        y += 28 * s;
+      }
+  }
   font_->draw(img, 40 * s, H - 30 * s,
-              fmt::format("camera: azimuth {:g}°, elevation {:g}°, distance {:.0f} m",
+              fmt::format("camera: azimuth {:.4g}°, elevation {:.4g}°, distance {:.0f} m",
                           cam.azimuth_deg, cam.elevation_deg, dist),
               fs, pal.muted);
   return img;
@@ -848,7 +952,23 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
 
 }  // namespace
 
+// Where the animated parts of a top view sit in its Figure (top_frame_into moves them).
+struct Renderer::TopAnimation {
+  std::vector<double> path_t;                          // the time of each strip point
+  std::vector<std::size_t> reward;                     // the circle of each reward
+  std::vector<std::size_t> ring;                       // the circle of each cluster's outline
+  std::vector<std::size_t> ring_label;                 // the legend text of each cluster
+  std::size_t detection = 0, searcher = 0, clock = 0;  // circle, path, text
+  Pt searcher_at;
+  double t_end = 0;
+  Palette pal;
+};
+
 Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
+  return top_figure_impl(r, fo, nullptr);
+}
+
+Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopAnimation* anim) {
   const Palette pal = palette(fo.theme);
   Font& font = *font_;
   const auto& a = r.world.arena;
@@ -864,12 +984,23 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
 
   // The legend: exactly what is drawn, each item as it is drawn.
   struct Item {
-    enum Kind { Line, Dot, Ring, Square, Arrow, Scale } kind;
+    enum Kind { Line, Dot, Ring, Square, Arrow, Scale, Clock } kind;
     Rgba color;
     std::string label;
     std::vector<double> dash;
+    std::string sizing = {};  // an animation's longest label for this entry
+    int cluster = -1;
   };
   std::vector<Item> items;
+  // An animation's clock heads the legend: the time and the rewards collected so far.
+  const std::string t_room = fmt::format("{:.0f}", std::max(t_end, 1.0)) + "0";
+  if (anim)
+    items.push_back(
+        {Item::Clock,
+         pal.text,
+         "t = 0 s",
+         {},
+         fmt::format("t = {} s  ·  {}/{} rewards", t_room, r.rewards_total, r.rewards_total)});
   if (!by_time) {
     items.push_back({Item::Line, pal.forage, "Lévy flight (mode A)", {}});
     items.push_back({Item::Line, pal.collect, "collection (mode B)", {}});
@@ -877,22 +1008,38 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
   bool any_remaining = false, any_collected = false;
   for (std::size_t i = 0; i < r.rewards.size(); ++i)
     (collected_by_end(r, i) ? any_collected : any_remaining) = true;
-  if (any_remaining) items.push_back({Item::Dot, pal.remaining, "reward left", {}});
-  if (any_collected) items.push_back({Item::Dot, pal.collected, "reward collected", {}});
+  if (anim) {
+    // Rewards are drawn until collected.
+    if (!r.rewards.empty()) items.push_back({Item::Dot, pal.remaining, "reward", {}});
+  } else {
+    if (any_remaining) items.push_back({Item::Dot, pal.remaining, "reward left", {}});
+    if (any_collected) items.push_back({Item::Dot, pal.collected, "reward collected", {}});
+  }
   for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k)
-    items.push_back({Item::Ring, cluster_color(k), fmt::format("cluster {}", k), {}});
+    items.push_back({Item::Ring,
+                     cluster_color(k),
+                     fmt::format("cluster {}", k),
+                     {},
+                     anim ? fmt::format("cluster {}: reached at {} s", k, t_room) : "",
+                     static_cast<int>(k)});
   items.push_back({Item::Dot, pal.start, "start", {}});
   if (!r.trajectory.empty()) {
-    items.push_back({Item::Square, pal.end, "end", {}});
-    items.push_back({Item::Ring, pal.detection, "detection radius (end)", {2, 1.5}});
+    items.push_back({Item::Square, pal.end, anim ? "searcher" : "end", {}});
+    items.push_back({Item::Ring,
+                     pal.detection,
+                     anim ? "detection radius" : "detection radius (end)",
+                     {2, 1.5}});
   }
   if (wind_speed > 0)
     items.push_back(
         {Item::Arrow, pal.text, fmt::format("mean {} {:.3g} m/s", carrier, wind_speed), {}});
   const double swatch = 1.8 * tp, row_h = 1.45 * tp;
   double legend_w = 0;
+  auto sized = [](const Item& it) -> const std::string& {
+    return it.sizing.empty() ? it.label : it.sizing;
+  };
   for (const auto& it : items)
-    legend_w = std::max(legend_w, swatch + 0.5 * tp + text_width_pt(font, it.label, tp));
+    legend_w = std::max(legend_w, swatch + 0.5 * tp + text_width_pt(font, sized(it), tp));
   const double bar_w = by_time ? 0.9 * tp : 0;
 
   Figure f;
@@ -940,7 +1087,7 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
   // figure's width (the scale bar's entry counted at most 0.6 legend widths).
   std::vector<double> widths;
   for (const auto& it : items)
-    widths.push_back(swatch + 0.5 * tp + text_width_pt(font, it.label, tp) + 1.0 * tp);
+    widths.push_back(swatch + 0.5 * tp + text_width_pt(font, sized(it), tp) + 1.0 * tp);
   widths.push_back(std::max(swatch, 0.6 * legend_w) + 0.5 * tp + text_width_pt(font, "5000 m", tp) +
                    1.0 * tp);
   std::vector<Pt> flow;  // each entry's (x offset, row), under the arena
@@ -1014,8 +1161,10 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
   // Remaining rewards under the path, collected ones over it (they would hide beneath the
   // collection path), cluster outlines and markers over both.
   const double dot = std::clamp(scale * 0.25, 0.35, 1.0);
+  if (anim) anim->reward.assign(r.rewards.size(), 0);
   for (std::size_t i = 0; i < r.rewards.size(); ++i)
-    if (!collected_by_end(r, i)) {
+    if (anim || !collected_by_end(r, i)) {
+      if (anim) anim->reward[i] = f.circles.size();
       FigureCircle c;
       c.c = {X(r.rewards[i].position.x()), Y(r.rewards[i].position.y())};
       c.r = dot, c.fill = pal.remaining, c.clip = true;
@@ -1042,13 +1191,14 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
       }
       path.points.push_back({x, y});
       path.colors.push_back(trajectory_color(v, pal, opt_.color_by, t_end));
+      if (anim) anim->path_t.push_back(v.t);
       last = &v;
       lx = x, ly = y;
     }
   }
   f.strips.push_back(std::move(path));
   for (std::size_t i = 0; i < r.rewards.size(); ++i)
-    if (collected_by_end(r, i)) {
+    if (!anim && collected_by_end(r, i)) {
       FigureCircle c;
       c.c = {X(r.rewards[i].position.x()), Y(r.rewards[i].position.y())};
       c.r = dot, c.fill = pal.collected, c.clip = true;
@@ -1060,6 +1210,7 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
     ring.c = {X(c.center.x()), Y(c.center.y())};
     ring.r = c.radius * scale, ring.stroke = cluster_color(k), ring.width = 0.9, ring.clip = true;
     ring.layer = 1;
+    if (anim) anim->ring.push_back(f.circles.size());
     f.circles.push_back(ring);
   }
   {
@@ -1074,6 +1225,8 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
     det.c = {X(e.x()), Y(e.y())};
     det.r = r.world.search.detection_radius * scale, det.stroke = pal.detection, det.width = 0.8;
     det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
+    if (anim) anim->detection = f.circles.size(), anim->searcher = f.paths.size();
+    if (anim) anim->searcher_at = det.c;
     f.circles.push_back(det);
     FigurePath sq;
     const double h = 2.0, ex = X(e.x()), ey = Y(e.y());
@@ -1144,9 +1297,10 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
         break;
       }
       case Item::Scale:  // drawn below, at its own length
+      case Item::Clock:  // text only
         break;
     }
-    double text_x = lx + swatch + 0.5 * tp;
+    double text_x = it.kind == Item::Clock ? lx : lx + swatch + 0.5 * tp;
     if (it.kind == Item::Scale) {
       const double len = bar_m * scale;
       f.line({lx, cy}, {lx + len, cy}, it.color, 1.2);
@@ -1154,6 +1308,8 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
       f.line({lx + len, cy - 2}, {lx + len, cy + 2}, it.color, 0.8);
       text_x = lx + std::max(len, swatch) + 0.5 * tp;
     }
+    if (anim && it.kind == Item::Clock) anim->clock = f.texts.size();
+    if (anim && it.cluster >= 0) anim->ring_label.push_back(f.texts.size());
     f.text({text_x, ly}, it.label, tp, pal.text, Align::Left, false, "legend");
     ly += row_h;
   }
@@ -1174,6 +1330,55 @@ Figure Renderer::top_figure(const RunData& r, const FigureOptions& fo) {
     }
   }
   return f;
+}
+
+Figure Renderer::top_frame(const RunData& r, const FigureOptions& fo, double t) {
+  TopAnimation anim;
+  Figure f = top_figure_impl(r, fo, &anim);
+  anim.t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  anim.pal = palette(fo.theme);
+  Figure frame = f;
+  top_frame_into(frame, anim, r, t);
+  return frame;
+}
+
+void Renderer::top_frame_into(Figure& f, const TopAnimation& a, const RunData& r, double t) const {
+  if (r.trajectory.empty()) return;
+  // The path so far: the decimated vertices up to t, and the searcher's position.
+  FigureStrip& st = f.strips.front();
+  const auto k = static_cast<std::size_t>(std::upper_bound(a.path_t.begin(), a.path_t.end(), t) -
+                                          a.path_t.begin());
+  st.points.resize(std::max<std::size_t>(k, 1));
+  st.colors.resize(st.points.size());
+  std::erase_if(st.breaks, [&](std::size_t b) { return b >= st.points.size(); });
+  const Whereabouts w = where_at(r, t);
+  const Box& P = f.clip_box;
+  const auto& ar = r.world.arena;
+  const double scale = P.width() / (ar.max.x() - ar.min.x());
+  const Pt head{P.x0 + (w.p.x() - ar.min.x()) * scale, P.y0 + (ar.max.y() - w.p.y()) * scale};
+  if (w.row > 0 && w.row < r.trajectory.size() && k > 0) {
+    st.points.push_back(head);
+    st.colors.push_back(
+        trajectory_color(TrajectoryPoint{t, w.p, w.mode}, a.pal, opt_.color_by, a.t_end));
+  }
+  // Rewards vanish when collected; clusters are flagged when first reached.
+  std::int64_t got = 0;
+  for (std::size_t i = 0; i < a.reward.size(); ++i)
+    if (collected_by_end(r, i) && r.collected_time[i] <= t) {
+      f.circles[a.reward[i]].fill.a = 0;
+      ++got;
+    }
+  for (std::size_t c = 0; c < a.ring.size() && c < r.clusters.size(); ++c) {
+    const double at = r.clusters[c].first_collection_time;
+    if (!(at <= t)) continue;
+    f.circles[a.ring[c]].width = 2.4;
+    f.texts[a.ring_label[c]].text = fmt::format("cluster {}: reached at {:.0f} s", c, at);
+  }
+  f.texts[a.clock].text = fmt::format("t = {:.0f} s  ·  {}/{} rewards", t, got, r.rewards_total);
+  // The searcher and its detection circle where it is.
+  const double dx = head.x - a.searcher_at.x, dy = head.y - a.searcher_at.y;
+  f.circles[a.detection].c = head;
+  for (auto& p : f.paths[a.searcher].points) p.x += dx, p.y += dy;
 }
 
 Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
@@ -1789,6 +1994,97 @@ std::vector<std::string> Renderer::render_all(const RunData& r, const std::strin
                               (std::filesystem::path(out_dir) / "charts").string(), opt_.formats,
                               opt_.figure.dpi))
     out.push_back(std::move(p));
+  return out;
+}
+
+// Draws an animation's frames: the top view's figure is laid out once, and each frame
+// moves what moves in a copy of it.
+class Renderer::FrameMaker {
+ public:
+  FrameMaker(Renderer& rr, const RunData& r, const AnimationOptions& o) : rr_(rr), r_(r), o_(o) {
+    if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
+      throw RenderError("the run has no trajectory to animate (run it with --logs full)");
+    t_end_ = r.trajectory.back().t;
+    // The top view as a figure W x H px: 5.4 inches high at 1080 px (200 dpi), so its
+    // type keeps the proportions of a 1080p frame at any size.
+    fo_ = rr.run_figure();
+    fo_.dpi = 200.0 * o.height / 1080.0;
+    fo_.width_pt = o.width * 72.0 / fo_.dpi, fo_.height_pt = o.height * 72.0 / fo_.dpi;
+    if (!o.view3d) {
+      base_ = rr.top_figure_impl(r, fo_, &anim_);
+      anim_.t_end = t_end_;
+      anim_.pal = palette(fo_.theme);
+    }
+  }
+  Image operator()(double t) {
+    if (o_.view3d) {
+      Camera cam = rr_.opt_.camera;
+      cam.azimuth_deg += o_.orbit_deg * std::clamp(t / t_end_, 0.0, 1.0);
+      return rr_.perspective_at(r_, cam, o_.width, o_.height, t);
+    }
+    Figure f = base_;
+    rr_.top_frame_into(f, anim_, r_, t);
+    Image img = rr_.rasterize(f, fo_.dpi);
+    if (img.width != o_.width || img.height != o_.height)
+      throw RenderError(fmt::format("internal: a {}x{} frame for a {}x{} video", img.width,
+                                    img.height, o_.width, o_.height));
+    return img;
+  }
+
+ private:
+  Renderer& rr_;
+  const RunData& r_;
+  const AnimationOptions& o_;
+  double t_end_ = 0;
+  FigureOptions fo_;
+  TopAnimation anim_;
+  Figure base_;
+};
+
+Image Renderer::animation_frame(const RunData& r, const AnimationOptions& o, double t) {
+  FrameMaker make(*this, r, o);
+  return make(t);
+}
+
+AnimationResult Renderer::animate(const RunData& r, const AnimationOptions& o,
+                                  const std::function<bool(std::int64_t, std::int64_t)>& progress) {
+  if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
+    throw RenderError("the run has no trajectory to animate (run it with --logs full)");
+  const double t_end = r.trajectory.back().t;
+  AnimationResult out;
+  out.duration = o.speedup > 0 ? t_end / o.speedup : o.duration;
+  const double frames_d = std::round(out.duration * o.fps);
+  if (!(frames_d >= 2 && frames_d <= 216000))
+    throw RenderError(fmt::format(
+        "{:.0f} frames ({:g} s of video at {:g} frames per second) is out of range (2 to 216000)",
+        frames_d, out.duration, o.fps));
+  const auto n = static_cast<std::int64_t>(frames_d);
+  out.duration = static_cast<double>(n) / o.fps;
+  out.speedup = t_end / out.duration;
+  auto time_of = [&](std::int64_t i) { return t_end * static_cast<double>(i) / (n - 1); };
+  FrameMaker make(*this, r, o);
+  auto frame = [&](std::int64_t i) { return make(time_of(i)); };
+  // A GIF's one palette comes from the first and the last frame: every colour the
+  // animation draws is in one of them (rewards in the first, the whole path in the last).
+  std::vector<Image> samples;
+  std::vector<const Image*> sample_ptrs;
+  if (video_format_of(o.path) == VideoFormat::Gif) {
+    samples.push_back(frame(0));
+    samples.push_back(frame(n - 1));
+    for (const auto& im : samples) sample_ptrs.push_back(&im);
+  }
+  VideoWriter video(o.path, o.width, o.height, o.fps, sample_ptrs);
+  out.encoder = video.encoder();
+  for (std::int64_t i = 0; i < n; ++i) {
+    video.write(i == 0 && !samples.empty() ? samples[0] : frame(i));
+    if (i == 0) samples.clear();
+    if (progress && !progress(i + 1, n)) {
+      out.interrupted = true;
+      return out;  // the writer removes its partial file
+    }
+  }
+  video.finish();
+  out.frames = video.frames();
   return out;
 }
 

@@ -24,6 +24,9 @@ struct RunData {
   std::vector<Reward> rewards;
   std::vector<double> collected_time;  ///< per reward, s; NaN: never
   std::vector<double> tracking_error;  ///< quadrotor runs: per trajectory row, m
+  /// Quadrotor runs: per trajectory row, the body-to-world rotation q_WB (the 3D view
+  /// and the animation draw the vehicle at it); empty otherwise.
+  std::vector<Eigen::Quaterniond> attitude;
 };
 
 /// The in-memory equivalent of a run folder (needs full logs).

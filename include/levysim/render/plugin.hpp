@@ -26,6 +26,16 @@ struct RenderBenchResult {
   std::string backend;
 };
 
+/// What `levysim bench --figures` measures (seconds; the figures best of the repeats).
+struct FigureBenchResult {
+  double png_s, svg_s, pdf_s;  ///< the 1M-point top view: build, draw or write, and save
+  std::uintmax_t png_bytes, svg_bytes, pdf_bytes;
+  double run_png_s;    ///< the animated run's top.png, as `levysim render` writes it
+  double animation_s;  ///< its animation, every frame drawn, encoded and written
+  std::int64_t frames;
+  std::string encoder;
+};
+
 /// A sweep's charts: efficiency (or `metric`) against the first axis, one line per value
 /// of the second axis if any, and a heatmap when both axes are numeric.
 struct SweepChartRequest {
@@ -51,6 +61,19 @@ class RenderPlugin {
                                                const std::string& out_dir,
                                                const std::vector<std::string>& formats,
                                                const FigureOptions& figure) = 0;
+  /// An animation of the run (Renderer::animate), drawn with `options`' theme, colouring
+  /// and camera.
+  virtual AnimationResult animate(
+      const RunData& run, const RenderOptions& options, const AnimationOptions& animation,
+      const std::function<bool(std::int64_t, std::int64_t)>& progress) = 0;
+  /// One frame of that animation, at simulated time t, written as a PNG to png_path.
+  virtual void animation_frame(const RunData& run, const RenderOptions& options,
+                               const AnimationOptions& animation, double t,
+                               const std::string& png_path) = 0;
+  /// Times the top view of `big` as PNG, SVG and PDF, then `run`'s top.png against its
+  /// 1080p animation of `seconds` at 30 fps, the files written into `dir`.
+  virtual FigureBenchResult figure_bench(const RunData& big, const RunData& run, int repeats,
+                                         double seconds, const std::string& dir) = 0;
   /// Times the top view of `run` `repeats` times, writing it to png_path.
   virtual RenderBenchResult bench(const RunData& run, int repeats, const std::string& png_path,
                                   bool antialias) = 0;

@@ -8,6 +8,7 @@
 /// Files (in the output folder): top.png, view3d.png (3D worlds, or 2D on request),
 /// charts.png.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +60,28 @@ struct RenderOptions {
     f.width_pt = 504, f.height_pt = 378;
     return f;
   }
+};
+
+/// An animation of a run: `levysim render RUN --animate search.mp4` (README, "Animations").
+/// Frame i of N shows the search at t_i = t_end i / (N - 1): the path drawn so far (mode
+/// colours), the rewards not yet collected, the searcher and its detection circle, a clock,
+/// and each cluster flagged when its first reward is collected.
+struct AnimationOptions {
+  std::string path;                 ///< .mp4 (H.264) or .gif
+  double duration = 20;             ///< s of video, when speedup is 0
+  double speedup = 0;               ///< simulated s per s of video; 0: fit `duration`
+  double fps = 30;                  ///< frames per second
+  int width = 1920, height = 1080;  ///< px
+  bool view3d = false;              ///< the perspective view (the quadrotor drawn as a body)
+  double orbit_deg = 0;             ///< 3D: the camera's azimuth turns this far over the video
+};
+
+struct AnimationResult {
+  std::int64_t frames = 0;
+  double duration = 0;       ///< s of video
+  double speedup = 0;        ///< simulated s per s of video
+  std::string encoder;       ///< VideoWriter::encoder()
+  bool interrupted = false;  ///< progress() said stop: nothing was written
 };
 
 class Renderer {
@@ -123,7 +146,25 @@ class Renderer {
 
   const GlContext& context() const { return *gl_; }
 
+  /// The top view at time t of the run, as an animation frame draws it (the legend and
+  /// layout of the whole run, so frames do not jump).
+  Figure top_frame(const RunData& run, const FigureOptions& options, double t);
+  /// The perspective view at time t, from `camera`, W x H px (t = +inf: the whole run, as
+  /// perspective_view draws it); the quadrotor drawn as a body at its logged attitude.
+  Image perspective_at(const RunData& run, const Camera& camera, int width, int height, double t);
+  /// One frame of the animation `options` describes: the search at simulated time t, at
+  /// options' size and view (the 3D camera turned as far as the orbit has reached at t).
+  Image animation_frame(const RunData& run, const AnimationOptions& options, double t);
+  /// Streams the animation to options.path (atomically: all of it or nothing). Throws
+  /// RenderError. progress(done, total) after each frame; returning false stops it.
+  AnimationResult animate(const RunData& run, const AnimationOptions& options,
+                          const std::function<bool(std::int64_t, std::int64_t)>& progress = {});
+
  private:
+  struct TopAnimation;
+  class FrameMaker;
+  Figure top_figure_impl(const RunData& run, const FigureOptions& options, TopAnimation* anim);
+  void top_frame_into(Figure& frame, const TopAnimation& anim, const RunData& run, double t) const;
   RenderOptions opt_;
   std::unique_ptr<GlContext> gl_;
   std::unique_ptr<Font> font_;
