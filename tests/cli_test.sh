@@ -102,6 +102,16 @@ b = open(sys.argv[1], 'rb').read(24)
 w, h = struct.unpack('>II', b[16:24])
 sys.exit(0 if (w, h) == (700, 520) else 1)" "$tmp/charts/efficiency.png" || { echo "FAIL chart: the PNG is not 3.5x2.6 in at 200 dpi (700x520)"; fail=1; }
 check "chart bad figsize" 2 "$bin" chart "$tmp/sw" --figsize 3.5x2.6 --out "$tmp/charts_bad"
+# Ensemble figures: a sweep with --curves keeps each trial's curve, and draws them.
+check "sweep --curves" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --set stop.max_time=2000 --curves 21 --out "$tmp/swc" --quiet
+for f in curves.csv ensemble_rewards.png ensemble/p0_rewards.png ensemble/p1_arrivals.png; do [ -s "$tmp/swc/$f" ] || { echo "FAIL sweep --curves: no $f"; fail=1; }; done
+[ "$(wc -l < "$tmp/swc/curves.csv")" = 43 ] || { echo "FAIL curves.csv: not a header and 2 x 21 rows"; fail=1; }
+check "chart of curves as SVG" 0 "$bin" chart "$tmp/swc" --format svg --out "$tmp/swc_charts"
+grep -q "<text" "$tmp/swc_charts/ensemble/p1_arrivals.svg" || { echo "FAIL chart: no ensemble SVG"; fail=1; }
+check "curves-until without curves" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --curves-until 100 --out "$tmp/swc2" --quiet
+check "curves: one sample" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --curves 1 --out "$tmp/swc3" --quiet
+check "resume with other curves" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --set stop.max_time=2000 --curves 11 --out "$tmp/swc" --quiet --resume
+[ ! -e "$tmp/swc2" ] && [ ! -e "$tmp/swc3" ] || { echo "FAIL a refused --curves sweep wrote a folder"; fail=1; }
 [ ! -e "$tmp/charts_bad" ] || { echo "FAIL chart wrote something before refusing --figsize"; fail=1; }
 check "chart bad format" 2 "$bin" chart "$tmp/sw" --format png,jpg --out "$tmp/charts_bad"
 check "chart bad metric" 2 "$bin" chart "$tmp/sw" --metric speed --out "$tmp/charts_bad"

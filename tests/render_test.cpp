@@ -697,6 +697,72 @@ TEST_F(RenderTest, The3DAnimationDrawsTheVehicleAtItsAttitude) {
   EXPECT_EQ(r.perspective_at(run, cam, 800, 450, kInf).rgba, r.perspective_view(run).rgba);
 }
 
+// A curves.csv as `levysim sweep --curves` writes it: two grid points, two clusters.
+std::string ensemble_csv() {
+  std::string c =
+      "point,search.mu,t,n,rewards_mean,rewards_ci95,reached_0,reached_0_lo,reached_0_hi,"
+      "reached_1,reached_1_lo,reached_1_hi\n";
+  for (int p = 0; p < 2; ++p)
+    for (int i = 0; i <= 20; ++i) {
+      const double t = 100.0 * i, m = (p ? 30 : 40) * i, r0 = std::min(1.0, i / 10.0),
+                   r1 = std::min(1.0, i / 15.0);
+      c += fmt::format("{},{},{},20,{},{},{},{},{},{},{},{}\n", p, p ? 2.5 : 1.5, t, m, 0.1 * m, r0,
+                       std::max(0.0, r0 - 0.2), std::min(1.0, r0 + 0.2), r1,
+                       std::max(0.0, r1 - 0.2), std::min(1.0, r1 + 0.2));
+    }
+  return c;
+}
+
+TEST_F(RenderTest, EnsembleFiguresDrawBandsAndKeepTheirTextClear) {
+  const std::string csv = ensemble_csv();
+  for (const char* size : {"3.5x2.6in", "7x4in"}) {
+    const FigureOptions fo = sized(size);
+    for (const auto& [point, what] : std::vector<std::pair<long, std::string>>{
+             {0, "rewards"}, {1, "arrivals"}, {-1, "rewards"}}) {
+      const Figure f = renderer_->ensemble_figure(csv, point, what, fo);
+      expect_no_overlaps(*renderer_, f, fmt::format("{} {} {}", size, point, what));
+      std::set<std::string> legend;
+      for (const auto& t : f.texts)
+        if (t.role == "legend") legend.insert(t.text);
+      if (what == "arrivals") {
+        EXPECT_EQ(legend, (std::set<std::string>{"cluster 0", "cluster 1"}));
+      }
+      if (point < 0) {
+        EXPECT_TRUE(legend.count("1.5") && legend.count("2.5")) << "points by value";
+      }
+      int bands = 0;
+      for (const auto& p : f.paths) bands += p.band;
+      EXPECT_EQ(bands, what == "arrivals" || point < 0 ? 2 : 1);
+    }
+  }
+  // The band is translucent: where two overlap, both colours mix (neither hides the other).
+  const FigureOptions fo = sized("7x4in");
+  const Figure f = renderer_->ensemble_figure(csv, 0, "rewards", fo);
+  const Image img = renderer_->rasterize(f, fo.dpi);
+  const double k = fo.dpi / 72.0;
+  const Box& P = f.clip_box;
+  // Inside the band, off the line: a light tint of the path blue over the background.
+  const FigurePath* band = nullptr;
+  for (const auto& p : f.paths)
+    if (p.band) band = &p;
+  ASSERT_NE(band, nullptr);
+  const std::size_t m = band->points.size() / 2;
+  const Pt up = band->points[m / 2], lo = band->points[band->points.size() - 1 - m / 2];
+  const Rgba c =
+      img.at(static_cast<int>(up.x * k), static_cast<int>((0.8 * up.y + 0.2 * lo.y) * k));
+  EXPECT_TRUE(c.b > c.r + 20 && c.r > 150)
+      << "a light blue tint: " << int(c.r) << "," << int(c.g) << "," << int(c.b);
+  EXPECT_GT(P.width(), 0);
+  // Errors: a point that is not there, a figure that is neither, too many points at once.
+  EXPECT_THROW(renderer_->ensemble_figure(csv, 7, "rewards", fo), RenderError);
+  EXPECT_THROW(renderer_->ensemble_figure(csv, 0, "speed", fo), RenderError);
+  std::string many = "point,search.mu,t,n,rewards_mean,rewards_ci95\n";
+  for (int p = 0; p < 7; ++p) many += fmt::format("{},{},0,5,0,0\n{},{},10,5,3,1\n", p, p, p, p);
+  EXPECT_THROW(renderer_->ensemble_figure(many, -1, "rewards", fo), RenderError);
+  EXPECT_NO_THROW(renderer_->ensemble_figure(many, 6, "rewards", fo));
+  EXPECT_THROW(renderer_->ensemble_figure(many, 6, "arrivals", fo), RenderError) << "no clusters";
+}
+
 TEST(FigureSize, ParsesUnitsAndRefusesNonsense) {
   EXPECT_DOUBLE_EQ(parse_figsize("3.5x2.6in").width_pt, 252);
   EXPECT_NEAR(parse_figsize("89x66mm").width_pt, 252.283, 1e-3);

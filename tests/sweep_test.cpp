@@ -329,6 +329,98 @@ TEST(Sweep, ShardsMergedEqualTheWhole) {
   EXPECT_THROW(run_sweep(bad), std::invalid_argument);
 }
 
+// --curves: each trial's rewards collected at fixed times, checked against the same trial
+// re-run alone with full logs (rewards.csv's collection times, counted by brute force), and
+// curves.csv against trials.csv and Wilson's formula; the same for any thread count and
+// after a merge of shards.
+TEST(Sweep, EnsembleCurvesAreEachTrialsCollectionsSampledAtFixedTimes) {
+  TmpDir a, b;
+  auto o = two_cluster_sweep(a.path, 1);
+  o.curve_samples = 31;  // every 100 s from 0 to stop.max_time = 3000 s
+  run_sweep(o);
+  o.out = b.path.string(), o.threads = 2;
+  run_sweep(o);
+  EXPECT_EQ(slurp(a.path / "curves.csv"), slurp(b.path / "curves.csv"));
+  EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
+  // Brute force: trial 3 of point 2, re-run alone with full logs.
+  detail::Db db((a.path / "sweep.db").string(), detail::Db::ReadOnly{});
+  const auto rows = db.all();
+  ASSERT_EQ(rows.size(), 24u);
+  const auto& row = rows[2 * 6 + 3];
+  ASSERT_EQ(row.curve.size(), 31u);
+  const auto pts = grid_points(o.axes);
+  std::vector<std::string> sets = o.sets;
+  sets.insert(sets.end(), pts[2].begin(), pts[2].end());
+  const TrialResult full = run_trial(load_world(o.world, sets), row.seed);
+  for (std::size_t i = 0; i < 31; ++i) {
+    const double t = 100.0 * static_cast<double>(i);
+    const auto got = std::count_if(full.first_collected.begin(), full.first_collected.end(),
+                                   [&](double c) { return c <= t; });
+    EXPECT_EQ(row.curve[i], static_cast<double>(got)) << "t = " << t;
+  }
+  EXPECT_EQ(row.curve.back(), static_cast<double>(full.rewards_collected));
+  // curves.csv: the mean of the rows' samples, and the fraction of trials that reached each
+  // cluster by then, from trials.csv's first collection times.
+  std::istringstream in(slurp(a.path / "curves.csv"));
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "point,search.mu,search.detection_radius,t,n,rewards_mean,rewards_ci95,reached_0,"
+            "reached_0_lo,reached_0_hi,reached_1,reached_1_lo,reached_1_hi");
+  int lines = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 13u) << line;
+    const int p = std::stoi(f[0]);
+    const double t = std::stod(f[3]);
+    EXPECT_EQ(f[4], "6");
+    double sum = 0, hit0 = 0;
+    for (int k = 0; k < 6; ++k) {
+      const auto& r = rows[static_cast<std::size_t>(p * 6 + k)];
+      sum += r.curve[static_cast<std::size_t>(lines % 31)];
+      hit0 += r.clusters[1] <= t;
+    }
+    EXPECT_NEAR(std::stod(f[5]), sum / 6, 1e-9) << line;
+    EXPECT_NEAR(std::stod(f[7]), hit0 / 6, 1e-12) << line;
+    // Wilson's interval holds the estimate; at 0 of 6 it is [0, z^2 / (n + z^2)].
+    EXPECT_LE(std::stod(f[8]), std::stod(f[7]));
+    EXPECT_GE(std::stod(f[9]), std::stod(f[7]));
+    if (hit0 == 0) {
+      EXPECT_NEAR(std::stod(f[9]), 1.96 * 1.96 / (6 + 1.96 * 1.96), 1e-12);
+    }
+    ++lines;
+  }
+  EXPECT_EQ(lines, 4 * 31);
+  // Shards merged: the same curves.
+  TmpDir s0, s1, merged;
+  for (int k = 0; k < 2; ++k) {
+    auto so = o;
+    so.out = (k ? s1 : s0).path.string(), so.shard_index = k, so.shard_count = 2;
+    run_sweep(so);
+  }
+  merge_sweeps({s0.path.string(), s1.path.string()}, merged.path.string());
+  EXPECT_EQ(slurp(merged.path / "curves.csv"), slurp(a.path / "curves.csv"));
+  // Resuming with other curves is another sweep; without curves there is no curves.csv.
+  auto other = o;
+  other.resume = true, other.curve_samples = 11;
+  EXPECT_THROW(run_sweep(other), std::invalid_argument);
+  TmpDir plain;
+  run_sweep(two_cluster_sweep(plain.path, 2));
+  EXPECT_FALSE(fs::exists(plain.path / "curves.csv"));
+  // Bad options fail before anything runs.
+  auto bad = two_cluster_sweep(plain.path / "bad", 1);
+  for (int n : {1, 1001}) {
+    bad.curve_samples = n;
+    EXPECT_THROW(run_sweep(bad), std::invalid_argument) << n;
+  }
+  bad.curve_samples = 5;
+  bad.curve_until = -1;
+  EXPECT_THROW(run_sweep(bad), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(plain.path / "bad"));
+}
+
 TEST(Sweep, InterruptKeepsFinishedTrialsAndResumeCompletes) {
   TmpDir whole, cut;
   run_sweep(two_cluster_sweep(whole.path, 2));

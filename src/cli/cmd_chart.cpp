@@ -23,8 +23,9 @@ class ChartCommand final : public Command {
             "chart",
             "Redraw a sweep's charts from its summary.csv: a metric against a grid axis (one\n"
             "line per value of a second axis), and the heatmap over two numeric axes, as PNG,\n"
-            "SVG or PDF at a physical size; of a `levysim study mu-opt` folder, its mu_opt "
-            "figure")) {
+            "SVG or PDF at a physical size; for a sweep run with --curves, its ensemble figures\n"
+            "(ensemble/p<point>_rewards, _arrivals, and ensemble_rewards); of a `levysim study\n"
+            "mu-opt` folder, its mu_opt figure")) {
     app_->add_option("sweep", dir_,
                      "Sweep folder (holds summary.csv), or a study folder (study.csv)")
         ->required();
@@ -94,6 +95,12 @@ class ChartCommand final : public Command {
     if (!numeric(q.x_axis))
       throw std::invalid_argument(fmt::format("--x {}: not numeric in every row", q.x_axis));
     q.heatmap = !no_heatmap_ && !q.series_axis.empty() && numeric(q.series_axis);
+    // A sweep run with --curves: its ensemble figures too.
+    if (std::ifstream cin{fs::path(dir_) / "curves.csv"}) {
+      std::stringstream cs;
+      cs << cin.rdbuf();
+      q.curves_csv = cs.str();
+    }
     q.out_dir = out_.empty() ? dir_ : out_;
     q.formats = formats;
     q.figure = fo;

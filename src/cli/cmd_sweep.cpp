@@ -30,6 +30,8 @@ struct SweepArgs {
   bool no_charts = false;
   double tolerance = 0.0;
   FigureArgs figure;
+  int curves = 0;
+  double curves_until = 0;
 };
 
 int cmd_sweep(const SweepArgs& a) {
@@ -43,6 +45,10 @@ int cmd_sweep(const SweepArgs& a) {
   o.out = a.out;
   o.resume = a.resume;
   o.cancel = &g_interrupted;
+  if (a.curves_until > 0 && a.curves == 0)
+    throw std::invalid_argument("--curves-until is the curves' end: it needs --curves N");
+  o.curve_samples = a.curves;
+  o.curve_until = a.curves_until;
   if (!a.shard.empty()) {
     int i = -1, n = -1;
     char slash = 0;
@@ -136,15 +142,21 @@ int cmd_sweep(const SweepArgs& a) {
     }
     return true;
   };
-  if (!a.no_charts && !o.axes.empty() && numeric(o.axes[0])) {
+  const bool line_chart = !o.axes.empty() && numeric(o.axes[0]);
+  if (!a.no_charts && (line_chart || a.curves > 0)) {
     try {
-      std::ifstream in(fs::path(out_dir) / "summary.csv");
-      std::stringstream ss;
-      ss << in.rdbuf();
+      auto slurp = [&](const char* name) {
+        std::ifstream in(fs::path(out_dir) / name);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+      };
       SweepChartRequest q;
-      q.summary_csv = ss.str();
+      q.summary_csv = slurp("summary.csv");
+      q.line_chart = line_chart;
+      if (a.curves > 0) q.curves_csv = slurp("curves.csv");
       q.out_dir = out_dir;
-      q.x_axis = o.axes[0].key;
+      q.x_axis = o.axes.empty() ? "" : o.axes[0].key;
       q.series_axis = o.axes.size() == 2 ? o.axes[1].key : "";
       q.heatmap = o.axes.size() == 2 && numeric(o.axes[1]);
       std::tie(q.formats, q.figure) = chart;
@@ -211,6 +223,15 @@ class SweepCommand final : public Command {
     sweep_cmd->add_flag("--no-charts", sweep.no_charts,
                         "Do not draw efficiency.png (and the heatmap for two axes)");
     add_figure_options(sweep_cmd, sweep.figure);
+    sweep_cmd
+        ->add_option("--curves", sweep.curves,
+                     "Keep each trial's rewards collected at N evenly spaced times (2 to 1000), "
+                     "for curves.csv and the ensemble figures")
+        ->check(CLI::Range(2, 1000));
+    sweep_cmd
+        ->add_option("--curves-until", sweep.curves_until,
+                     "The curves' last time, s (default: the grid's largest stop.max_time)")
+        ->check(CLI::PositiveNumber);
     sweep_cmd->add_option(
         "--shard", sweep.shard,
         "Run only shard i of n (i/n, from 0), for job arrays; then levysim merge");

@@ -272,6 +272,7 @@ class Trial {
     if (!first) return;
     ++r_.rewards_collected;
     if (opt_.full_logs) r_.first_collected[i] = t;
+    if (opt_.collection_times) r_.collection_times.push_back(t);
     const int c = field_.reward(id).cluster;
     if (c < 0) return;
     auto& cs = r_.clusters[static_cast<std::size_t>(c)];

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <set>
 
+#include "levysim/io/csv.hpp"
 #include "levysim/version.hpp"
 
 namespace levysim {
@@ -26,10 +28,41 @@ class Plugin final : public RenderPlugin {
     RenderOptions ro;
     ro.theme = q.figure.theme;
     Renderer r(ro);
-    const auto stem = (std::filesystem::path(q.out_dir) / q.metric).string();
-    std::vector<std::string> written = write_figure(
-        r, r.sweep_chart_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure), stem,
-        q.formats, q.figure.dpi);
+    namespace fs = std::filesystem;
+    const auto stem = (fs::path(q.out_dir) / q.metric).string();
+    std::vector<std::string> written;
+    if (!q.curves_csv.empty()) {
+      // The ensemble figures: every grid point's, and all points on one when few.
+      const CsvTable t = parse_csv(q.curves_csv);
+      std::set<long> points;
+      for (std::size_t i = 0; i < t.rows.size(); ++i)
+        points.insert(static_cast<long>(t.number(i, "point")));
+      const fs::path dir = fs::path(q.out_dir) / "ensemble";
+      std::error_code ec;
+      fs::create_directories(dir, ec);
+      if (ec)
+        throw RenderError(fmt::format("{}: cannot create folder: {}", dir.string(), ec.message()));
+      const bool arrivals = t.column("reached_0") >= 0;
+      for (long p : points) {
+        for (const char* what : {"rewards", "arrivals"}) {
+          if (std::string(what) == "arrivals" && !arrivals) continue;
+          for (auto& f : write_figure(r, r.ensemble_figure(q.curves_csv, p, what, q.figure),
+                                      (dir / fmt::format("p{}_{}", p, what)).string(), q.formats,
+                                      q.figure.dpi))
+            written.push_back(std::move(f));
+        }
+      }
+      if (points.size() <= 6)
+        for (auto& f : write_figure(r, r.ensemble_figure(q.curves_csv, -1, "rewards", q.figure),
+                                    (fs::path(q.out_dir) / "ensemble_rewards").string(), q.formats,
+                                    q.figure.dpi))
+          written.push_back(std::move(f));
+    }
+    if (!q.line_chart) return written;
+    for (auto& f : write_figure(
+             r, r.sweep_chart_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure),
+             stem, q.formats, q.figure.dpi))
+      written.push_back(std::move(f));
     if (q.heatmap)
       for (auto& p : write_figure(
                r,

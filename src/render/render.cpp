@@ -688,6 +688,10 @@ struct LineSeries {
   std::string name;
   Rgba color;
   std::vector<std::array<double, 3>> pts;
+  /// A band series (an ensemble's curve): a line through the means over a shaded 95%
+  /// band from band[i].first to band[i].second, instead of dots with error bars; pts'
+  /// third number unused. Drawn sorted by x as given.
+  std::vector<std::pair<double, double>> band = {};
 };
 struct VMark {
   double x;
@@ -718,9 +722,12 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
                          const FigureOptions& fo) {
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
   for (const auto& s : spec.series)
-    for (const auto& p : s.pts) {
+    for (std::size_t i = 0; i < s.pts.size(); ++i) {
+      const auto& p = s.pts[i];
       x0 = std::min(x0, p[0]), x1 = std::max(x1, p[0]);
-      y0 = std::min(y0, p[1] - p[2]), y1 = std::max(y1, p[1] + p[2]);
+      const double lo = s.band.empty() ? p[1] - p[2] : s.band[i].first,
+                   hi = s.band.empty() ? p[1] + p[2] : s.band[i].second;
+      y0 = std::min(y0, lo), y1 = std::max(y1, hi);
     }
   for (const auto& v : spec.vmarks) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
   for (const auto& k : spec.peaks)
@@ -843,9 +850,34 @@ Figure line_chart_figure(Font& font, const Palette& pal, LineChartSpec spec,
       f.line({X(v.x), P.y0}, {X(v.x), P.y1}, v.color, 0.9, v.dash, true);
       f.data_boxes.push_back(segment_box({X(v.x), P.y0}, {X(v.x), P.y1}, 0.5));
     }
+    // Band series: every band first, translucent (overlapping bands both show), then the
+    // lines over them.
+    for (int pass = 0; pass < 2; ++pass)
+      for (const auto& s : spec.series) {
+        if (s.band.empty()) continue;
+        FigurePath band, curve;
+        band.fill = s.color, band.fill.a = 64, band.closed = true, band.clip = true;
+        band.band = true;
+        curve.stroke = s.color, curve.width = 1.0, curve.clip = true;
+        for (std::size_t i = 0; i < s.pts.size(); ++i) {
+          const Pt m{X(s.pts[i][0]), Y(s.pts[i][1])};
+          band.points.push_back({m.x, Y(s.band[i].second)});
+          if (i > 0) {
+            const double xa = X(s.pts[i - 1][0]);
+            f.data_boxes.push_back({xa, std::min(Y(s.band[i - 1].second), Y(s.band[i].second)), m.x,
+                                    std::max(Y(s.band[i - 1].first), Y(s.band[i].first))});
+            f.data_boxes.push_back(segment_box(curve.points.back(), m, 0.6));
+          }
+          curve.points.push_back(m);
+        }
+        for (std::size_t i = s.pts.size(); i-- > 0;)
+          band.points.push_back({X(s.pts[i][0]), Y(s.band[i].first)});
+        f.paths.push_back(pass == 0 ? band : curve);
+      }
     // Series, each offset sideways by a few points so their bars do not hide each other.
     const double n = static_cast<double>(spec.series.size());
     for (std::size_t k = 0; k < spec.series.size(); ++k) {
+      if (!spec.series[k].band.empty()) continue;
       auto& pts = spec.series[k].pts;
       std::sort(pts.begin(), pts.end());
       const Rgba col = spec.series[k].color;
@@ -1641,6 +1673,98 @@ Figure Renderer::sweep_chart_figure(const std::string& summary_csv, const std::s
   return line_chart_figure(*font_, palette(fo.theme), std::move(spec), fo);
 }
 
+Figure Renderer::ensemble_figure(const std::string& curves_csv, long point, const std::string& what,
+                                 const FigureOptions& fo) {
+  const Csv c = parse_summary(curves_csv);
+  // The grid axes are the columns between `point` and `t`.
+  std::vector<std::string> axes;
+  for (std::size_t i = 1; i < c.t.header.size() && c.t.header[i] != "t"; ++i)
+    axes.push_back(c.t.header[i]);
+  c.col("t"), c.col("n"), c.col("rewards_mean"), c.col("rewards_ci95");
+  std::size_t clusters = 0;
+  while (c.t.column(fmt::format("reached_{}", clusters)) >= 0) ++clusters;
+  // Rows by point, in file order (time order within a point).
+  std::map<long, std::vector<std::size_t>> rows;
+  for (std::size_t r = 0; r < c.t.rows.size(); ++r) {
+    const double p = c.num(r, "point");
+    if (!(p >= 0 && p == std::floor(p))) throw RenderError("curves.csv: a point is not an index");
+    rows[static_cast<long>(p)].push_back(r);
+  }
+  auto where = [&](long p) {
+    std::string s;
+    for (const auto& a : axes) {
+      const auto& v = c.t.rows[rows[p].front()][static_cast<std::size_t>(c.col(a))];
+      s += (s.empty() ? "" : ", ") + fmt::format("{} = {}", a, v);
+    }
+    return s.empty() ? std::string("the sweep") : s;
+  };
+  auto rewards_series = [&](long p, Rgba col, std::string name) {
+    LineSeries s{std::move(name), col, {}};
+    for (std::size_t r : rows[p]) {
+      const double t = c.num(r, "t"), m = c.num(r, "rewards_mean"), ci = c.num(r, "rewards_ci95");
+      if (!std::isfinite(t) || !std::isfinite(m)) continue;
+      const double h = std::isfinite(ci) ? ci : 0;
+      s.pts.push_back({t, m, 0});
+      s.band.push_back({m - h, m + h});
+    }
+    return s;
+  };
+  LineChartSpec spec;
+  spec.x_label = "time (s)";
+  if (point < 0) {
+    if (what != "rewards") throw RenderError("the ensemble over every point is of rewards only");
+    if (rows.size() > 6)
+      throw RenderError(
+          fmt::format("{} grid points are too many for one ensemble figure (six at "
+                      "most; each point has its own)",
+                      rows.size()));
+    spec.y_label = "rewards collected";
+    spec.title = "rewards collected over time (mean over the trials, 95% band)";
+    spec.title_short = "rewards collected over time";
+    std::size_t k = 0;
+    for (const auto& [p, rs] : rows) {
+      std::string name = where(p);
+      if (axes.size() == 1) name = c.t.rows[rs.front()][static_cast<std::size_t>(c.col(axes[0]))];
+      spec.series.push_back(rewards_series(p, series_color(k), name));
+      spec.legend.push_back({LegendEntry::Line, name, series_color(k), {}});
+      ++k;
+    }
+    if (axes.size() == 1) spec.legend_title = axis_label(axes[0]);
+    return line_chart_figure(*font_, palette(fo.theme), std::move(spec), fo);
+  }
+  if (!rows.count(point)) throw RenderError(fmt::format("curves.csv has no grid point {}", point));
+  const auto n = static_cast<long>(c.num(rows[point].front(), "n"));
+  if (what == "rewards") {
+    spec.y_label = "rewards collected";
+    spec.title = fmt::format("rewards collected: {} ({} trials; mean, 95% band)", where(point), n);
+    spec.title_short = fmt::format("rewards collected: {}", where(point));
+    spec.series.push_back(rewards_series(point, palette(fo.theme).forage, "mean"));
+  } else if (what == "arrivals") {
+    if (clusters == 0) throw RenderError("the world has no clusters: there are no arrivals");
+    spec.y_label = "fraction of trials that reached it";
+    spec.y_label_short = "trials that reached it";
+    spec.title = fmt::format("first arrivals: {} ({} trials; Wilson 95% bands)", where(point), n);
+    spec.title_short = fmt::format("first arrivals: {}", where(point));
+    for (std::size_t k = 0; k < clusters; ++k) {
+      const std::string col = fmt::format("reached_{}", k);
+      LineSeries s{fmt::format("cluster {}", k), cluster_color(k), {}};
+      for (std::size_t r : rows[point]) {
+        const double t = c.num(r, "t"), v = c.num(r, col), lo = c.num(r, col + "_lo"),
+                     hi = c.num(r, col + "_hi");
+        if (!std::isfinite(t) || !std::isfinite(v)) continue;
+        s.pts.push_back({t, v, 0});
+        s.band.push_back({std::isfinite(lo) ? lo : v, std::isfinite(hi) ? hi : v});
+      }
+      spec.series.push_back(std::move(s));
+      spec.legend.push_back(
+          {LegendEntry::Line, fmt::format("cluster {}", k), cluster_color(k), {}});
+    }
+  } else {
+    throw RenderError(fmt::format("ensemble figure '{}' is not rewards or arrivals", what));
+  }
+  return line_chart_figure(*font_, palette(fo.theme), std::move(spec), fo);
+}
+
 Figure Renderer::mu_opt_figure(const std::string& study_dir, const FigureOptions& fo) {
   namespace fs = std::filesystem;
   const fs::path dir(study_dir);
@@ -1869,12 +1993,22 @@ Image Renderer::rasterize(const Figure& f, double dpi) {
     for (const auto& p : f.paths) {
       if (p.points.size() < 2 || p.layer != layer) continue;
       use_clip(p.clip);
-      if (p.fill.a && p.points.size() >= 3)  // convex polygons (cells, boxes): a fan
+      if (p.fill.a && p.band && p.points.size() >= 4) {
+        // Quads between upper point i and the lower point under it: GL's fill rules cover
+        // each sample once across shared edges, so a translucent band shows no seams.
+        const std::size_t m = p.points.size() / 2, last = p.points.size() - 1;
+        for (std::size_t i = 0; i + 1 < m; ++i) {
+          const Pt a = p.points[i], b = p.points[i + 1], c = p.points[last - i - 1],
+                   d = p.points[last - i];
+          for (const Pt& q : {a, b, c, a, c, d}) tris.add(q.x * k, q.y * k, 0, p.fill);
+        }
+      } else if (p.fill.a && p.points.size() >= 3) {  // convex polygons (cells, boxes): a fan
         for (std::size_t i = 1; i + 1 < p.points.size(); ++i) {
           tris.add(p.points[0].x * k, p.points[0].y * k, 0, p.fill);
           tris.add(p.points[i].x * k, p.points[i].y * k, 0, p.fill);
           tris.add(p.points[i + 1].x * k, p.points[i + 1].y * k, 0, p.fill);
         }
+      }
       if (p.stroke.a) stroke(p.points, p.closed, p.width, p.stroke, p.dash);
     }
     if (layer == 0 && !f.strips.empty()) {

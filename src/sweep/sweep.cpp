@@ -347,6 +347,68 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
     summary += "\n";
   }
   write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
+  if (spec.contains("curves")) {
+    // curves.csv: per grid point and curve time, the mean rewards collected with its 95%
+    // interval, and per cluster the fraction of trials that had reached it (first
+    // collection) by then, with Wilson's 95% interval. Trials that ended in `error` have
+    // no curve and are left out (n says how many count).
+    const auto samples = spec["curves"]["samples"].get<std::size_t>();
+    const double until = spec["curves"]["until"].get<double>();
+    std::string c = "point";
+    for (const auto& a : o_axes) field(c, a.key);
+    c += ",t,n,rewards_mean,rewards_ci95";
+    for (std::size_t k = 0; k < n_clusters; ++k)
+      c += fmt::format(",reached_{0},reached_{0}_lo,reached_{0}_hi", k);
+    c += "\n";
+    AtomicFile curves_file((fs::path(out) / "curves.csv").string());
+    for (const auto& [p, rs] : by_point) {
+      std::vector<const Row*> with;
+      for (const Row* r : rs) {
+        if (r->status == "error") continue;
+        if (r->curve.size() != samples)
+          throw std::invalid_argument(
+              fmt::format("{}: point {} trial {} has {} curve samples, the sweep {}", db.path(),
+                          r->point, r->trial, r->curve.size(), samples));
+        with.push_back(r);
+      }
+      for (std::size_t i = 0; i < samples; ++i) {
+        const double t = until * static_cast<double>(i) / static_cast<double>(samples - 1);
+        c += fmt::format("{}", p);
+        for (const auto& kv : points[static_cast<std::size_t>(p)]) field(c, value_of(kv));
+        std::vector<double> x;
+        for (const Row* r : with) x.push_back(r->curve[i]);
+        const Stats st = describe(x);
+        c += fmt::format(",{},{}", num(t), with.size());
+        field(c, num(st.mean));
+        field(c, num(st.ci95));
+        for (std::size_t k = 0; k < n_clusters; ++k) {
+          double hit = 0;
+          for (const Row* r : with)
+            hit += 2 * k + 1 < r->clusters.size() && r->clusters[2 * k + 1] <= t;
+          const double n = static_cast<double>(with.size()), z = 1.96;
+          if (n == 0) {
+            c += ",,,";
+            continue;
+          }
+          // Wilson's score interval: right at 0 and 1, where the normal one collapses.
+          const double ph = hit / n, d = 1 + z * z / n;
+          const double mid = (ph + z * z / (2 * n)) / d;
+          const double half = z / d * std::sqrt(ph * (1 - ph) / n + z * z / (4 * n * n));
+          field(c, num(ph));
+          // It holds the estimate (exactly, at 0 and 1, where rounding could miss by 1 ulp).
+          field(c, num(std::min(ph, std::max(0.0, mid - half))));
+          field(c, num(std::max(ph, std::min(1.0, mid + half))));
+        }
+        c += "\n";
+      }
+      if (c.size() >= (std::size_t{1} << 20)) {
+        curves_file.write(c);
+        c.clear();
+      }
+    }
+    curves_file.write(c);
+    curves_file.commit();
+  }
   spec["points"] = points.size();
   spec["levysim_version"] = version_string();
   spec["world_resolved"] = world;
@@ -633,7 +695,7 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
         fmt::format("--grid x --trials: {:.3g} trials, more than the limit of {:.0e} (split the "
                     "sweep with --shard, or run fewer trials)",
                     n_points * o.trials, static_cast<double>(kMaxSweepTrials)));
-  SweepPlan plan{load_world(o.world, o.sets), grid_points(o.axes), {}, {}, {}};
+  SweepPlan plan{load_world(o.world, o.sets), grid_points(o.axes), {}, {}, {}, {}};
   // Every point is loaded and validated before anything runs: a bad value in the grid
   // fails now, with its key, not halfway through.
   for (const auto& p : plan.points) {
@@ -666,6 +728,24 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
   nlohmann::ordered_json axes = nlohmann::ordered_json::array();
   for (const auto& a : o.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
   plan.spec["grid"] = axes;
+  if (o.curve_samples != 0) {
+    if (o.curve_samples < 2 || o.curve_samples > 1000)
+      throw std::invalid_argument(
+          fmt::format("--curves {}: must be from 2 to 1000 samples", o.curve_samples));
+    double until = o.curve_until;
+    if (!(until >= 0) || !std::isfinite(until))
+      throw std::invalid_argument("--curves-until: must be a time > 0, s");
+    if (until == 0) {
+      for (const auto& w : plan.worlds) until = std::max(until, w.stop.max_time);
+      if (!std::isfinite(until))
+        throw std::invalid_argument(
+            "--curves: a grid point's stop.max_time is unlimited, so the curves have no end; "
+            "pass --curves-until SECONDS");
+    }
+    for (int k = 0; k < o.curve_samples; ++k)
+      plan.curve_times.push_back(until * k / (o.curve_samples - 1));
+    plan.spec["curves"] = {{"samples", o.curve_samples}, {"until", until}};
+  }
   return plan;
 }
 
@@ -762,8 +842,10 @@ bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>*
             {},
             0};
   try {
-    const TrialResult r = run_trial(plan.worlds[static_cast<std::size_t>(id.point)], row.seed,
-                                    TrialOptions{.full_logs = false, .cancel = cancel});
+    const TrialResult r = run_trial(
+        plan.worlds[static_cast<std::size_t>(id.point)], row.seed,
+        TrialOptions{
+            .full_logs = false, .cancel = cancel, .collection_times = !plan.curve_times.empty()});
     if (r.status == Status::Interrupted) return false;
     row.status = to_string(r.status);
     row.failure = r.failure;
@@ -782,6 +864,11 @@ bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>*
       row.clusters.push_back(c.first_detection_time);
       row.clusters.push_back(c.first_collection_time);
     }
+    // Rewards collected by each curve time (the times are in order, and so are these).
+    for (double t : plan.curve_times)
+      row.curve.push_back(static_cast<double>(
+          std::upper_bound(r.collection_times.begin(), r.collection_times.end(), t) -
+          r.collection_times.begin()));
     row.wall_time = r.wall_time;
   } catch (const std::exception& e) {
     // A trial that throws is recorded with its message; the sweep goes on.

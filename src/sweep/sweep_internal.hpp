@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -45,6 +46,8 @@ struct Row {
   /// Per cluster, in file order: first_detection_time, first_collection_time (s; NaN:
   /// never), flattened.
   std::vector<double> clusters = {};
+  /// With --curves: rewards collected by each of the sweep's curve times (empty: none).
+  std::vector<double> curve = {};
 };
 
 // Row::clusters as stored in sweep.db: numbers separated by spaces, "nan" for none.
@@ -109,6 +112,11 @@ class Db {
         "CREATE TABLE IF NOT EXISTS trials (point INTEGER, trial INTEGER, seed INTEGER, status "
         "TEXT" +
         cols + ", failure TEXT, wall_time REAL, clusters TEXT, PRIMARY KEY (point, trial))");
+    // --curves: each trial's samples, beside its row (a table of its own, so a sweep.db
+    // from before it still opens).
+    exec(
+        "CREATE TABLE IF NOT EXISTS curves (point INTEGER, trial INTEGER, rewards TEXT, PRIMARY "
+        "KEY (point, trial))");
     // A sweep.db from before per-cluster times cannot take new rows.
     bool has_clusters = false;
     const Stmt st = prepare("SELECT name FROM pragma_table_info('trials')");
@@ -202,6 +210,7 @@ class Db {
     q += ", ?, ?, ?)";
     const Stmt stmt = prepare(q);
     sqlite3_stmt* st = stmt.get();
+    Stmt curve_st;
     for (const auto& r : rows) {
       int k = 1;
       sqlite3_bind_int64(st, k++, r.point);
@@ -223,6 +232,22 @@ class Db {
                         path_, why));
       }
       sqlite3_reset(st);
+      if (!r.curve.empty()) {
+        if (!curve_st) curve_st = prepare("INSERT INTO curves VALUES (?, ?, ?)");
+        sqlite3_bind_int64(curve_st.get(), 1, r.point);
+        sqlite3_bind_int64(curve_st.get(), 2, r.trial);
+        sqlite3_bind_text(curve_st.get(), 3, encode_clusters(r.curve).c_str(), -1,
+                          SQLITE_TRANSIENT);
+        if (sqlite3_step(curve_st.get()) != SQLITE_DONE) {
+          const std::string why = sqlite3_errmsg(db_);
+          exec("ROLLBACK");
+          throw std::runtime_error(fmt::format(
+              "{}: storing trials failed: {}; the sweep stops (finished trials are kept; "
+              "--resume continues)",
+              path_, why));
+        }
+        sqlite3_reset(curve_st.get());
+      }
     }
     exec("COMMIT");
   }
@@ -252,6 +277,26 @@ class Db {
       const unsigned char* cl = sqlite3_column_text(st, static_cast<int>(6 + kMetrics.size()));
       r.clusters = decode_clusters(cl ? reinterpret_cast<const char*>(cl) : "");
       out.push_back(std::move(r));
+    }
+    // The curves, where the database has them (a sweep.db from before --curves has none).
+    bool has_curves = false;
+    {
+      const Stmt t = prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
+      while (sqlite3_step(t.get()) == SQLITE_ROW) has_curves |= text(t.get(), 0) == "curves";
+    }
+    if (has_curves && !out.empty()) {
+      std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> at;
+      for (std::size_t i = 0; i < out.size(); ++i) at[{out[i].point, out[i].trial}] = i;
+      const Stmt c = prepare("SELECT point, trial, rewards FROM curves");
+      while (sqlite3_step(c.get()) == SQLITE_ROW) {
+        const auto it =
+            at.find({sqlite3_column_int64(c.get(), 0), sqlite3_column_int64(c.get(), 1)});
+        if (it == at.end())
+          throw std::invalid_argument(
+              fmt::format("{}: a curve for point {} trial {}, which has no row", path_,
+                          sqlite3_column_int64(c.get(), 0), sqlite3_column_int64(c.get(), 1)));
+        out[it->second].curve = decode_clusters(text(c.get(), 2));
+      }
     }
     return out;
   }
@@ -362,6 +407,7 @@ struct SweepPlan {
   std::vector<World> worlds;
   std::string out;
   nlohmann::ordered_json spec;
+  std::vector<double> curve_times;  ///< s; empty: no --curves
 };
 SweepPlan plan_sweep(const SweepOptions& o);
 

@@ -89,6 +89,8 @@ std::string encode_report(std::int64_t want, const std::vector<Row>& rows) {
     for (double m : r.metrics) put(b, m);
     put(b, static_cast<std::uint32_t>(r.clusters.size()));
     for (double m : r.clusters) put(b, m);
+    put(b, static_cast<std::uint32_t>(r.curve.size()));
+    for (double m : r.curve) put(b, m);
   }
   return b;
 }
@@ -108,6 +110,8 @@ std::vector<Row> decode_report(const std::string& b, std::int64_t& want) {
     for (double& m : r.metrics) m = in.get<double>();
     r.clusters.resize(in.get<std::uint32_t>());
     for (double& m : r.clusters) m = in.get<double>();
+    r.curve.resize(in.get<std::uint32_t>());
+    for (double& m : r.curve) m = in.get<double>();
   }
   return rows;
 }

@@ -129,6 +129,9 @@ struct TrialResult {
   std::vector<VehicleSample> vehicle_log;  ///< quadrotor: one per trajectory row
   std::vector<Reward> rewards;
   std::vector<double> first_collected;  ///< per reward: s, or NaN
+  /// With TrialOptions::collection_times: s, each reward's first collection (first visit,
+  /// in NDF), in the order they happened; rewards_collected of them in all.
+  std::vector<double> collection_times;
 };
 
 }  // namespace levysim

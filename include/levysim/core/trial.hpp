@@ -54,6 +54,9 @@ struct TrialOptions {
   /// With `policy`: its name in summary.json's `custom_policy` ("custom" when empty), so a
   /// run folder says that the world's search.policy did not draw its flights.
   std::string policy_name = {};
+  /// Keep the time of every first collection (a visit, in NDF) in
+  /// TrialResult::collection_times, without full logs: what a sweep's `--curves` samples.
+  bool collection_times = false;
 };
 
 /// Runs one trial of a validated world. Deterministic: the same world and seed give the

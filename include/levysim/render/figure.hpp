@@ -39,6 +39,11 @@ struct FigurePath {
   std::vector<double> dash;  ///< on, off lengths in pt; empty: solid
   bool clip = false;         ///< clipped to Figure::clip_box (data drawn inside the axes)
   int layer = 0;             ///< 0, or 1: drawn after every layer-0 item (markers on top)
+  /// A band (a filled interval around a curve): `points` are its upper edge left to right,
+  /// then its lower edge right to left, one lower point under each upper one. The raster
+  /// back end fills it quad by quad (it fans only convex polygons); SVG and PDF fill the
+  /// polygon.
+  bool band = false;
 };
 
 /// A polyline whose segments each have a colour (segment i runs from points[i - 1] to

@@ -46,6 +46,11 @@ struct SweepChartRequest {
   bool heatmap = false;                     ///< also the heatmap over x_axis and series_axis
   std::vector<std::string> formats{"png"};  ///< any of png, svg, pdf
   FigureOptions figure;                     ///< size, resolution, type sizes, title
+  bool line_chart = true;                   ///< false: only the ensemble figures
+  /// The content of curves.csv (a sweep run with --curves): also the ensemble figures,
+  /// ensemble/p<point>_rewards and ensemble/p<point>_arrivals, and ensemble_rewards over
+  /// every point when there are at most six.
+  std::string curves_csv;
 };
 
 class RenderPlugin {

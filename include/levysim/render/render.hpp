@@ -122,6 +122,14 @@ class Renderer {
   Figure sweep_heatmap_figure(const std::string& summary_csv, const std::string& metric,
                               const std::string& x_axis, const std::string& y_axis,
                               const FigureOptions& options);
+  /// A sweep's ensemble (curves.csv, of a sweep run with --curves) at grid point `point`
+  /// (its `point` column). `what` "rewards": rewards collected over time, the mean over the
+  /// trials with its 95% band; "arrivals": per cluster, the fraction of trials that had
+  /// reached it (first collection) by then, with Wilson's 95% band, in the cluster's
+  /// colour. point -1 with "rewards": every grid point's mean and band on one figure, one
+  /// colour per point (at most six).
+  Figure ensemble_figure(const std::string& curves_csv, long point, const std::string& what,
+                         const FigureOptions& options);
   /// A figure as pixels at `dpi` (OpenGL for the shapes, FreeType for the text).
   Image rasterize(const Figure& figure, double dpi);
   /// The two sweep figures at the default FigureOptions (with this renderer's theme),

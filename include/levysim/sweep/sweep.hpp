@@ -61,6 +61,12 @@ struct SweepOptions {
   const std::atomic<bool>* cancel = nullptr;
   int shard_index = 0, shard_count = 1;  ///< run only trials whose index % count == index
   bool force = false;  ///< start over: delete an existing sweep.db in the output folder
+  /// Ensemble curves (opt-in, README "Ensemble figures"): each trial's rewards collected
+  /// at `curve_samples` evenly spaced times from 0 to `curve_until` s (0: the grid's
+  /// largest stop.max_time, which must then be finite), kept in sweep.db and summarised
+  /// per grid point in curves.csv. 0 samples: none.
+  int curve_samples = 0;
+  double curve_until = 0;
 };
 
 struct SweepSummary {
