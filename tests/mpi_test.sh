@@ -48,6 +48,12 @@ grep -q "^[0-9T:.-]*Z info    \[rank 0\] sweep: 120 trials to run" np2/sweep.log
 [ "$(grep -vc "\[rank 0\]" np2/sweep.log)" = 0 ] || fail "np2/sweep.log has lines without the rank"
 "${mpi[@]}" -np 3 "$bin" sweep "$world" "${spec[@]}" --threads 1 --out np3 || fail "3 ranks: exit $?"
 same ref np3
+# Ensemble curves cross the ranks with their rows.
+"$bin" sweep "$world" "${spec[@]}" --threads 2 --curves 11 --out ref_curves || fail "threaded --curves sweep"
+"${mpi[@]}" -np 3 "$bin" sweep "$world" "${spec[@]}" --threads 1 --curves 11 --out np3_curves ||
+  fail "3 ranks --curves: exit $?"
+cmp -s ref_curves/curves.csv np3_curves/curves.csv || fail "np3_curves/curves.csv differs from the threaded one"
+[ "$(sqlite3 np3_curves/sweep.db "select count(*) from curves")" = 120 ] || fail "np3_curves: not 120 curves stored"
 # One rank per "host" with a thread pool each.
 "${mpi[@]}" -np 2 --bind-to none "$bin" sweep "$world" "${spec[@]}" --threads 2 --out pools ||
   fail "2 ranks x 2 threads: exit $?"

@@ -227,6 +227,30 @@ TEST_F(RenderTest, ThePerspectiveLegendListsOnlyWhatItDraws) {
   EXPECT_EQ(purple, 0);
 }
 
+TEST_F(RenderTest, The3DViewsTextsNeverOverlap) {
+  // Cameras all round, high and low, at two sizes: near a corner the two floor axes' end
+  // labels used to touch. Tick labels that would meet another text are left out.
+  const RunData run = saved_run("paper_four_clusters_3d", {"stop.max_time=300"});
+  std::size_t ticks_drawn = 0, views = 0;
+  for (const auto& [w, h] : {std::pair{1600, 1200}, {800, 600}})
+    for (double az : {-55.0, 0.0, 45.0, 135.0, 200.0, -120.0})
+      for (double el : {10.0, 28.0, 60.0, 85.0}) {
+        Camera cam;
+        cam.azimuth_deg = az, cam.elevation_deg = el;
+        renderer_->perspective_at(run, cam, w, h, kInf);
+        const auto& b = renderer_->view3d_text_boxes();
+        for (std::size_t i = 0; i < b.size(); ++i)
+          for (std::size_t j = i + 1; j < b.size(); ++j)
+            EXPECT_FALSE(b[i].intersects(b[j]))
+                << w << "x" << h << " azimuth " << az << " elevation " << el << ": texts " << i
+                << " and " << j;
+        ticks_drawn += b.size();
+        ++views;
+      }
+  // Title, caption, camera line, legend and three axis names, and most of the ticks.
+  EXPECT_GT(static_cast<double>(ticks_drawn) / static_cast<double>(views), 20.0);
+}
+
 TEST_F(RenderTest, ChartsAndPngRoundTrip) {
   const RunData run = tiny_run();
   const Image img = renderer_->charts(run);

@@ -230,13 +230,6 @@ void draw_legend_geometry(const std::vector<LegendItem>& items, double x, double
   }
 }
 
-void draw_legend_text(Font& font, Image& img, const std::vector<LegendItem>& items, double x,
-                      double y, Rgba text, double s = 1) {
-  for (std::size_t i = 0; i < items.size(); ++i)
-    font.draw(img, x + 48 * s, y + 34.0 * s * static_cast<double>(i) + 7 * s, items[i].label,
-              static_cast<int>(std::lround(20 * s)), text);
-}
-
 bool collected_by_end(const RunData& r, std::size_t i);
 
 // The 3D view's legend: exactly what it draws (no cluster outlines, no detection ring).
@@ -482,8 +475,49 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   img.width = W, img.height = H;
   img.rgba = gl_->end();
   const int fs = static_cast<int>(std::lround(20 * s));
-  font_->draw(img, 40 * s, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text);
-  font_->draw(img, 40 * s, 78 * s, subtitle_of(r), fs, pal.muted);
+  // Every text's box (px), so that no tick label is drawn over another text: the fixed
+  // texts and axis names are placed first, then each tick label only where it is clear.
+  view3d_text_boxes_.clear();
+  auto text = [&](double x, double y, const std::string& t, int size, Rgba c, Align al,
+                  bool required) {
+    const double w = text_width_pt(*font_, t, size);
+    const double x0 = al == Align::Center ? x - w / 2 : al == Align::Right ? x - w : x;
+    const Box b{x0, y - 0.76 * size, x0 + w, y + 0.24 * size};
+    const Box pad{b.x0 - 2, b.y0 - 2, b.x1 + 2, b.y1 + 2};
+    if (!required) {
+      if (b.x0 < 0 || b.y0 < 0 || b.x1 > W || b.y1 > H) return;
+      for (const Box& o : view3d_text_boxes_)
+        if (pad.intersects(o)) return;
+    }
+    view3d_text_boxes_.push_back(b);
+    font_->draw(img, x, y, t, size, c, al);
+  };
+  text(40 * s, 44 * s, title_of(r), static_cast<int>(30 * s), pal.text, Align::Left, true);
+  text(40 * s, 78 * s, subtitle_of(r), fs, pal.muted, Align::Left, true);
+  for (std::size_t i = 0; i < items.size(); ++i)
+    text(lgx + 48 * s, lgy + 34.0 * s * static_cast<double>(i) + 7 * s, items[i].label, fs,
+         pal.text, Align::Left, true);
+  if (animated) {
+    // The clock and the rewards so far, and each cluster as it is reached, under the title.
+    std::int64_t got = 0;
+    for (std::size_t i = 0; i < r.rewards.size(); ++i)
+      got += collected_by_end(r, i) && r.collected_time[i] <= t_now;
+    text(40 * s, 118 * s,
+         fmt::format("t = {:.0f} s  ·  {}/{} rewards", t_now, got, r.rewards_total),
+         static_cast<int>(26 * s), pal.text, Align::Left, true);
+    double y = 152 * s;
+    for (std::size_t c = 0; c < r.clusters.size(); ++c)
+      if (r.clusters[c].first_collection_time <= t_now) {
+        text(40 * s, y,
+             fmt::format("cluster {} reached at {:.0f} s", c, r.clusters[c].first_collection_time),
+             fs, cluster_color(c), Align::Left, true);
+        y += 28 * s;
+      }
+  }
+  text(40 * s, H - 30 * s,
+       fmt::format("camera: azimuth {:.4g}°, elevation {:.4g}°, distance {:.0f} m", cam.azimuth_deg,
+                   cam.elevation_deg, dist),
+       fs, pal.muted, Align::Left, true);
   // Labelled axes with ticks, on the box edges nearest the camera: x and y along the floor
   // edges through the floor corner nearest the eye, z up the vertical edge at the floor
   // corner drawn leftmost. Tick marks point away from the box; labels sit beyond them.
@@ -491,10 +525,12 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
     const Vec3 near_corner(eye.x() > centre.x() ? hi.x() : lo.x(),
                            eye.y() > centre.y() ? hi.y() : lo.y(), lo.z());
     const double span = (hi - lo).maxCoeff(), tick = 0.025 * span;
-    auto put = [&](const Vec3& p, const std::string& text, bool muted) {
-      const auto q = project(P, V, p, W, H);
-      font_->draw(img, q.x(), q.y() + 7 * s, text, fs, muted ? pal.muted : pal.text, Align::Center);
+    struct Label {
+      Vec3 p;
+      std::string text;
+      bool name;
     };
+    std::vector<Label> labels;
     for (int axis = 0; axis < 2; ++axis) {
       const int other = 1 - axis;
       Vec3 out = Vec3::Zero();  // away from the box, along the other floor axis
@@ -502,11 +538,11 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
       for (double v : nice_ticks(lo[axis], hi[axis], 6)) {
         Vec3 p = near_corner;
         p[axis] = v;
-        put(p + out * (3 * tick), tick_label(v), false);
+        labels.push_back({p + out * (3 * tick), tick_label(v), false});
       }
       Vec3 mid = near_corner;
       mid[axis] = centre[axis];
-      put(mid + out * (9 * tick), fmt::format("{} (m)", "xy"[axis]), true);
+      labels.push_back({mid + out * (9 * tick), fmt::format("{} (m)", "xy"[axis]), true});
     }
     if (is3d) {
       // The floor corner drawn leftmost carries the z axis.
@@ -522,36 +558,21 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
       for (double v : nice_ticks(lo.z(), hi.z(), 6)) {
         Vec3 p = best;
         p.z() = v;
-        put(p + out * (3 * tick), tick_label(v), false);
+        labels.push_back({p + out * (3 * tick), tick_label(v), false});
       }
       Vec3 mid = best;
       mid.z() = centre.z();
-      put(mid + out * (9 * tick), "z (m)", true);
+      labels.push_back({mid + out * (9 * tick), "z (m)", true});
     }
-  }
-  draw_legend_text(*font_, img, items, lgx, lgy, pal.text, s);
-  if (animated) {
-    // The clock and the rewards so far, and each cluster as it is reached, under the title.
-    std::int64_t got = 0;
-    for (std::size_t i = 0; i < r.rewards.size(); ++i)
-      got += collected_by_end(r, i) && r.collected_time[i] <= t_now;
-    font_->draw(img, 40 * s, 118 * s,
-                fmt::format("t = {:.0f} s  ·  {}/{} rewards", t_now, got, r.rewards_total),
-                static_cast<int>(26 * s), pal.text);
-    double y = 152 * s;
-    for (std::size_t c = 0; c < r.clusters.size(); ++c)
-      if (r.clusters[c].first_collection_time <= t_now) {
-        font_->draw(
-            img, 40 * s, y,
-            fmt::format("cluster {} reached at {:.0f} s", c, r.clusters[c].first_collection_time),
-            fs, cluster_color(c));
-        y += 28 * s;
+    // Axis names first (always drawn), then the ticks where they keep clear.
+    for (int pass = 0; pass < 2; ++pass)
+      for (const auto& l : labels) {
+        if (l.name != (pass == 0)) continue;
+        const auto q = project(P, V, l.p, W, H);
+        text(q.x(), q.y() + 7 * s, l.text, fs, l.name ? pal.muted : pal.text, Align::Center,
+             l.name);
       }
   }
-  font_->draw(img, 40 * s, H - 30 * s,
-              fmt::format("camera: azimuth {:.4g}°, elevation {:.4g}°, distance {:.0f} m",
-                          cam.azimuth_deg, cam.elevation_deg, dist),
-              fs, pal.muted);
   return img;
 }
 

@@ -153,6 +153,9 @@ class Renderer {
   std::vector<std::string> render_all(const RunData& run, const std::string& out_dir);
 
   const GlContext& context() const { return *gl_; }
+  /// The boxes (px) of every text the last 3D view drew: none overlaps another (a tick
+  /// label that would is left out). For the tests.
+  const std::vector<Box>& view3d_text_boxes() const { return view3d_text_boxes_; }
 
   /// The top view at time t of the run, as an animation frame draws it (the legend and
   /// layout of the whole run, so frames do not jump).
@@ -176,6 +179,7 @@ class Renderer {
   RenderOptions opt_;
   std::unique_ptr<GlContext> gl_;
   std::unique_ptr<Font> font_;
+  std::vector<Box> view3d_text_boxes_;
 };
 
 /// The colour of series k in the sweep figures: Okabe and Ito's colour-blind-safe set.
