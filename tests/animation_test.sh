@@ -44,7 +44,7 @@ cmp -s "$tmp/a.mp4" "$tmp/b.mp4" || { echo "FAIL the same animation twice differ
 check "gif, defaults" 0 "$bin" render "$tmp/r2" --animate "$tmp/a.gif" --duration 2
 video "gif, defaults" "$tmp/a.gif" --frames 30 --size 800x450 --fps 15
 check "mp4 by speed-up" 0 "$bin" render "$tmp/r2" --animate "$tmp/s.mp4" --speedup 1000 --video-size 640x360 --fps 20
-video "mp4 by speed-up" "$tmp/s.mp4" --frames 60 --fps 20  # 3000 s at 1000x: 3 s
+video "mp4 by speed-up" "$tmp/s.mp4" --frames 61 --fps 20  # 3000 s at 1000x: 60 frame periods
 check "3D quadrotor, orbit" 0 "$bin" render "$tmp/rq" --animate "$tmp/q.mp4" --animate-view 3d --orbit 90 --duration 1 --video-size 640x360 --theme dark
 video "3D quadrotor, orbit" "$tmp/q.mp4" --frames 30 --size 640x360 --fps 30
 
@@ -70,6 +70,16 @@ check "duration and speed-up" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" -
 check "no such folder" 2 "$bin" render "$tmp/r2" --animate "$tmp/nope/x.mp4"
 check "zero duration" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" --duration 0
 check "summary-only run" 2 "$bin" render "$tmp/missing" --animate "$tmp/x.mp4"
+check "too many frames" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" --duration 7200 --fps 60
+check "one frame is no video" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" --duration 0.02
+check "speed-up too slow" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" --speedup 0.001
+grep -q -- "--speedup" "$tmp/err" || { echo "FAIL --speedup message: $(cat "$tmp/err")"; fail=1; }
+for opt in "--out $tmp/o" "--format svg" "--size 800x600" "--figsize 3x3in" "--dpi 150" "--view3d"; do
+  # shellcheck disable=SC2086
+  check "animate refuses $opt" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.mp4" $opt
+done
+check "frame refuses --fps" 2 "$bin" render "$tmp/r2" --animate "$tmp/x.png" --frame-at 10 --fps 10
+check "frame name in capitals" 0 "$bin" render "$tmp/r2" --animate "$tmp/F.PNG" --frame-at 10
 ls "$tmp"/x.* "$tmp"/*.tmp.* "$tmp/png" >/dev/null 2>&1 && { echo "FAIL a refused animation left a file"; fail=1; }
 check "render help" 0 "$bin" render --help
 grep -q -- "--animate" "$tmp/out" || { echo "FAIL render --help lacks --animate"; fail=1; }

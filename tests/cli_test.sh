@@ -112,6 +112,8 @@ check "curves-until without curves" 2 "$bin" sweep worlds/paper_two_clusters.yam
 check "curves: one sample" 2 "$bin" sweep worlds/paper_two_clusters.yaml --trials 2 --curves 1 --out "$tmp/swc3" --quiet
 check "resume with other curves" 2 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=1.5,2.5 --trials 4 --set stop.max_time=2000 --curves 11 --out "$tmp/swc" --quiet --resume
 [ ! -e "$tmp/swc2" ] && [ ! -e "$tmp/swc3" ] || { echo "FAIL a refused --curves sweep wrote a folder"; fail=1; }
+check "sweep --force without curves" 0 "$bin" sweep worlds/paper_two_clusters.yaml --grid search.mu=2 --trials 2 --out "$tmp/swc" --quiet --force
+[ ! -e "$tmp/swc/curves.csv" ] && [ ! -e "$tmp/swc/ensemble" ] && [ ! -e "$tmp/swc/ensemble_rewards.png" ] || { echo "FAIL the old sweep's curves stayed beside the new one"; fail=1; }
 [ ! -e "$tmp/charts_bad" ] || { echo "FAIL chart wrote something before refusing --figsize"; fail=1; }
 check "chart bad format" 2 "$bin" chart "$tmp/sw" --format png,jpg --out "$tmp/charts_bad"
 check "chart bad metric" 2 "$bin" chart "$tmp/sw" --metric speed --out "$tmp/charts_bad"

@@ -648,8 +648,14 @@ TEST_F(RenderTest, AnimationsAreWholeFilesOfTheFramesAsked) {
   o.width = 320, o.height = 180, o.duration = 0.5, o.fps = 24;
   o.path = (dir / "a.mp4").string();
   const AnimationResult res = renderer_->animate(run, o);
-  EXPECT_EQ(res.frames, 12);            // 0.5 s at 24 frames per second
-  EXPECT_DOUBLE_EQ(res.speedup, 80.0);  // 40 s of search in 0.5 s
+  EXPECT_EQ(res.frames, 12);  // 0.5 s at 24 frames per second
+  // Frame i shows t = 40 i / 11 s and is shown at i / 24 s: 40 x 24 / 11 simulated s a second.
+  EXPECT_DOUBLE_EQ(res.speedup, 40.0 * 24 / 11);
+  // By speed-up: 40 s at 160x and 24 fps is 6 frame periods, 7 frames.
+  AnimationOptions by = o;
+  by.speedup = 160, by.path = (dir / "by.mp4").string();
+  EXPECT_EQ(renderer_->animate(run, by).frames, 7);
+  fs::remove(by.path);
   const std::string mp4 = slurp_file(o.path);
   const auto boxes = mp4_boxes(mp4);
   ASSERT_GE(boxes.size(), 3u);

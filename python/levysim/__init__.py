@@ -360,6 +360,43 @@ class Run:
             self._r.save(tmp)
             return _c.render_folder(tmp, _os.fspath(directory), o)
 
+    def animate(self, path: Union[str, _os.PathLike], *, duration: float = 20,
+                speedup: Optional[float] = None, fps: Optional[float] = None,
+                size: Optional[tuple] = None, view: str = "top", orbit: float = 0,
+                theme: str = "light", color_by: str = "mode",
+                camera: Optional[Sequence[float]] = None) -> dict:
+        """Writes the search in motion to ``path`` (.mp4, H.264; or .gif), as ``levysim
+        render --animate`` does; returns ``{"frames", "duration", "speedup", "encoder"}``.
+
+        ``duration`` s of video, or ``speedup`` simulated s per s of video instead; ``fps``
+        (default 30 for MP4, 15 for GIF, at most 50 for GIF); ``size`` (width, height) px
+        (default (1920, 1080) for MP4, (800, 450) for GIF; even for MP4); ``view`` "top"
+        or "3d"; ``orbit`` degrees the 3D camera turns over the video.
+        """
+        gif = _os.fspath(path).lower().endswith(".gif")
+        fps = float(fps if fps is not None else (15 if gif else 30))
+        w, h = size if size is not None else ((800, 450) if gif else (1920, 1080))
+        if view not in ("top", "3d"):
+            raise ValueError(f"view: must be top or 3d, got {view!r}")
+        if orbit and view != "3d":
+            raise ValueError("orbit turns the 3D camera: pass view='3d'")
+        if speedup is not None and not speedup > 0:
+            raise ValueError(f"speedup: must be > 0, got {speedup!r}")
+        if not duration > 0:
+            raise ValueError(f"duration: must be > 0, got {duration!r}")
+        if not self._r.full_logs:
+            raise ValueError("animate needs logs='full' (it draws the logs)")
+        o = _c.RenderOptions()
+        o.theme, o.color_by = theme, color_by
+        if camera is not None:
+            o.camera = [float(c) for c in camera]
+        with _tempfile.TemporaryDirectory(prefix="levysim_animate_") as tmp:
+            self._r.save(tmp)
+            frames, dur, sp, enc = _c.animate_folder(
+                tmp, o, _os.fspath(path), float(duration), float(speedup or 0), fps, int(w),
+                int(h), view == "3d", float(orbit))
+        return {"frames": frames, "duration": dur, "speedup": sp, "encoder": enc}
+
     def __repr__(self) -> str:
         s = self.summary
         return (f"<levysim.Run {self.world.name!r} seed {s['seed']}: {s['status']}, "

@@ -23,6 +23,7 @@
 #include "levysim/io/world_io.hpp"
 #include "levysim/physics/agent_quadrotor.hpp"
 #include "levysim/render/render.hpp"
+#include "levysim/render/video.hpp"
 #include "levysim/sweep/sweep.hpp"
 #include "levysim/version.hpp"
 #include "sweep/sweep_internal.hpp"
@@ -409,6 +410,23 @@ PYBIND11_MODULE(_levysim, m) {
           Renderer renderer(o);
           return renderer.render_all(data, out);
         });
+  // An animation of a run folder, as `levysim render --animate` writes it.
+  m.def("animate_folder", [](const std::string& run_dir, const RenderOptions& o,
+                             const std::string& path, double duration, double speedup, double fps,
+                             int width, int height, bool view3d, double orbit) {
+    AnimationOptions a;
+    a.path = path, a.duration = duration, a.speedup = speedup, a.fps = fps;
+    a.width = width, a.height = height, a.view3d = view3d, a.orbit_deg = orbit;
+    video_format_of(path);  // std::invalid_argument: ValueError, before the run is read
+    const RunData data = load_run(run_dir);
+    AnimationResult res;
+    {
+      py::gil_scoped_release release;  // held again before the tuple is built
+      Renderer renderer(o);
+      res = renderer.animate(data, a);
+    }
+    return py::make_tuple(res.frames, res.duration, res.speedup, res.encoder);
+  });
   m.def("describe", [](const std::vector<double>& x) {
     const Stats s = describe(x);
     return py::make_tuple(s.mean, s.sd, s.ci95, s.n);

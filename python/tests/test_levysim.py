@@ -188,6 +188,27 @@ def test_render_writes_the_clis_pngs(cli, worlds, tmp_path, name):
         lean.render(tmp_path / "lean_png")
 
 
+def test_animate_writes_the_clis_video(cli, worlds, tmp_path):
+    w = levysim.load_world(worlds / "paper_two_clusters.yaml", {"stop.max_time": 600.0})
+    r = levysim.run(w)
+    r.save(tmp_path / "run")
+    got = r.animate(tmp_path / "py.mp4", duration=1, size=(320, 180))
+    assert got["frames"] == 30 and got["duration"] == 1
+    # Frame i shows t_end i / 29 and is shown at i / 30 s.
+    t_end = float(r.trajectory["t"].iloc[-1])
+    assert abs(got["speedup"] - t_end * 30 / 29) < 1e-9 * t_end
+    cli("render", tmp_path / "run", "--animate", tmp_path / "cli.mp4", "--duration", "1",
+        "--video-size", "320x180")
+    assert (tmp_path / "py.mp4").read_bytes() == (tmp_path / "cli.mp4").read_bytes()
+    # 15 frame periods of 40 s at 15 fps: 16 frames.
+    assert r.animate(tmp_path / "a.gif", speedup=600)["frames"] == round(t_end * 15 / 600) + 1
+    with pytest.raises(ValueError, match="orbit"):
+        r.animate(tmp_path / "x.mp4", orbit=90)
+    with pytest.raises(ValueError, match="neither"):
+        r.animate(tmp_path / "x.avi")
+    assert not (tmp_path / "x.mp4").exists() and not (tmp_path / "x.avi").exists()
+
+
 def test_sweep_equals_trials_csv_and_rows_rerun(cli, worlds, tmp_path):
     path = worlds / "paper_single_cluster.yaml"
     df = levysim.sweep(path, grid={"search.mu": [1.5, 2.5]}, trials=4, out=tmp_path / "py")

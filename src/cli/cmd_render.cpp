@@ -55,6 +55,15 @@ class RenderCommand final : public Command {
                                  "the animation options need --animate FILE.mp4 or FILE.gif");
     render_plugin();
     const RunData run = load_run(dir_);
+    if (ao.speedup > 0 && !run.trajectory.empty()) {
+      // The run's length gives the frame count now: refused as input (exit 2), before work.
+      const double n = std::round(run.trajectory.back().t * ao.fps / ao.speedup) + 1;
+      if (!(n >= 2 && n <= 216000))
+        throw CLI::ValidationError(
+            "--speedup", fmt::format("{:g}x on this {:g} s run at {:g} frames per second is "
+                                     "{:.0f} frames; from 2 to 216000 are allowed",
+                                     ao.speedup, run.trajectory.back().t, ao.fps, n));
+    }
     if (anim_path_.empty()) {
       render_to(run, args_, false);
       return 0;
@@ -65,7 +74,7 @@ class RenderCommand final : public Command {
       return 0;
     }
     catch_interrupts();
-    std::int64_t shown = -1;
+    std::int64_t shown = -10;  // the last percentage printed
     const auto res =
         render_plugin().animate(run, ro, ao, [&](std::int64_t done, std::int64_t total) {
           const std::int64_t pct = 100 * done / total;
@@ -90,11 +99,25 @@ class RenderCommand final : public Command {
     o.path = anim_path_;
     VideoFormat fmt{};
     const bool still = app_->count("--frame-at") > 0;
-    if (still != anim_path_.ends_with(".png"))
+    std::string ext = std::filesystem::path(anim_path_).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (still != (ext == ".png"))
       throw CLI::ValidationError("--frame-at", still ? "writes a PNG: name it --animate FILE.png"
                                                      : "--animate FILE.png needs --frame-at T");
     if (still && !(frame_at_ >= 0 && std::isfinite(frame_at_)))
       throw CLI::ValidationError("--frame-at", "must be a time >= 0, s");
+    // What an animation does not use is refused, not ignored.
+    for (const char* opt : {"--out", "--format", "--size", "--figsize", "--dpi", "--view3d",
+                            "--tick-pt", "--label-pt", "--no-title"})
+      if (app_->count(opt))
+        throw CLI::ValidationError(
+            opt,
+            "draws the pictures, not an animation (--animate names its file; its size is "
+            "--video-size)");
+    if (still)
+      for (const char* opt : {"--duration", "--speedup", "--fps"})
+        if (app_->count(opt))
+          throw CLI::ValidationError(opt, "times a video: --frame-at writes one frame");
     try {
       if (!still) fmt = video_format_of(anim_path_);
     } catch (const std::invalid_argument& e) {
@@ -127,6 +150,15 @@ class RenderCommand final : public Command {
       throw CLI::ValidationError("--video-size",
                                  "an MP4 (H.264, 4:2:0) needs an even width and height");
     o.width = w, o.height = h;
+    // The frame count, when the duration gives it (with --speedup it waits for the run).
+    if (!still && !app_->count("--speedup")) {
+      const double n = std::round(o.duration * o.fps);
+      if (!(n >= 2 && n <= 216000))
+        throw CLI::ValidationError("--duration",
+                                   fmt::format("{:g} s at {:g} frames per second is {:.0f} frames; "
+                                               "from 2 to 216000 are allowed",
+                                               o.duration, o.fps, n));
+    }
     o.view3d = view_ == "3d";
     if (app_->count("--orbit") && !o.view3d)
       throw CLI::ValidationError("--orbit", "turns the 3D camera; add --animate-view 3d");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -31,14 +32,25 @@ class Plugin final : public RenderPlugin {
     namespace fs = std::filesystem;
     const auto stem = (fs::path(q.out_dir) / q.metric).string();
     std::vector<std::string> written;
+    if (q.line_chart)
+      for (auto& f : write_figure(
+               r, r.sweep_chart_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure),
+               stem, q.formats, q.figure.dpi))
+        written.push_back(std::move(f));
     if (!q.curves_csv.empty()) {
       // The ensemble figures: every grid point's, and all points on one when few.
       const CsvTable t = parse_csv(q.curves_csv);
       std::set<long> points;
-      for (std::size_t i = 0; i < t.rows.size(); ++i)
-        points.insert(static_cast<long>(t.number(i, "point")));
+      for (std::size_t i = 0; i < t.rows.size(); ++i) {
+        const double p = t.number(i, "point");
+        if (!(p >= 0 && p < 1e9 && p == std::floor(p)))
+          throw RenderError(fmt::format("curves.csv:{}: point is not a grid point index", i + 2));
+        // A point whose trials all ended in `error` has no curve to draw.
+        if (t.number(i, "n") > 0) points.insert(static_cast<long>(p));
+      }
       const fs::path dir = fs::path(q.out_dir) / "ensemble";
       std::error_code ec;
+      fs::remove_all(dir, ec);  // no figure of an earlier sweep's points stays beside these
       fs::create_directories(dir, ec);
       if (ec)
         throw RenderError(fmt::format("{}: cannot create folder: {}", dir.string(), ec.message()));
@@ -52,17 +64,15 @@ class Plugin final : public RenderPlugin {
             written.push_back(std::move(f));
         }
       }
-      if (points.size() <= 6)
+      for (const char* e : {"png", "svg", "pdf"})
+        fs::remove(fs::path(q.out_dir) / fmt::format("ensemble_rewards.{}", e), ec);
+      if (!points.empty() && points.size() <= 6)
         for (auto& f : write_figure(r, r.ensemble_figure(q.curves_csv, -1, "rewards", q.figure),
                                     (fs::path(q.out_dir) / "ensemble_rewards").string(), q.formats,
                                     q.figure.dpi))
           written.push_back(std::move(f));
     }
-    if (!q.line_chart) return written;
-    for (auto& f : write_figure(
-             r, r.sweep_chart_figure(q.summary_csv, q.metric, q.x_axis, q.series_axis, q.figure),
-             stem, q.formats, q.figure.dpi))
-      written.push_back(std::move(f));
+
     if (q.heatmap)
       for (auto& p : write_figure(
                r,

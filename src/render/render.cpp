@@ -2158,7 +2158,8 @@ class Renderer::FrameMaker {
  public:
   FrameMaker(Renderer& rr, const RunData& r, const AnimationOptions& o) : rr_(rr), r_(r), o_(o) {
     if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
-      throw RenderError("the run has no trajectory to animate (run it with --logs full)");
+      throw RenderError(
+          "the run has nothing to animate (its trajectory has fewer than two rows, or lasts 0 s)");
     t_end_ = r.trajectory.back().t;
     // The top view as a figure W x H px: 5.4 inches high at 1080 px (200 dpi), so its
     // type keeps the proportions of a 1080p frame at any size.
@@ -2204,18 +2205,21 @@ Image Renderer::animation_frame(const RunData& r, const AnimationOptions& o, dou
 AnimationResult Renderer::animate(const RunData& r, const AnimationOptions& o,
                                   const std::function<bool(std::int64_t, std::int64_t)>& progress) {
   if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
-    throw RenderError("the run has no trajectory to animate (run it with --logs full)");
+    throw RenderError(
+        "the run has nothing to animate (its trajectory has fewer than two rows, or lasts 0 s)");
   const double t_end = r.trajectory.back().t;
   AnimationResult out;
-  out.duration = o.speedup > 0 ? t_end / o.speedup : o.duration;
-  const double frames_d = std::round(out.duration * o.fps);
+  // Frame i shows t_end i / (N - 1) and is shown at i / fps: the search runs at
+  // t_end fps / (N - 1) simulated seconds a second.
+  const double frames_d =
+      o.speedup > 0 ? std::round(t_end * o.fps / o.speedup) + 1 : std::round(o.duration * o.fps);
   if (!(frames_d >= 2 && frames_d <= 216000))
     throw RenderError(fmt::format(
         "{:.0f} frames ({:g} s of video at {:g} frames per second) is out of range (2 to 216000)",
-        frames_d, out.duration, o.fps));
+        frames_d, frames_d / o.fps, o.fps));
   const auto n = static_cast<std::int64_t>(frames_d);
   out.duration = static_cast<double>(n) / o.fps;
-  out.speedup = t_end / out.duration;
+  out.speedup = t_end * o.fps / static_cast<double>(n - 1);
   auto time_of = [&](std::int64_t i) { return t_end * static_cast<double>(i) / (n - 1); };
   FrameMaker make(*this, r, o);
   auto frame = [&](std::int64_t i) { return make(time_of(i)); };

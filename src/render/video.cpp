@@ -105,6 +105,11 @@ struct VideoWriter::Impl {
       const int rc = avcodec_receive_packet(cc, packet);
       if (rc == AVERROR(EAGAIN) || (flushing && rc == AVERROR_EOF)) return;
       check(rc, "encoding");
+      // Each frame lasts one frame period (for a GIF, its delay in 1/100 s): said, not left
+      // to the muxer to infer from the next frame.
+      if (packet->duration <= 0)
+        packet->duration =
+            format == VideoFormat::Gif ? std::max<std::int64_t>(2, std::lround(100 / fps)) : 1;
       av_packet_rescale_ts(packet, cc->time_base, stream->time_base);
       packet->stream_index = stream->index;
       check(av_interleaved_write_frame(fc, packet), "writing");
@@ -156,7 +161,8 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
     if (!m.stream || !m.cc || !m.frame || !m.packet) throw m.fail("out of memory");
     m.cc->width = width, m.cc->height = height;
     // GIF delays are in hundredths of a second; MP4 frames tick at the frame rate.
-    const AVRational rate = av_d2q(fps, 100000);
+    // Denominators within 16 bits: MPEG-4 Part 2 (the fallback encoder) refuses more.
+    const AVRational rate = av_d2q(fps, 65535);
     m.cc->time_base = gif ? AVRational{1, 100} : av_inv_q(rate);
     m.cc->framerate = rate;
     m.cc->pix_fmt = gif ? AV_PIX_FMT_PAL8 : AV_PIX_FMT_YUV420P;
@@ -235,8 +241,9 @@ void VideoWriter::write(const Image& img) {
     for (int i = 0; i < 256; ++i) pal[i] = 0xFF000000u | m.palette[static_cast<std::size_t>(i)];
     m.frame->pts = std::lround(static_cast<double>(m.n) * 100.0 / m.fps);
   } else {
-    const std::uint8_t* src[1] = {img.rgba.data()};
-    const int stride[1] = {4 * m.width};
+    // Four planes' worth: sws_scale reads four pointers and strides whatever the format.
+    const std::uint8_t* src[4] = {img.rgba.data(), nullptr, nullptr, nullptr};
+    const int stride[4] = {4 * m.width, 0, 0, 0};
     sws_scale(m.sws, src, stride, 0, m.height, m.frame->data, m.frame->linesize);
     m.frame->pts = m.n;
   }

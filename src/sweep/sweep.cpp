@@ -347,6 +347,15 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
     summary += "\n";
   }
   write_file_atomic((fs::path(out) / "summary.csv").string(), summary);
+  if (!spec.contains("curves")) {
+    // A sweep without curves in a folder that held one with them (--force): none of the
+    // old ensemble files stays to be taken for this sweep's.
+    std::error_code ec;
+    fs::remove(fs::path(out) / "curves.csv", ec);
+    fs::remove_all(fs::path(out) / "ensemble", ec);
+    for (const char* e : {"png", "svg", "pdf"})
+      fs::remove(fs::path(out) / fmt::format("ensemble_rewards.{}", e), ec);
+  }
   if (spec.contains("curves")) {
     // curves.csv: per grid point and curve time, the mean rewards collected with its 95%
     // interval, and per cluster the fraction of trials that had reached it (first
@@ -372,7 +381,7 @@ void detail::write_outputs(Db& db, nlohmann::ordered_json spec,
         with.push_back(r);
       }
       for (std::size_t i = 0; i < samples; ++i) {
-        const double t = until * static_cast<double>(i) / static_cast<double>(samples - 1);
+        const double t = until * (static_cast<double>(i) / static_cast<double>(samples - 1));
         c += fmt::format("{}", p);
         for (const auto& kv : points[static_cast<std::size_t>(p)]) field(c, value_of(kv));
         std::vector<double> x;
@@ -742,8 +751,10 @@ SweepPlan detail::plan_sweep(const SweepOptions& o) {
             "--curves: a grid point's stop.max_time is unlimited, so the curves have no end; "
             "pass --curves-until SECONDS");
     }
+    if (until > 1e9)
+      throw std::invalid_argument(fmt::format("--curves-until {:g}: at most 1e9 s", until));
     for (int k = 0; k < o.curve_samples; ++k)
-      plan.curve_times.push_back(until * k / (o.curve_samples - 1));
+      plan.curve_times.push_back(until * (static_cast<double>(k) / (o.curve_samples - 1)));
     plan.spec["curves"] = {{"samples", o.curve_samples}, {"until", until}};
   }
   return plan;
@@ -864,11 +875,13 @@ bool detail::run_one(const SweepPlan& plan, TrialId id, const std::atomic<bool>*
       row.clusters.push_back(c.first_detection_time);
       row.clusters.push_back(c.first_collection_time);
     }
-    // Rewards collected by each curve time (the times are in order, and so are these).
+    // Rewards collected by each curve time. Pick-ups along a leg are timed from the leg's
+    // start, so their order is not guaranteed to the last bit: sorted first.
+    std::vector<double> times = r.collection_times;
+    std::sort(times.begin(), times.end());
     for (double t : plan.curve_times)
-      row.curve.push_back(static_cast<double>(
-          std::upper_bound(r.collection_times.begin(), r.collection_times.end(), t) -
-          r.collection_times.begin()));
+      row.curve.push_back(
+          static_cast<double>(std::upper_bound(times.begin(), times.end(), t) - times.begin()));
     row.wall_time = r.wall_time;
   } catch (const std::exception& e) {
     // A trial that throws is recorded with its message; the sweep goes on.
