@@ -27,7 +27,7 @@ find_package(PkgConfig REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 if(LEVYSIM_PHYSICS)
-  # Bullet's double-precision build; only src/physics/physics.cpp includes it.
+  # Bullet's double-precision build; only src/physics/physics.cpp and obstacles.cpp include it.
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 endif()
 if(LEVYSIM_RENDER)
@@ -119,7 +119,7 @@ if(LEVYSIM_MPI)
 endif()
 # physics: Bullet, the simulated quadrotor and the agent that flies it.
 if(LEVYSIM_PHYSICS)
-  levysim_layer(physics src/physics/physics.cpp src/physics/quadrotor.cpp
+  levysim_layer(physics src/physics/physics.cpp src/physics/quadrotor.cpp src/physics/obstacles.cpp
     src/physics/agent_quadrotor.cpp)
   target_link_libraries(levysim_physics PUBLIC levysim_core PRIVATE PkgConfig::BULLET)
 endif()

@@ -19,6 +19,7 @@ add_executable(levysim_tests
   levy_test.cpp
   output_test.cpp
   physics_test.cpp
+  obstacles_test.cpp
   render_test.cpp
   rewards_test.cpp
   search_test.cpp
