@@ -50,7 +50,7 @@ for f in trajectory.csv flights.csv events.csv rewards.csv; do
   [ -s "$tmp/run/$f" ] || fail "interrupted run: no $f"
 done
 grep -q "interrupted at t = " "$tmp/run.err" || fail "interrupted run: no message"
-ls "$tmp/run" | grep -q '\.tmp\.' && fail "interrupted run: temporary files left behind"
+grep -q '\.tmp\.' <<<"$(ls "$tmp/run")" && fail "interrupted run: temporary files left behind"
 
 # The quadrotor, on legs of up to 1e300 m: stopped inside a leg, not at its end.
 start TERM quad run "$root/worlds/quadrotor_two_clusters.yaml" --set search.mu=1.000001 \
@@ -73,17 +73,18 @@ LEVYSIM_FAULT_SIGNAL_IN_WRITE=1 "$bin" run "$root/worlds/paper_single_cluster.ya
   --set stop.max_time=500 --out "$tmp/twice" 2>/dev/null
 rc=$?
 [ "$rc" = 130 ] || fail "second interrupt in a write: exit $rc, expected 130"
-ls "$tmp/twice" | grep -q '\.tmp\.' && fail "second interrupt left a temporary file: $(ls "$tmp/twice")"
+grep -q '\.tmp\.' <<<"$(ls "$tmp/twice")" && fail "second interrupt left a temporary file: $(ls "$tmp/twice")"
 [ ! -e "$tmp/twice/summary.json" ] || fail "second interrupt: a summary.json claims a finished run"
 
-# A sweep of 600 trials, interrupted, then resumed.
-spec=("$root/worlds/paper_two_clusters.yaml" --grid search.mu=1.5:2.5:0.5 --trials 200
+# A sweep of 1200 trials, interrupted, then resumed. (600 once finished, on a busy machine,
+# before the test was scheduled to send its signal: then nothing was interrupted.)
+spec=("$root/worlds/paper_two_clusters.yaml" --grid search.mu=1.5:2.5:0.5 --trials 400
   --no-charts --threads 2)
 start INT sweep sweep "${spec[@]}" --out "$tmp/sweep"
 [ "$rc" = 130 ] || fail "interrupted sweep: exit $rc, expected 130"
 [ -s "$tmp/sweep/trials.csv" ] || fail "interrupted sweep: no trials.csv"
 kept=$(($(wc -l <"$tmp/sweep/trials.csv") - 1))
-[ "$kept" -lt 600 ] || fail "interrupted sweep kept $kept of 600 trials"
+[ "$kept" -lt 1200 ] || fail "interrupted sweep kept $kept of 1200 trials"
 "$bin" sweep "${spec[@]}" --out "$tmp/sweep" --resume -q || fail "resume: exit $?"
 "$bin" sweep "${spec[@]}" --out "$tmp/whole" -q || fail "whole sweep: exit $?"
 cmp -s "$tmp/sweep/trials.csv" "$tmp/whole/trials.csv" || fail "resumed sweep differs from the whole"
