@@ -489,7 +489,8 @@ def _axis(key: str, values) -> str:
 
 def sweep(world, grid: Optional[Mapping[str, Sequence]] = None, trials: int = 10,
           threads: int = 0, out: Optional[Union[str, _os.PathLike]] = None,
-          resume: bool = False, force: bool = False) -> _pd.DataFrame:
+          resume: bool = False, force: bool = False, curves: Optional[int] = None,
+          curves_until: Optional[float] = None) -> _pd.DataFrame:
     """Runs ``trials`` trials at every point of ``grid`` (the product of its axes, the first
     slowest) and returns trials.csv as a DataFrame: ``point``, ``trial``, ``seed`` (uint64;
     ``run(world with the point's values, seed=row.seed)`` gives the row again), the axis
@@ -500,6 +501,11 @@ def sweep(world, grid: Optional[Mapping[str, Sequence]] = None, trials: int = 10
     folder (sweep.db, trials.csv, summary.csv) stays there and ``resume=True`` continues
     it; without, it lives in a temporary folder removed afterwards. Ctrl-C raises
     ``KeyboardInterrupt`` (with ``out``, the finished trials are kept for ``resume``).
+
+    ``curves=N`` keeps each trial's rewards collected at N times from 0 to
+    ``curves_until`` s (default: the grid's largest stop.max_time), as ``--curves``: it
+    needs ``out``, where curves.csv is written (read it with pandas; ``levysim chart``
+    draws the ensemble figures from the folder).
     """
     w = _world(world)
     if isinstance(trials, bool) or not isinstance(trials, _numbers.Integral) or trials < 1:
@@ -507,6 +513,16 @@ def sweep(world, grid: Optional[Mapping[str, Sequence]] = None, trials: int = 10
     if isinstance(threads, bool) or not isinstance(threads, _numbers.Integral) or threads < 0:
         raise ValueError(f"threads: a whole number >= 0 (0: every core), got {threads!r}")
     axes = [_axis(k, v) for k, v in (grid or {}).items()]
+    if curves is not None:
+        if isinstance(curves, bool) or not isinstance(curves, _numbers.Integral) or not 2 <= curves <= 1000:
+            raise ValueError(f"curves: a whole number from 2 to 1000, got {curves!r}")
+        if out is None:
+            raise ValueError("curves: pass out= (curves.csv is written into the sweep's folder)")
+    if curves_until is not None:
+        if curves is None:
+            raise ValueError("curves_until is the curves' end: it needs curves=N")
+        if not (isinstance(curves_until, _numbers.Real) and 0 < curves_until < _math.inf):
+            raise ValueError(f"curves_until: a time > 0 s, got {curves_until!r}")
     with _tempfile.TemporaryDirectory(prefix="levysim_sweep_") as tmp:
         # The world as it was loaded (resolved, every key, presets included), never the
         # file or dict again: both may have changed since, and the sweep must be the run's.
@@ -514,7 +530,8 @@ def sweep(world, grid: Optional[Mapping[str, Sequence]] = None, trials: int = 10
         with open(path, "w") as f:
             f.write(w._w.to_json())
         folder = _os.fspath(out) if out is not None else _os.path.join(tmp, "sweep")
-        _c.sweep(path, [], axes, int(trials), int(threads), folder, bool(resume), bool(force))
+        _c.sweep(path, [], axes, int(trials), int(threads), folder, bool(resume), bool(force),
+                 int(curves or 0), float(curves_until or 0))
         return _read_trials(_os.path.join(folder, "trials.csv"))
 
 

@@ -249,8 +249,10 @@ py::dict validate_dict(const World& w) {
 
 py::dict sweep(const std::string& world_path, const std::vector<std::string>& sets,
                const std::vector<std::string>& axes, int trials, int threads,
-               const std::string& out, bool resume, bool force) {
+               const std::string& out, bool resume, bool force, int curves, double curves_until) {
   SweepOptions o;
+  o.curve_samples = curves;
+  o.curve_until = curves_until;
   o.world = world_path;
   o.sets = sets;
   for (const auto& a : axes) o.axes.push_back(parse_grid_axis(a));
@@ -400,7 +402,9 @@ PYBIND11_MODULE(_levysim, m) {
   m.def("validate", &validate_dict);
   m.def("run", &run, py::arg("world"), py::arg("seed"), py::arg("full_logs"), py::arg("policy"),
         py::arg("policy_name"), py::arg("on_interrupt"));
-  m.def("sweep", &sweep);
+  m.def("sweep", &sweep, py::arg("world"), py::arg("sets"), py::arg("axes"), py::arg("trials"),
+        py::arg("threads"), py::arg("out"), py::arg("resume"), py::arg("force"),
+        py::arg("curves") = 0, py::arg("curves_until") = 0.0);
   // Renders a run folder exactly as `levysim render` does (from the files, so a quadrotor's
   // rounded vehicle columns draw the same).
   m.def("render_folder",

@@ -411,3 +411,18 @@ def test_a_policy_keeps_one_python_thread_for_the_trial(worlds):
     w = levysim.load_world(worlds / "viswanathan_destructive.yaml", {"stop.max_flights": 5})
     levysim.run(w, policy=counting, logs="summary")
     assert seen == [1, 2, 3, 4, 5]
+
+
+def test_sweep_curves_are_the_clis(cli, worlds, tmp_path):
+    w = levysim.load_world(worlds / "paper_two_clusters.yaml", {"stop.max_time": 1000.0})
+    levysim.sweep(w, grid={"search.mu": [1.5, 2.5]}, trials=4, out=tmp_path / "py", curves=11)
+    cli("sweep", worlds / "paper_two_clusters.yaml", "--set", "stop.max_time=1000", "--grid",
+        "search.mu=1.5,2.5", "--trials", "4", "--curves", "11", "--out", tmp_path / "cli", "-q",
+        "--no-charts")
+    assert (tmp_path / "py" / "curves.csv").read_bytes() == (tmp_path / "cli" / "curves.csv").read_bytes()
+    with pytest.raises(ValueError, match="out="):
+        levysim.sweep(w, trials=2, curves=11)
+    with pytest.raises(ValueError, match="curves"):
+        levysim.sweep(w, trials=2, curves=1, out=tmp_path / "x")
+    with pytest.raises(ValueError, match="needs curves"):
+        levysim.sweep(w, trials=2, curves_until=100.0, out=tmp_path / "y")
