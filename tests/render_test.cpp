@@ -602,6 +602,18 @@ TEST_F(RenderTest, AnAnimationFrameShowsTheSearchUpToItsTime) {
   EXPECT_TRUE(texts.count("t = 20 s  ·  1/2 rewards")) << "the clock";
   EXPECT_TRUE(texts.count("searcher"));
   EXPECT_FALSE(texts.count("reward collected")) << "an animation draws no collected rewards";
+  // Non-destructive foraging consumes nothing: a visited reward stays, in the visited
+  // colour, and the legend says so.
+  RunData ndf = run;
+  ndf.world.search.foraging = Foraging::NonDestructive;
+  const Figure g = renderer_->top_frame(ndf, fo, 20);
+  const Image gi = renderer_->rasterize(g, fo.dpi);
+  EXPECT_TRUE(near_color(
+      gi.at(static_cast<int>((P.x0 + 80 * m) * k), static_cast<int>((P.y1 - 20 * m) * k)),
+      {0, 158, 115}))
+      << "visited at 12 s: still there, visited";
+  EXPECT_TRUE(std::any_of(g.texts.begin(), g.texts.end(),
+                          [](const FigureText& t) { return t.text == "reward visited"; }));
 }
 
 TEST_F(RenderTest, AnAnimationFlagsEachClusterWhenItIsReached) {

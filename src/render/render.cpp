@@ -317,6 +317,7 @@ Image Renderer::perspective_view(const RunData& r) {
 
 Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H, double t_now) {
   const bool animated = t_now < kInf;
+  const bool destructive = r.world.search.foraging == Foraging::Destructive;
   const double s = W / 1600.0;
   const Palette pal = palette(opt_.theme);
   const auto& a = r.world.arena;
@@ -381,8 +382,10 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   for (std::size_t i = 0; i < r.rewards.size(); ++i) {
     const auto& p = r.rewards[i].position;
     const bool got = collected_by_end(r, i);
-    if (animated && got && r.collected_time[i] <= t_now) continue;  // collected: gone
-    pts.add(p.x(), p.y(), p.z(), got && !animated ? pal.collected : pal.remaining);
+    // An animation draws rewards until collected; non-destructive ones stay, visited.
+    const bool by_now = got && (!animated || r.collected_time[i] <= t_now);
+    if (animated && by_now && destructive) continue;
+    pts.add(p.x(), p.y(), p.z(), by_now ? pal.collected : pal.remaining);
   }
   glPointSize(static_cast<float>(3.0 * s));
   pts.draw(GL_POINTS);
@@ -451,9 +454,14 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
     std::erase_if(items, [](const LegendItem& it) {
       return it.label == "reward collected" || it.label == "reward left";
     });
-    if (!r.rewards.empty())
-      items.insert(items.begin() + (opt_.color_by == ColorBy::Mode ? 2 : 0),
-                   {LegendItem::Dot, pal.remaining, "reward"});
+    if (!r.rewards.empty()) {
+      const auto at = items.begin() + (opt_.color_by == ColorBy::Mode ? 2 : 0);
+      if (destructive)
+        items.insert(at, {LegendItem::Dot, pal.remaining, "reward"});
+      else
+        items.insert(at, {{LegendItem::Dot, pal.remaining, "reward"},
+                          {LegendItem::Dot, pal.collected, "reward visited"}});
+    }
     if (body)
       std::erase_if(items, [](const LegendItem& it) { return it.label == "end"; }),
           items.push_back(
@@ -1062,8 +1070,10 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
   for (std::size_t i = 0; i < r.rewards.size(); ++i)
     (collected_by_end(r, i) ? any_collected : any_remaining) = true;
   if (anim) {
-    // Rewards are drawn until collected.
+    // Rewards are drawn until collected; non-destructive ones stay, visited.
     if (!r.rewards.empty()) items.push_back({Item::Dot, pal.remaining, "reward", {}});
+    if (!r.rewards.empty() && r.world.search.foraging == Foraging::NonDestructive)
+      items.push_back({Item::Dot, pal.collected, "reward visited", {}});
   } else {
     if (any_remaining) items.push_back({Item::Dot, pal.remaining, "reward left", {}});
     if (any_collected) items.push_back({Item::Dot, pal.collected, "reward collected", {}});
@@ -1418,7 +1428,11 @@ void Renderer::top_frame_into(Figure& f, const TopAnimation& a, const RunData& r
   std::int64_t got = 0;
   for (std::size_t i = 0; i < a.reward.size(); ++i)
     if (collected_by_end(r, i) && r.collected_time[i] <= t) {
-      f.circles[a.reward[i]].fill.a = 0;
+      // Collected: gone; visited (non-destructive foraging): still there, visited.
+      if (r.world.search.foraging == Foraging::NonDestructive)
+        f.circles[a.reward[i]].fill = a.pal.collected;
+      else
+        f.circles[a.reward[i]].fill.a = 0;
       ++got;
     }
   for (std::size_t c = 0; c < a.ring.size() && c < r.clusters.size(); ++c) {
