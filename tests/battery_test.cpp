@@ -126,36 +126,27 @@ TEST(Battery, TheWorldKeysResolveAndRefuseClearly) {
   EXPECT_EQ(h.agent.battery->cells, 3);
   EXPECT_EQ(world_to_json(p)["agent"]["battery"]["capacity_mah"], 250.0);
   EXPECT_EQ(world_to_json(quad({}))["agent"]["battery"], "none");
-  EXPECT_NE(error_of({"agent.vehicle={preset: crazyflie, battery: none}", "agent.battery=preset"})
-                .find("agent.battery: is preset, but the vehicle 'crazyflie' has no battery"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={ocv: [3.0, 4.0, 4.2]}"}).find("agent.battery.ocv: has 3"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={efficiency: 1.5}"}).find("agent.battery.efficiency"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={capacity_mh: 5}"}).find("capacity_mah"), std::string::npos);
-  EXPECT_NE(error_of({"agent.battery=full"}).find("must be none, preset or a map"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.type=kinematic", "agent.battery=preset"})
-                .find("agent.battery: needs agent.type quadrotor"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={initial_charge: 0.0}"}).find("agent.battery.initial_charge"),
-            std::string::npos);
-  // Not finite, wrapped or misnamed: each refused at the key the user wrote.
-  EXPECT_NE(error_of({"agent.battery={soc: [0, 1], ocv: [3.3, .inf]}"}).find("agent.battery.soc"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={resistance: .inf}"})
-                .find("agent.battery.resistance: must be a finite"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={cells: 4294967297}"})
-                .find("agent.battery.cells: must be from 1 to 24"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.battery={capacity_mah: -5}"})
-                .find("agent.battery.capacity_mah: must be > 0, got -5"),
-            std::string::npos);
-  EXPECT_NE(error_of({"agent.vehicle={preset: crazyflie, k_h: .inf}"})
-                .find("agent.vehicle.k_h: must be a finite"),
-            std::string::npos);
+  // Each refused at the key the user wrote, with what is wrong (not finite, wrapped,
+  // misnamed, out of range).
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+      {{"agent.vehicle={preset: crazyflie, battery: none}", "agent.battery=preset"},
+       "agent.battery: is preset, but the vehicle 'crazyflie' has no battery"},
+      {{"agent.battery={ocv: [3.0, 4.0, 4.2]}"}, "agent.battery.ocv: has 3"},
+      {{"agent.battery={efficiency: 1.5}"}, "agent.battery.efficiency"},
+      {{"agent.battery={capacity_mh: 5}"}, "capacity_mah"},
+      {{"agent.battery=full"}, "must be none, preset or a map"},
+      {{"agent.type=kinematic", "agent.battery=preset"},
+       "agent.battery: needs agent.type quadrotor"},
+      {{"agent.battery={initial_charge: 0.0}"}, "agent.battery.initial_charge"},
+      {{"agent.battery={soc: [0, 1], ocv: [3.3, .inf]}"}, "agent.battery.soc"},
+      {{"agent.battery={resistance: .inf}"}, "agent.battery.resistance: must be a finite"},
+      {{"agent.battery={cells: 4294967297}"}, "agent.battery.cells: must be from 1 to 24"},
+      {{"agent.battery={capacity_mah: -5}"}, "agent.battery.capacity_mah: must be > 0, got -5"},
+      {{"agent.vehicle={preset: crazyflie, k_h: .inf}"}, "agent.vehicle.k_h: must be a finite"},
+  };
+  for (const auto& [sets, message] : refused)
+    EXPECT_NE(error_of(sets).find(message), std::string::npos)
+        << sets.back() << ": " << error_of(sets);
   // The Battery itself refuses a table it cannot read.
   BatteryParams bad = crazyflie_battery();
   bad.ocv.pop_back();

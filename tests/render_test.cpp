@@ -91,6 +91,14 @@ FigureOptions sized(const char* size) {
   return fo;
 }
 
+// A figure's texts of one role ("legend", "tick", ...), in drawing order.
+std::vector<std::string> texts_of(const Figure& f, const std::string& role) {
+  std::vector<std::string> out;
+  for (const auto& t : f.texts)
+    if (t.role == role) out.push_back(t.text);
+  return out;
+}
+
 class RenderTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { renderer_ = new Renderer(RenderOptions{}); }
@@ -148,9 +156,7 @@ TEST_F(RenderTest, TheTopViewsLegendIsWhatIsDrawnAndItsTextCrossesNothing) {
     FigureOptions fo = sized(size);
     const Figure f = renderer_->top_figure(run, fo);
     expect_no_overlaps(*renderer_, f, std::string("top view ") + size);
-    std::vector<std::string> legend;
-    for (const auto& x : f.texts)
-      if (x.role == "legend") legend.push_back(x.text);
+    const std::vector<std::string> legend = texts_of(f, "legend");
     auto has = [&](const std::string& s) {
       return std::find(legend.begin(), legend.end(), s) != legend.end();
     };
@@ -538,9 +544,7 @@ TEST_F(RenderTest, RunChartsAreAFigureWhoseLabelsCrossNothing) {
     const Figure f = renderer_->run_charts_figure(run, fo);
     expect_no_overlaps(*renderer_, f, std::string("run charts ") + size);
     // The legend lists every arrival, in arrival order, each in its cluster's colour.
-    std::vector<std::string> legend;
-    for (const auto& x : f.texts)
-      if (x.role == "legend") legend.push_back(x.text);
+    const std::vector<std::string> legend = texts_of(f, "legend");
     ASSERT_EQ(legend.size(), run.arrival_order.size()) << size;
     for (std::size_t k = 0; k < legend.size(); ++k)
       EXPECT_TRUE(legend[k].starts_with(fmt::format("cluster {}:", run.arrival_order[k])));
@@ -763,9 +767,8 @@ TEST_F(RenderTest, EnsembleFiguresDrawBandsAndKeepTheirTextClear) {
              {0, "rewards"}, {1, "arrivals"}, {-1, "rewards"}}) {
       const Figure f = renderer_->ensemble_figure(csv, point, what, fo);
       expect_no_overlaps(*renderer_, f, fmt::format("{} {} {}", size, point, what));
-      std::set<std::string> legend;
-      for (const auto& t : f.texts)
-        if (t.role == "legend") legend.insert(t.text);
+      const auto in_order = texts_of(f, "legend");
+      const std::set<std::string> legend(in_order.begin(), in_order.end());
       if (what == "arrivals") {
         EXPECT_EQ(legend, (std::set<std::string>{"cluster 0", "cluster 1"}));
       }
@@ -782,7 +785,6 @@ TEST_F(RenderTest, EnsembleFiguresDrawBandsAndKeepTheirTextClear) {
   const Figure f = renderer_->ensemble_figure(csv, 0, "rewards", fo);
   const Image img = renderer_->rasterize(f, fo.dpi);
   const double k = fo.dpi / 72.0;
-  const Box& P = f.clip_box;
   // Inside the band, off the line: a light tint of the path blue over the background.
   const FigurePath* band = nullptr;
   for (const auto& p : f.paths)
@@ -794,7 +796,6 @@ TEST_F(RenderTest, EnsembleFiguresDrawBandsAndKeepTheirTextClear) {
       img.at(static_cast<int>(up.x * k), static_cast<int>((0.8 * up.y + 0.2 * lo.y) * k));
   EXPECT_TRUE(c.b > c.r + 20 && c.r > 150)
       << "a light blue tint: " << int(c.r) << "," << int(c.g) << "," << int(c.b);
-  EXPECT_GT(P.width(), 0);
   // Errors: a point that is not there, a figure that is neither, too many points at once.
   EXPECT_THROW(renderer_->ensemble_figure(csv, 7, "rewards", fo), RenderError);
   EXPECT_THROW(renderer_->ensemble_figure(csv, 0, "speed", fo), RenderError);

@@ -373,9 +373,11 @@ class Run:
         (default (1920, 1080) for MP4, (800, 450) for GIF; even for MP4); ``view`` "top"
         or "3d"; ``orbit`` degrees the 3D camera turns over the video.
         """
-        gif = _os.fspath(path).lower().endswith(".gif")
-        fps = float(fps if fps is not None else (15 if gif else 30))
-        w, h = size if size is not None else ((800, 450) if gif else (1920, 1080))
+        if fps is not None and not fps > 0:
+            raise ValueError(f"fps: must be > 0, got {fps!r}")
+        if size is not None and not (len(size) == 2 and size[0] > 0 and size[1] > 0):
+            raise ValueError(f"size: (width, height) in px, got {size!r}")
+        w, h = size if size is not None else (0, 0)  # 0: the format's defaults, as the CLI's
         if view not in ("top", "3d"):
             raise ValueError(f"view: must be top or 3d, got {view!r}")
         if orbit and view != "3d":
@@ -393,7 +395,7 @@ class Run:
         with _tempfile.TemporaryDirectory(prefix="levysim_animate_") as tmp:
             self._r.save(tmp)
             frames, dur, sp, enc = _c.animate_folder(
-                tmp, o, _os.fspath(path), float(duration), float(speedup or 0), fps, int(w),
+                tmp, o, _os.fspath(path), float(duration), float(speedup or 0), float(fps or 0), int(w),
                 int(h), view == "3d", float(orbit))
         return {"frames": frames, "duration": dur, "speedup": sp, "encoder": enc}
 

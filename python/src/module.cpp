@@ -418,10 +418,13 @@ PYBIND11_MODULE(_levysim, m) {
   m.def("animate_folder", [](const std::string& run_dir, const RenderOptions& o,
                              const std::string& path, double duration, double speedup, double fps,
                              int width, int height, bool view3d, double orbit) {
-    AnimationOptions a;
-    a.path = path, a.duration = duration, a.speedup = speedup, a.fps = fps;
-    a.width = width, a.height = height, a.view3d = view3d, a.orbit_deg = orbit;
-    video_format_of(path);  // std::invalid_argument: ValueError, before the run is read
+    // std::invalid_argument (ValueError) for a name that is neither, before the run is read;
+    // fps and size 0: the format's defaults, as the CLI's.
+    AnimationOptions a = AnimationOptions::defaults_for(video_format_of(path));
+    a.path = path, a.duration = duration, a.speedup = speedup;
+    if (fps > 0) a.fps = fps;
+    if (width > 0) a.width = width, a.height = height;
+    a.view3d = view3d, a.orbit_deg = orbit;
     const RunData data = load_run(run_dir);
     AnimationResult res;
     {

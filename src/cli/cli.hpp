@@ -77,6 +77,9 @@ struct RenderArgs {
 };
 /// Checks and converts the render options (CLI::ValidationError names the option).
 RenderOptions render_options(const RenderArgs& a);
+/// "WIDTHxHEIGHT" in pixels, for `option` (CLI::ValidationError naming it, with `example`).
+std::pair<int, int> parse_pixels(const std::string& option, const std::string& text,
+                                 const std::string& example);
 void add_render_options(CLI::App* cmd, RenderArgs& a, const std::string& out_help);
 void render_to(const RunData& run, const RenderArgs& a, bool quiet);
 

@@ -55,15 +55,10 @@ class RenderCommand final : public Command {
                                  "the animation options need --animate FILE.mp4 or FILE.gif");
     render_plugin();
     const RunData run = load_run(dir_);
-    if (ao.speedup > 0 && !run.trajectory.empty()) {
-      // The run's length gives the frame count now: refused as input (exit 2), before work.
-      const double n = std::round(run.trajectory.back().t * ao.fps / ao.speedup) + 1;
-      if (!(n >= 2 && n <= 216000))
-        throw CLI::ValidationError(
-            "--speedup", fmt::format("{:g}x on this {:g} s run at {:g} frames per second is "
-                                     "{:.0f} frames; from 2 to 216000 are allowed",
-                                     ao.speedup, run.trajectory.back().t, ao.fps, n));
-    }
+    // With --speedup the run's length gives the frame count: refused as input (exit 2),
+    // before any frame.
+    if (ao.speedup > 0 && !run.trajectory.empty())
+      check_frames(ao, run.trajectory.back().t, "--speedup");
     if (anim_path_.empty()) {
       render_to(run, args_, false);
       return 0;
@@ -96,12 +91,9 @@ class RenderCommand final : public Command {
  private:
   AnimationOptions animation_options() {
     AnimationOptions o;
-    o.path = anim_path_;
     VideoFormat fmt{};
     const bool still = app_->count("--frame-at") > 0;
-    std::string ext = std::filesystem::path(anim_path_).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (still != (ext == ".png"))
+    if (still != (lower_extension(anim_path_) == ".png"))
       throw CLI::ValidationError("--frame-at", still ? "writes a PNG: name it --animate FILE.png"
                                                      : "--animate FILE.png needs --frame-at T");
     if (still && !(frame_at_ >= 0 && std::isfinite(frame_at_)))
@@ -132,18 +124,17 @@ class RenderCommand final : public Command {
       throw CLI::ValidationError("--duration", "must be more than 0 and at most 7200 s");
     if (app_->count("--speedup") && !(speedup_ > 0 && std::isfinite(speedup_)))
       throw CLI::ValidationError("--speedup", "must be a positive number");
+    o = AnimationOptions::defaults_for(fmt);
+    o.path = anim_path_;
     o.duration = duration_;
     o.speedup = app_->count("--speedup") ? speedup_ : 0;
-    o.fps = app_->count("--fps") ? fps_ : (gif ? 15 : 30);
+    if (app_->count("--fps")) o.fps = fps_;
     if (!(o.fps >= 1 && o.fps <= (gif ? 50 : 120)))
       throw CLI::ValidationError(
           "--fps", fmt::format("must be from 1 to {} for {}", gif ? 50 : 120, gif ? "GIF" : "MP4"));
-    std::string size = video_size_.empty() ? (gif ? "800x450" : "1920x1080") : video_size_;
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream in(size);
-    if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
-      throw CLI::ValidationError("--video-size", "expected WIDTHxHEIGHT, e.g. 1920x1080");
+    auto [w, h] = std::pair{o.width, o.height};
+    if (!video_size_.empty())
+      std::tie(w, h) = parse_pixels("--video-size", video_size_, "1920x1080");
     if (w < 320 || h < 180 || w > 7680 || h > 4320)
       throw CLI::ValidationError("--video-size", "must be from 320x180 to 7680x4320");
     if (!gif && !still && (w % 2 || h % 2))
@@ -151,20 +142,25 @@ class RenderCommand final : public Command {
                                  "an MP4 (H.264, 4:2:0) needs an even width and height");
     o.width = w, o.height = h;
     // The frame count, when the duration gives it (with --speedup it waits for the run).
-    if (!still && !app_->count("--speedup")) {
-      const double n = std::round(o.duration * o.fps);
-      if (!(n >= 2 && n <= 216000))
-        throw CLI::ValidationError("--duration",
-                                   fmt::format("{:g} s at {:g} frames per second is {:.0f} frames; "
-                                               "from 2 to 216000 are allowed",
-                                               o.duration, o.fps, n));
-    }
+    if (!still && !app_->count("--speedup")) check_frames(o, 0, "--duration");
     o.view3d = view_ == "3d";
     if (app_->count("--orbit") && !o.view3d)
       throw CLI::ValidationError("--orbit", "turns the 3D camera; add --animate-view 3d");
     if (!std::isfinite(orbit_)) throw CLI::ValidationError("--orbit", "must be a number");
     o.orbit_deg = orbit_;
     return o;
+  }
+
+  static void check_frames(const AnimationOptions& o, double t_end, const std::string& option) {
+    const double n = o.frame_count(t_end);
+    if (!(n >= AnimationOptions::kMinFrames && n <= AnimationOptions::kMaxFrames))
+      throw CLI::ValidationError(
+          option,
+          fmt::format("{} at {:g} frames per second is {:.0f} frames; from {:g} to {:g} "
+                      "are allowed",
+                      o.speedup > 0 ? fmt::format("{:g}x on this {:g} s run", o.speedup, t_end)
+                                    : fmt::format("{:g} s", o.duration),
+                      o.fps, n, AnimationOptions::kMinFrames, AnimationOptions::kMaxFrames));
   }
 
   std::string dir_;

@@ -29,14 +29,19 @@ std::string default_world() {
   return default_world_named("paper_two_clusters");
 }
 
-RenderOptions render_options(const RenderArgs& a) {
-  RenderOptions o;
+std::pair<int, int> parse_pixels(const std::string& option, const std::string& text,
+                                 const std::string& example) {
   int w = 0, h = 0;
   char x = 0;
-  std::istringstream in(a.size);
+  std::istringstream in(text);
   if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
-    throw CLI::ValidationError("--size", "expected WIDTHxHEIGHT, e.g. 1600x1200");
-  o.width = w, o.height = h;
+    throw CLI::ValidationError(option, "expected WIDTHxHEIGHT, e.g. " + example);
+  return {w, h};
+}
+
+RenderOptions render_options(const RenderArgs& a) {
+  RenderOptions o;
+  std::tie(o.width, o.height) = parse_pixels("--size", a.size, "1600x1200");
   o.theme = a.theme == "dark" ? Theme::Dark : Theme::Light;
   o.color_by = a.color_by == "time" ? ColorBy::Time : ColorBy::Mode;
   if (!a.camera.empty()) {

@@ -2218,24 +2218,19 @@ Image Renderer::animation_frame(const RunData& r, const AnimationOptions& o, dou
 
 AnimationResult Renderer::animate(const RunData& r, const AnimationOptions& o,
                                   const std::function<bool(std::int64_t, std::int64_t)>& progress) {
-  if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
-    throw RenderError(
-        "the run has nothing to animate (its trajectory has fewer than two rows, or lasts 0 s)");
+  FrameMaker make(*this, r, o);  // refuses a run with nothing to animate
   const double t_end = r.trajectory.back().t;
   AnimationResult out;
-  // Frame i shows t_end i / (N - 1) and is shown at i / fps: the search runs at
-  // t_end fps / (N - 1) simulated seconds a second.
-  const double frames_d =
-      o.speedup > 0 ? std::round(t_end * o.fps / o.speedup) + 1 : std::round(o.duration * o.fps);
-  if (!(frames_d >= 2 && frames_d <= 216000))
+  const double frames_d = o.frame_count(t_end);
+  if (!(frames_d >= AnimationOptions::kMinFrames && frames_d <= AnimationOptions::kMaxFrames))
     throw RenderError(fmt::format(
-        "{:.0f} frames ({:g} s of video at {:g} frames per second) is out of range (2 to 216000)",
-        frames_d, frames_d / o.fps, o.fps));
+        "{:.0f} frames ({:g} s of video at {:g} frames per second) is out of range ({:g} to {:g})",
+        frames_d, frames_d / o.fps, o.fps, AnimationOptions::kMinFrames,
+        AnimationOptions::kMaxFrames));
   const auto n = static_cast<std::int64_t>(frames_d);
   out.duration = static_cast<double>(n) / o.fps;
   out.speedup = t_end * o.fps / static_cast<double>(n - 1);
   auto time_of = [&](std::int64_t i) { return t_end * static_cast<double>(i) / (n - 1); };
-  FrameMaker make(*this, r, o);
   auto frame = [&](std::int64_t i) { return make(time_of(i)); };
   // A GIF's one palette comes from the first and the last frame: every colour the
   // animation draws is in one of them (rewards in the first, the whole path in the last).

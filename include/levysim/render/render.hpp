@@ -8,6 +8,7 @@
 /// Files (in the output folder): top.png, view3d.png (3D worlds, or 2D on request),
 /// charts.png.
 
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -17,6 +18,7 @@
 #include "levysim/render/figure.hpp"
 #include "levysim/render/gl_context.hpp"
 #include "levysim/render/image.hpp"
+#include "levysim/render/video.hpp"
 
 namespace levysim {
 
@@ -74,6 +76,20 @@ struct AnimationOptions {
   int width = 1920, height = 1080;  ///< px
   bool view3d = false;              ///< the perspective view (the quadrotor drawn as a body)
   double orbit_deg = 0;             ///< 3D: the camera's azimuth turns this far over the video
+
+  /// The defaults of a format: 30 fps at 1920 x 1080 for MP4, 15 fps at 800 x 450 for GIF.
+  static AnimationOptions defaults_for(VideoFormat f) {
+    AnimationOptions o;
+    if (f == VideoFormat::Gif) o.fps = 15, o.width = 800, o.height = 450;
+    return o;
+  }
+  /// Frames drawn for a run lasting t_end s: round(t_end fps / speedup) + 1 with a
+  /// speed-up, else round(duration fps) (t_end unused). Frame i shows t_end i / (N - 1) at
+  /// i / fps, so the search runs at t_end fps / (N - 1) simulated s a second.
+  double frame_count(double t_end) const {
+    return speedup > 0 ? std::round(t_end * fps / speedup) + 1 : std::round(duration * fps);
+  }
+  static constexpr double kMinFrames = 2, kMaxFrames = 216000;
 };
 
 struct AnimationResult {

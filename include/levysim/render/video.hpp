@@ -29,9 +29,15 @@ enum class VideoFormat { Mp4, Gif };
 
 /// By the file's extension (.mp4 or .gif, any case). Throws std::invalid_argument.
 /// Inline: the CLI checks --animate before it loads the render module.
-inline VideoFormat video_format_of(const std::string& path) {
+/// A file name's extension in lower case (".mp4", ".png").
+inline std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+inline VideoFormat video_format_of(const std::string& path) {
+  const std::string ext = lower_extension(path);
   if (ext == ".mp4") return VideoFormat::Mp4;
   if (ext == ".gif") return VideoFormat::Gif;
   throw std::invalid_argument(fmt::format(
