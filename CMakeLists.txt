@@ -101,7 +101,7 @@ levysim_layer(vehicle src/vehicle/vehicle.cpp src/vehicle/controller.cpp src/veh
   src/vehicle/reference.cpp src/vehicle/wind.cpp)
 target_link_libraries(levysim_vehicle PUBLIC Eigen3::Eigen)
 levysim_layer(core src/core/agent_kinematic.cpp src/core/levy.cpp src/core/metrics.cpp
-  src/core/rewards.cpp src/core/search.cpp src/core/trial.cpp src/core/world.cpp)
+  src/core/obstacles.cpp src/core/rewards.cpp src/core/search.cpp src/core/trial.cpp src/core/world.cpp)
 target_link_libraries(levysim_core PUBLIC levysim_vehicle fmt::fmt)
 # io: world files (YAML), run folders, CSV, durable writes, the logger (spdlog).
 levysim_layer(io src/io/csv.cpp src/io/durable.cpp src/io/log.cpp src/io/output.cpp
@@ -207,7 +207,7 @@ if(LEVYSIM_FUZZ)
   # Only the readers and what they need, so the instrumented build stays small and fast.
   set(LEVYSIM_FUZZ_SOURCES src/io/world_io.cpp src/core/world.cpp src/vehicle/vehicle.cpp
     src/vehicle/wind.cpp src/vehicle/controller.cpp src/vehicle/battery.cpp src/vehicle/imu.cpp
-    src/core/rewards.cpp src/core/levy.cpp
+    src/core/rewards.cpp src/core/levy.cpp src/core/obstacles.cpp
     src/core/metrics.cpp src/core/agent_kinematic.cpp)
   foreach(target levysim_fuzz levysim_run_fuzz)
     if(target STREQUAL levysim_fuzz)

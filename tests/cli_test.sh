@@ -33,6 +33,12 @@ grep -q "bad.yaml:3:7: search.mu: must be in (1, 3]" "$tmp/err" || { echo "FAIL 
 check "bad --set" 2 "$bin" run --set search.speed=-1 --out "$tmp/bad_set"
 grep -q -- "--set search.speed=-1: search.speed: must be > 0" "$tmp/err" || { echo "FAIL bad --set message"; fail=1; }
 check "missing world" 2 "$bin" run "$tmp/nope.yaml"
+printf 'name: walled\nobstacles:\n  - {box: {center: [0, 0], size: [4, 4]}}\n' >"$tmp/walled.yaml"
+check "start inside an obstacle" 2 "$bin" run "$tmp/walled.yaml" --out "$tmp/walled_out"
+grep -q "walled.yaml:.*start: lies inside obstacles\[0\]" "$tmp/err" || { echo "FAIL obstacle message: $(cat "$tmp/err")"; fail=1; }
+[ ! -e "$tmp/walled_out" ] || { echo "FAIL refused obstacle world wrote output"; fail=1; }
+check "validate obstacles" 0 "$bin" validate worlds/urban_blocks.yaml
+grep -q "obstacles: 256 (256 boxes, 0 cylinders), line of sight on; free area" "$tmp/out" || { echo "FAIL validate obstacles: $(cat "$tmp/out")"; fail=1; }
 check "bad option" 2 "$bin" run --logs sometimes
 check "help" 0 "$bin" --help
 check "version" 0 "$bin" --version

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -20,7 +21,9 @@ Obstacle box(Vec3 c, Vec3 s, double yaw_deg = 0) {
 }
 Obstacle cylinder(Vec3 c, double r, double h) {
   Obstacle o;
+  // c is the middle of its axis here; the library's cylinder stands on `base`.
   o.kind = Obstacle::Kind::Cylinder, o.center = c, o.radius = r, o.height = h;
+  o.base = c.z() - h / 2;
   o.name = "cylinder";
   return o;
 }
@@ -30,7 +33,7 @@ Obstacle cylinder(Vec3 c, double r, double h) {
 bool contains(const Obstacle& o, const Vec3& p) {
   const Vec3 d = p - o.center;
   if (o.kind == Obstacle::Kind::Cylinder)
-    return std::hypot(d.x(), d.y()) <= o.radius && std::abs(d.z()) <= o.height / 2;
+    return std::hypot(d.x(), d.y()) <= o.radius && p.z() >= o.base && p.z() <= o.base + o.height;
   const Vec3 ux(std::cos(o.yaw), std::sin(o.yaw), 0), uy(-std::sin(o.yaw), std::cos(o.yaw), 0);
   return std::abs(d.dot(ux)) <= o.size.x() / 2 && std::abs(d.dot(uy)) <= o.size.y() / 2 &&
          std::abs(d.z()) <= o.size.z() / 2;
@@ -45,11 +48,30 @@ TEST(Obstacles, AnalyticCases) {
   EXPECT_EQ(h->obstacle, 0);
   EXPECT_NEAR(h->fraction, 9.0 / 30, 1e-15);
   EXPECT_NEAR((h->normal - Vec3(-1, 0, 0)).norm(), 0, 1e-15);
-  // From inside the first box: it is left, and the next one (x = 19) counts.
+  // From inside the first box: blocked at once.
   h = w.first_hit({10, 0, 0}, {30, 0, 0});
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->obstacle, 0);
+  EXPECT_EQ(h->fraction, 0);
+  // From its +x face outwards: that box does not block, the next one (x = 19) does.
+  h = w.first_hit({11, 0, 0}, {30, 0, 0});
   ASSERT_TRUE(h);
   EXPECT_EQ(h->obstacle, 3);
   EXPECT_NEAR(h->point.x(), 19, 1e-12);
+  // From its -x face inwards: blocked at once, through that face.
+  h = w.first_hit({9, 0, 0}, {30, 0, 0});
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->obstacle, 0);
+  EXPECT_EQ(h->fraction, 0);
+  EXPECT_NEAR((h->normal - Vec3(-1, 0, 0)).norm(), 0, 1e-15);
+  // A tangent to the cylinder touches one point: not blocked (obstacles.hpp, kGrazeLength).
+  EXPECT_TRUE(w.visible({-20, 1.5, 0}, {0, 1.5, 0}));
+  EXPECT_FALSE(w.visible({-20, 1.49, 0}, {0, 1.49, 0}));
+  EXPECT_TRUE(w.blocks(2, {-20, 1.49, 0}, {0, 1.49, 0}));
+  EXPECT_FALSE(w.blocks(0, {-20, 1.49, 0}, {0, 1.49, 0}));
+  std::vector<int> near;
+  w.overlapping({8, -1, -1}, {21, 1, 1}, near);
+  EXPECT_EQ(near, (std::vector<int>{0, 3}));
   // The diamond (a 2 m box turned 45 degrees) is met at its corner, sqrt(2) from its centre.
   h = w.first_hit({0, 0, 0}, {0, 20, 0});
   ASSERT_TRUE(h);
@@ -100,14 +122,18 @@ TEST(Obstacles, AgreeWithBruteForceOverRandomWorlds) {
                           : cylinder({u(rng), u(rng), u(rng) / 5}, r(rng), s(rng)));
     const ObstacleWorld w(obs);
     for (int t = 0; t < 150; ++t, ++segments) {
-      const Vec3 a(u(rng), u(rng), u(rng) / 5), b(u(rng), u(rng), u(rng) / 5);
-      // Brute force: the first of 4000 samples inside an obstacle that a is not in.
+      Vec3 a;
+      do a = Vec3(u(rng), u(rng), u(rng) / 5);
+      while (
+          std::any_of(obs.begin(), obs.end(), [&](const Obstacle& o) { return contains(o, a); }));
+      const Vec3 b(u(rng), u(rng), u(rng) / 5);
+      // Brute force: the first of 4000 samples inside an obstacle (a is in none).
       constexpr int N = 4000;
       int first = -1;
       for (int i = 0; i <= N && first < 0; ++i) {
         const Vec3 p = a + (b - a) * (static_cast<double>(i) / N);
         for (const auto& o : obs)
-          if (!contains(o, a) && contains(o, p)) {
+          if (contains(o, p)) {
             first = i;
             break;
           }
@@ -145,6 +171,220 @@ TEST(Obstacles, AgreeWithBruteForceOverRandomWorlds) {
     }
   }
   EXPECT_GT(hits, segments / 4) << "the random worlds are cluttered enough to test anything";
+}
+
+// first_visible (core/obstacles.hpp) against sampling: along random flights, the first of
+// 4000 samples from which the target is visible (visible() is itself checked above).
+TEST(Obstacles, FirstVisibleAgreesWithSampling) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-40, 40), s(2, 12), yaw(-180, 180), r(0.5, 5);
+  int hidden_at_start = 0, never = 0, cases = 0;
+  for (int world = 0; world < 4; ++world) {
+    std::vector<Obstacle> obs;
+    for (int k = 0; k < 40; ++k)
+      obs.push_back(k % 2 ? box({u(rng), u(rng), 0}, {s(rng), s(rng), 2}, yaw(rng))
+                          : cylinder({u(rng), u(rng), 0}, r(rng), 2));
+    const ObstacleWorld w(obs);
+    auto free = [&](const Vec3& p) { return w.inside(p) < 0; };
+    std::vector<int> scratch;
+    for (int t = 0; t < 150; ++t) {
+      Vec3 p0, target;
+      do p0 = Vec3(u(rng), u(rng), 0);
+      while (!free(p0));
+      do target = Vec3(u(rng), u(rng), 0);
+      while (!free(target));
+      const double ang = yaw(rng) * std::numbers::pi / 180;
+      const Vec3 d(std::cos(ang), std::sin(ang), 0);
+      const double len = 30;
+      const double tol = 1e-9;
+      const double got = first_visible(w, p0, d, 0, len, target, tol, scratch);
+      constexpr int N = 4000;
+      int first = -1;
+      for (int i = 0; i <= N && first < 0; ++i)
+        if (w.visible(p0 + (len * i / N) * d, target)) first = i;
+      ++cases;
+      if (first < 0) {
+        ++never;
+        // None of the samples sees it: at most a window narrower than one sample step.
+        if (std::isfinite(got)) {
+          EXPECT_TRUE(w.visible(p0 + got * d, target));
+        }
+        continue;
+      }
+      if (first > 0) ++hidden_at_start;
+      ASSERT_TRUE(std::isfinite(got)) << "world " << world << " case " << t;
+      EXPECT_LE(got, len * first / N + tol);
+      EXPECT_TRUE(w.visible(p0 + got * d, target)) << "the moment returned is visible";
+      // Where it is not the flight's start, it begins a window of sight: hidden a hair
+      // before it. (A window earlier than the first visible sample is narrower than a
+      // sample step, and finding it is right.)
+      if (got > 0) {
+        EXPECT_FALSE(w.visible(p0 + std::max(0.0, got - 2 * tol) * d, target));
+      }
+    }
+  }
+  EXPECT_GT(hidden_at_start, cases / 10) << "enough targets start hidden to test the intervals";
+  EXPECT_GT(cases - never, cases / 2);
+}
+
+}  // namespace
+}  // namespace levysim
+
+// The searcher among obstacles (docs/model.md, section 2a): analytic cases through the
+// agent and the trial.
+#include "levysim/core/agent_kinematic.hpp"
+#include "levysim/core/trial.hpp"
+#include "levysim/io/world_io.hpp"
+
+namespace levysim {
+namespace {
+
+World world_of(const std::string& yaml) {
+  return load_world_text(yaml, "test.yaml");
+}
+
+// A flight from `from` along `d` for `length` m in world w, as the kinematic agent flies it.
+MoveResult fly(const World& w, Vec3 from, Vec3 d, double length, AgentState* out = nullptr) {
+  const auto obs = make_obstacle_query(w);
+  KinematicAgent agent(w);
+  agent.set_obstacles(obs.get());
+  RewardField field(w, {});
+  Sensing sense;
+  AgentState s;
+  s.p = from;
+  const MoveResult m =
+      agent.move(s, d.normalized(), length, field, sense, 1e9, Mode::Forage, nullptr);
+  if (out) *out = s;
+  return m;
+}
+
+TEST(ObstacleSearch, FlightsStopAtOrReflectOffSurfaces) {
+  const std::string wall = "obstacles:\n  - {box: {center: [6, 0], size: [2, 40]}}\n";
+  AgentState s;
+  // truncate: the flight ends on the face x = 5, `obstacle`.
+  MoveResult m = fly(world_of(wall), {0, 0, 0}, {1, 0, 0}, 8, &s);
+  EXPECT_EQ(m.end, LegEnd::Obstacle);
+  EXPECT_NEAR(m.executed, 5, 1e-12);
+  EXPECT_NEAR((s.p - Vec3(5, 0, 0)).norm(), 0, 1e-12);
+  // reflect: straight back for the remaining 3 m; at 45 degrees, mirrored on the face.
+  const World r = world_of(wall + "arena: {boundary: reflect}\n");
+  m = fly(r, {0, 0, 0}, {1, 0, 0}, 8, &s);
+  EXPECT_EQ(m.end, LegEnd::Completed);
+  EXPECT_NEAR((s.p - Vec3(2, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(s.distance, 8, 1e-12);
+  m = fly(r, {0, 0, 0}, {1, 1, 0}, 10 * std::sqrt(2.0), &s);
+  EXPECT_NEAR((s.p - Vec3(0, 10, 0)).norm(), 0, 1e-12);
+  // A cylinder's side reflects about its radius: head-on, straight back.
+  const World c = world_of(
+      "arena: {boundary: reflect}\nobstacles:\n  - {cylinder: {center: [10, 0], radius: 2}}\n");
+  m = fly(c, {0, 0, 0}, {1, 0, 0}, 12, &s);
+  EXPECT_NEAR((s.p - Vec3(4, 0, 0)).norm(), 0, 1e-12);
+  // Standing on the face after a truncated flight, a flight away from it is free.
+  m = fly(world_of(wall), {5, 0, 0}, {-1, 0, 0}, 3, &s);
+  EXPECT_EQ(m.end, LegEnd::Completed);
+  EXPECT_NEAR(s.p.x(), 2, 1e-12);
+}
+
+TEST(ObstacleSearch, DetectionWaitsForTheLineOfSight) {
+  // A wall x in [2, 4], y in [-5, 1] between the flight x = 0 (going +y from y = -20) and
+  // the reward at (6, 0). The line from (0, y) to the reward crosses the wall's x range at
+  // heights y (1 - x/6), x in [2, 4]: it is blocked for y in [-15, 3], and at y = 3 it
+  // touches only the corner (4, 1). The flight enters r_d = 10 at y = -8, hidden; the
+  // detection comes at y = 3 (kSightTolerance).
+  const World w = world_of(R"(start: [0, -20]
+rewards: {points: [[6, 0]]}
+obstacles:
+  - {box: {center: [3, -2], size: [2, 6]}}
+search: {detection_radius: 10}
+stop: {max_time: 30}
+)");
+  TrialOptions opt;
+  opt.policy = [](const Vec3&, Rng&) { return FlightPlan{Vec3(0, 1, 0), 100.0}; };
+  const TrialResult r = run_trial(w, 1, opt);
+  ASSERT_FALSE(r.events.empty());
+  const auto det = std::find_if(r.events.begin(), r.events.end(),
+                                [](const Event& e) { return e.kind == EventKind::Detect; });
+  ASSERT_NE(det, r.events.end());
+  EXPECT_NEAR(det->p.x(), 0, 1e-12);
+  EXPECT_NEAR(det->p.y(), 3, 2e-9);
+  EXPECT_EQ(r.rewards_collected, 1);
+  // Without the wall the same flight detects it where it enters r_d, at y = -8.
+  const World open =
+      world_of("start: [0, -20]\nrewards: {points: [[6, 0]]}\nstop: {max_time: 30}\n");
+  const TrialResult o = run_trial(open, 1, opt);
+  const auto det2 = std::find_if(o.events.begin(), o.events.end(),
+                                 [](const Event& e) { return e.kind == EventKind::Detect; });
+  ASSERT_NE(det2, o.events.end());
+  EXPECT_NEAR(det2->p.y(), -8, 1e-12);
+}
+
+TEST(ObstacleSearch, ModeBPicksOnlyVisibleRewards) {
+  // From the start both rewards lie within r_d, but a wall hides (0, 5): Mode B goes for
+  // (5, 0) only, and from there (0, 5) is still hidden (the line crosses the wall).
+  const World w = world_of(R"(rewards: {points: [[5, 0], [0, 5]]}
+obstacles:
+  - {box: {center: [0, 3], size: [4, 1]}}
+stop: {max_time: 4}
+)");
+  const TrialResult r = run_trial(w, 3);
+  const ObstacleWorld obs(obstacle_solids(w));
+  std::vector<RewardId> approached;
+  for (const auto& e : r.events)
+    if (e.kind == EventKind::Approach) {
+      approached.push_back(e.reward);
+      EXPECT_TRUE(obs.visible(e.p, r.rewards[static_cast<std::size_t>(e.reward)].position))
+          << "approach at t = " << e.t;
+    }
+  ASSERT_FALSE(approached.empty());
+  EXPECT_EQ(approached.front(), 0) << "the hidden reward is not picked at the start";
+  EXPECT_EQ(r.events.front().kind, EventKind::ModeCollect);
+}
+
+TEST(ObstacleSearch, RewardsAreNeverPlacedInsideObstacles) {
+  const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/urban_blocks.yaml");
+  const auto solids = obstacle_solids(w);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const auto rewards = place_rewards(w, seed);
+    ASSERT_EQ(static_cast<std::int64_t>(rewards.size()), w.total_rewards());
+    for (const auto& rw : rewards)
+      for (const auto& o : solids) ASSERT_FALSE(contains(o, rw.position)) << o.name;
+  }
+}
+
+TEST(ObstacleSearch, TrajectoriesStayOutOfObstaclesAndRunsRepeat) {
+  // Whole runs in both boundary rules, checked with this file's own containment: every
+  // trajectory segment sampled every 5 cm lies outside every obstacle (to 1e-7 m).
+  for (const char* boundary : {"truncate", "reflect"}) {
+    World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/urban_blocks.yaml",
+                         {std::string("arena.boundary=") + boundary, "stop.max_time=3000"});
+    const auto solids = obstacle_solids(w);
+    const TrialResult r = run_trial(w, 5);
+    ASSERT_GT(r.trajectory.size(), 100u);
+    long samples = 0;
+    for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+      const Vec3 a = r.trajectory[i - 1].p, b = r.trajectory[i].p;
+      const int n = 1 + static_cast<int>((b - a).norm() / 0.05);
+      for (int k = 0; k <= n; ++k, ++samples) {
+        const Vec3 p = a + (b - a) * (static_cast<double>(k) / n);
+        for (const auto& o : solids) {
+          Obstacle shrunk = o;  // surfaces are where flights stop: test the interior
+          shrunk.size -= Vec3::Constant(2e-7), shrunk.radius -= 1e-7;
+          shrunk.base += 1e-7, shrunk.height -= 2e-7;
+          ASSERT_FALSE(contains(shrunk, p)) << boundary << ": row " << i << " inside " << o.name;
+        }
+      }
+    }
+    EXPECT_GT(samples, 10000);
+    const TrialResult again = run_trial(w, 5);
+    ASSERT_EQ(again.trajectory.size(), r.trajectory.size());
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+      ASSERT_EQ(again.trajectory[i].p, r.trajectory[i].p);
+    std::size_t at_obstacle = 0;
+    for (const auto& f : r.flights_log) at_obstacle += f.end == LegEnd::Obstacle;
+    if (std::string(boundary) == "truncate") {
+      EXPECT_GT(at_obstacle, 10u);
+    }
+  }
 }
 
 }  // namespace

@@ -64,5 +64,9 @@ expect_refusal "rendering is not available" run --render --out rendered
 [ ! -e rendered/summary.json ] || fail "run --render ran before refusing"
 expect_refusal "rendering is not available" render red_paper_two_clusters
 expect_refusal "LEVYSIM_PHYSICS=OFF" bench --quadrotor
+# Obstacles are answered by the physics layer's Bullet world: refused, never ignored.
+expect_refusal "obstacles: need the physics layer" run "$src/worlds/urban_blocks.yaml" --out urban
+[ ! -e urban/summary.json ] || fail "a refused obstacle run wrote a summary"
+expect_refusal "obstacles: need the physics layer" validate "$src/worlds/forest.yaml"
 "$bin" --version | grep -q "^levysim " || fail "--version"
 echo "reduced_build: core + io + sweep + CLI without physics, render, MPI: ok" >&2

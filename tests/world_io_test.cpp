@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 namespace levysim {
 namespace {
@@ -285,6 +286,91 @@ TEST(WorldIo, JsonRoundTripKeepsTheContract) {
     const auto& top = world_keys("");
     EXPECT_NE(std::find(top.begin(), top.end(), k), top.end()) << k;
   }
+}
+
+}  // namespace
+}  // namespace levysim
+
+namespace levysim {
+namespace {
+
+// Obstacles (docs/model.md, section 2a): what they read into, and every refusal with its
+// key and line.
+TEST(WorldIo, ObstaclesReadAndLoadBack) {
+  const World w = load_world_text(R"(dimensions: 3
+obstacles:
+  - {box: {center: [10, 20, 5], size: [8, 12, 10], yaw_deg: 30}}
+  - {cylinder: {center: [-30, 40], radius: 1.5, height: 12}}
+  - {cylinder: {center: [0, -40], radius: 2, height: 3, base: 4}}
+)",
+                                  "w.yaml");
+  ASSERT_EQ(w.obstacles.size(), 3u);
+  EXPECT_EQ(w.obstacles[0].kind, Obstacle::Kind::Box);
+  EXPECT_EQ(w.obstacles[0].center, Vec3(10, 20, 5));
+  EXPECT_EQ(w.obstacles[0].size, Vec3(8, 12, 10));
+  EXPECT_DOUBLE_EQ(w.obstacles[0].yaw, std::numbers::pi / 6);
+  EXPECT_EQ(w.obstacles[1].kind, Obstacle::Kind::Cylinder);
+  EXPECT_EQ(w.obstacles[1].base, 0) << "a cylinder stands on the ground by default";
+  EXPECT_EQ(w.obstacles[2].base, 4);
+  EXPECT_EQ(w.obstacles[2].name, "obstacles[2]");
+  EXPECT_TRUE(w.search.line_of_sight);
+  const auto json = world_to_json(w);
+  ASSERT_TRUE(json.contains("obstacles"));
+  EXPECT_EQ(json["obstacles"][0]["box"]["yaw_deg"], 30.0) << "degrees come back as written";
+  const World back = load_world_text(json.dump(), "summary.json");
+  EXPECT_EQ(world_to_json(back).dump(), json.dump());
+  EXPECT_EQ(back.obstacles[0].yaw, w.obstacles[0].yaw);
+  // A world without obstacles writes neither key: its JSON (and a sweep's identity) is
+  // what it was before obstacles existed.
+  const auto plain = world_to_json(load_world_text("name: x\n", "w.yaml"));
+  EXPECT_FALSE(plain.contains("obstacles"));
+  EXPECT_FALSE(plain["search"].contains("line_of_sight"));
+}
+
+TEST(WorldIo, ObstacleRefusalsNameTheKey) {
+  const std::string wall = "obstacles:\n  - {box: {center: [20, 0], size: [2, 40]}}\n";
+  struct Case {
+    std::string yaml, where, text;
+  };
+  const std::vector<Case> cases = {
+      {"obstacles:\n  - {terrain: {file: h.csv}}\n", "w.yaml:2:15",
+       "obstacles[0].terrain: terrain is not supported yet"},
+      {"obstacles:\n  - {box: {center: [0, 0], size: [1, 1]}, cylinder: {center: [0, 0]}}\n",
+       "w.yaml:2:", "obstacles[0]: must hold exactly one of box, cylinder or terrain"},
+      {"obstacles:\n  - {box: {center: [30, 0], size: [0, 1]}}\n",
+       "w.yaml:2:", "obstacles[0].box.size: must be > 0, got 0"},
+      {"obstacles:\n  - {box: {center: [30, 0], size: [1, 1], yaw: 3}}\n",
+       "w.yaml:2:", "obstacles[0].box.yaw: unknown key; valid keys here: center, size, yaw_deg"},
+      {"obstacles:\n  - {box: {size: [1, 1]}}\n",
+       "w.yaml:2:", "obstacles[0].box.center: is required"},
+      {"obstacles:\n  - {cylinder: {center: [30, 0], radius: -1}}\n",
+       "w.yaml:2:", "obstacles[0].cylinder.radius: must be > 0"},
+      {"dimensions: 3\nobstacles:\n  - {cylinder: {center: [30, 0], radius: 1}}\n",
+       "w.yaml:3:", "obstacles[0].cylinder.height: is required in 3D"},
+      {"obstacles:\n  - {cylinder: {center: [30, 0], radius: 1, base: 2}}\n",
+       "w.yaml:2:", "obstacles[0].cylinder.base: applies to 3D worlds"},
+      {"obstacles:\n  - {box: {center: [300, 0], size: [10, 10]}}\n",
+       "w.yaml:2:", "obstacles[0].box.center: lies wholly outside the arena (axis x"},
+      {"obstacles:\n  - {cylinder: {center: [1, 1], radius: 3}}\n",
+       "w.yaml:", "start: lies inside obstacles[0]"},
+      {wall + "rewards: {points: [[20, 5]]}\n",
+       "w.yaml:", "rewards.points[0]: lies inside obstacles[0]"},
+      {wall + "rewards: {clusters: [{center: [20, 0], radius: 0.5, count: 10}]}\n",
+       "w.yaml:", "rewards.clusters[0]: lies almost wholly inside obstacles"},
+      {wall + "arena: {boundary: periodic}\n",
+       "w.yaml:", "arena.boundary: periodic is not supported with obstacles yet"},
+      {wall + "agent: {type: quadrotor}\n", "w.yaml:", "agent.type: the quadrotor does not fly"},
+      {wall + "search: {policy: lawnmower}\n",
+       "w.yaml:", "search.policy: lawnmower is not supported"},
+      {wall + "search: {collect: path}\n", "w.yaml:", "search.collect: path is not supported"},
+      {wall + "search: {line_of_sight: false}\n",
+       "w.yaml:", "search.line_of_sight: false is not supported yet"},
+      {wall + "search: {line_of_sight: maybe}\n", "w.yaml:", "must be true or false, got 'maybe'"},
+      {"obstacles: {box: {}}\n", "w.yaml:1:", "obstacles: must be a list of obstacles"},
+  };
+  for (const auto& c : cases) EXPECT_ERROR(c.yaml, c.where, c.text);
+  // A wall partly outside the arena is fine: the walls cut it.
+  EXPECT_EQ(error_of("obstacles:\n  - {box: {center: [100, 0], size: [10, 10]}}\n"), "");
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "levysim/io/run_io.hpp"
 #include "levysim/io/world_io.hpp"
 #include "levysim/physics/agent_quadrotor.hpp"
+#include "levysim/physics/obstacles.hpp"
 #include "levysim/render/render.hpp"
 #include "levysim/render/video.hpp"
 #include "levysim/sweep/sweep.hpp"
@@ -279,6 +280,7 @@ py::dict sweep(const std::string& world_path, const std::vector<std::string>& se
 PYBIND11_MODULE(_levysim, m) {
   m.doc() = "levysim's C++ core; use the levysim package, not this module.";
   register_quadrotor_agent();
+  register_obstacle_world();
   // WorldError is a ValueError with the CLI's message; RunError and the other
   // std::invalid_argument errors arrive as ValueError too.
   py::register_exception<WorldError>(m, "WorldError", PyExc_ValueError);
@@ -287,7 +289,7 @@ PYBIND11_MODULE(_levysim, m) {
   m.attr("MODES") = std::vector<std::string>{to_string(Mode::Forage), to_string(Mode::Collect)};
   m.attr("ENDS") = std::vector<std::string>{
       to_string(LegEnd::Completed), to_string(LegEnd::Detection), to_string(LegEnd::Boundary),
-      to_string(LegEnd::Stopped), to_string(LegEnd::Failed)};
+      to_string(LegEnd::Stopped),   to_string(LegEnd::Failed),    to_string(LegEnd::Obstacle)};
   {
     std::vector<std::string> kinds;
     for (EventKind k : {EventKind::Detect, EventKind::ModeCollect, EventKind::Approach,

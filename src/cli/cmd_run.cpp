@@ -18,6 +18,7 @@
 
 #include "cli.hpp"
 #include "levysim/core/levy.hpp"
+#include "levysim/core/rewards.hpp"
 #include "levysim/core/trial.hpp"
 #include "levysim/io/log.hpp"
 #include "levysim/io/output.hpp"
@@ -150,12 +151,44 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
              w.dimensions == 2 ? "m^2" : "m^3", to_string(w.arena.boundary));
   fmt::print("  rewards: {} in {} clusters, {} Poisson, {} points\n", w.total_rewards(),
              w.rewards.clusters.size(), w.poisson_count(), w.rewards.points.size());
+  const char* unit = w.dimensions == 2 ? "m^2" : "m^3";
+  // Among obstacles: the free shares by Monte Carlo (65536 draws of a fixed stream, with
+  // their standard errors), and the densities over the free space.
+  const auto obstacles = make_obstacle_query(w);
+  constexpr int kDraws = 65536;
+  auto share = [&](double f) {
+    return fmt::format("{:.4g} +- {:.2g}", f, std::sqrt(f * (1 - f) / kDraws));
+  };
   for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
     const auto& c = w.rewards.clusters[k];
     const double v =
         w.dimensions == 2 ? M_PI * c.radius * c.radius : 4.0 / 3.0 * M_PI * std::pow(c.radius, 3);
-    fmt::print("    cluster {}: {} rewards, density {:.4g} per {}\n", k, c.count,
-               static_cast<double>(c.count) / v, w.dimensions == 2 ? "m^2" : "m^3");
+    fmt::print("    cluster {}: {} rewards, density {:.4g} per {}", k, c.count,
+               static_cast<double>(c.count) / v, unit);
+    if (obstacles) {
+      const double f = cluster_free_fraction(w, c, *obstacles, kDraws);
+      fmt::print("; free share of its draws {}, effective density {:.4g} per {} free", share(f),
+                 static_cast<double>(c.count) / (f * v), unit);
+    }
+    fmt::print("\n");
+  }
+  if (obstacles) {
+    Rng rng(0x0b57ac1e5ull, Stream::Rewards);
+    int free = 0;
+    for (int i = 0; i < kDraws; ++i) {
+      Vec3 p = Vec3::Zero();
+      for (int j = 0; j < w.dimensions; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
+      free += obstacles->inside(p) < 0;
+    }
+    const double f = static_cast<double>(free) / kDraws;
+    std::size_t boxes = 0;
+    for (const auto& o : w.obstacles) boxes += o.kind == Obstacle::Kind::Box;
+    fmt::print(
+        "  obstacles: {} ({} boxes, {} cylinders), line of sight {}; free {} {:.6g} {} "
+        "(share {}), mean density over it {:.4g}\n",
+        w.obstacles.size(), boxes, w.obstacles.size() - boxes,
+        w.search.line_of_sight ? "on" : "off", w.dimensions == 2 ? "area" : "volume", f * measure,
+        unit, share(f), static_cast<double>(w.total_rewards()) / (f * measure));
   }
   fmt::print("  mean density {:.4g}, mean free path lambda {:.4g} m, lambda/r_d {:.4g}\n", density,
              lambda, lambda / w.search.detection_radius);

@@ -11,6 +11,7 @@
 #include "levysim/version.hpp"
 #ifdef LEVYSIM_HAVE_PHYSICS
 #include "levysim/physics/agent_quadrotor.hpp"
+#include "levysim/physics/obstacles.hpp"
 #endif
 
 using namespace levysim;
@@ -19,6 +20,7 @@ using namespace levysim::cli;
 int main(int argc, char** argv) {
 #ifdef LEVYSIM_HAVE_PHYSICS
   register_quadrotor_agent();
+  register_obstacle_world();
 #endif
   // Vehicle presets and shipped worlds: <prefix>/share/levysim beside the installed binary.
   if (data_dir().empty()) set_data_dir_from_executable(executable_dir());

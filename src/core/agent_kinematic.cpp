@@ -55,6 +55,8 @@ const char* to_string(LegEnd e) {
       return "stopped";
     case LegEnd::Failed:
       return "failed";
+    case LegEnd::Obstacle:
+      return "obstacle";
   }
   return "?";
 }
@@ -114,6 +116,31 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
   return m;
 }
 
+Hit KinematicAgent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double leg,
+                             double r) {
+  if (!obstacles_ || !world_.search.line_of_sight) return field.first_entry(p0, d, leg, r, hidden_);
+  // Rewards in the order the leg enters their balls; each is seen from the first moment of
+  // its chord that has a free line to it. A reward entered later than the best moment so
+  // far cannot beat it.
+  skip_.assign(hidden_.begin(), hidden_.end());
+  Hit best;
+  for (;;) {
+    const Hit h = field.first_entry(p0, d, std::min(leg, best.t), r, skip_);
+    if (!h || h.t > best.t) break;
+    const Vec3 w = field.offset_to(p0, h.id);
+    const double along = w.dot(d);
+    const double half = std::sqrt(std::max(0.0, r * r - w.squaredNorm() + along * along));
+    const double u = first_visible(*obstacles_, p0, d, h.t, std::min(along + half, leg), p0 + w,
+                                   kSightTolerance, candidates_);
+    if (u < best.t || (u == best.t && std::isfinite(u) && h.id < best.id)) {
+      best = h;
+      best.t = u;
+    }
+    skip_.push_back({h.id, kInf});  // this reward is done with
+  }
+  return best;
+}
+
 MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
                                 Sensing& sense, double t_limit, Mode mode,
                                 std::vector<TrajectoryPoint>* traj) {
@@ -121,6 +148,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
   const auto& arena = world_.arena;
   MoveResult res;
   double remaining = length;
+  int zero_pieces = 0;
   for (std::uint64_t pieces = 1;; ++pieces) {
     // A flight can wrap or reflect millions of times: an interrupt and the log limit act
     // inside it, every 4096 pieces.
@@ -146,8 +174,18 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         return false;
       });
     }
+    // Obstacles cut the leg where it first runs into one (core/obstacles.hpp).
+    bool at_obstacle = false;
+    Vec3 normal = Vec3::Zero();
+    if (obstacles_ && leg > 0) {
+      if (const auto h = obstacles_->first_hit(s.p, s.p + leg * d)) {
+        leg = h->fraction * leg;
+        at_obstacle = true;
+        normal = h->normal;
+      }
+    }
     if (sense.radius > 0) {
-      const Hit hit = field.first_entry(s.p, d, leg, sense.radius, hidden_);
+      const Hit hit = sighting(field, s.p, d, leg, sense.radius);
       if (hit) {
         // Rewards left beyond r_o before the detection are released too: the next leg
         // starts from the detection (or from Mode B), perhaps back inside their ball.
@@ -177,7 +215,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     res.executed += leg;
     res.displacement += leg * d;
     remaining -= leg;
-    const bool at_wall = leg == to_wall;
+    const bool at_wall = !at_obstacle && leg == to_wall;
     if (at_wall) {
       // Land exactly on the wall, so the next leg starts there and not a hair outside.
       for (int i = 0; i < world_.dimensions; ++i)
@@ -188,10 +226,22 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       res.end = LegEnd::Completed;
       return res;
     }
-    if (leg == to_limit) {
+    if (!at_obstacle && leg == to_limit) {
       res.end = LegEnd::Stopped;
       s.t = t_limit;  // not a rounding hair short of it
       return res;
+    }
+    if (at_obstacle) {
+      // truncate: the flight ends on the surface. reflect: mirrored on its normal; a
+      // searcher wedged where obstacles meet (many reflections in place) stops there.
+      zero_pieces = leg > 0 ? 0 : zero_pieces + 1;
+      if (arena.boundary == Boundary::Truncate || zero_pieces > 16) {
+        res.end = LegEnd::Obstacle;
+        return res;
+      }
+      d -= 2 * d.dot(normal) * normal;
+      d.normalize();
+      continue;
     }
     switch (arena.boundary) {
       case Boundary::Truncate:

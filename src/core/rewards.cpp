@@ -97,17 +97,73 @@ double cluster_acceptance(const World& w, const ClusterDef& c) {
   return static_cast<double>(in) / static_cast<double>(all);
 }
 
+namespace {
+
+// One draw of cluster c, restricted to the arena as place_rewards documents; `spend` is
+// called once per attempt (and throws when the budget is gone).
+template <class Spend>
+Vec3 draw_in_cluster(const World& w, const ClusterDef& c, Rng& rng, Spend&& spend) {
+  const int dims = w.dimensions;
+  const bool periodic = w.arena.boundary == Boundary::Periodic;
+  Vec3 p;
+  if (periodic || plain_ok(w, c)) {
+    // On a torus a cluster near an edge continues across it: its points wrap. Behind
+    // walls, points that would fall outside the arena are drawn again, so the count
+    // holds.
+    do {
+      spend();
+      if (c.distribution == ClusterShape::Uniform) {
+        p = c.center + c.radius * in_unit_ball(rng, dims);
+      } else {
+        p = c.center;
+        for (int j = 0; j < dims; ++j) p[j] += c.radius * rng.normal();
+      }
+      if (periodic) p = wrap(w, p);
+    } while (!inside(w, p));
+  } else if (c.distribution == ClusterShape::Uniform) {
+    // Uniform in the overlap box, kept inside the disc: uniform in disc and arena.
+    Vec3 lo, hi;
+    overlap_box(w, c, lo, hi);
+    do {
+      spend();
+      p = Vec3::Zero();
+      for (int j = 0; j < dims; ++j) p[j] = rng.uniform(lo[j], hi[j]);
+    } while ((p - c.center).squaredNorm() > c.radius * c.radius);
+  } else {
+    // Independent axes: each coordinate drawn within the arena's bounds.
+    p = Vec3::Zero();
+    for (int j = 0; j < dims; ++j) {
+      do {
+        spend();
+        p[j] = c.center[j] + c.radius * rng.normal();
+      } while (p[j] < w.arena.min[j] || p[j] > w.arena.max[j]);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+double cluster_free_fraction(const World& w, const ClusterDef& c, const ObstacleQuery& obstacles,
+                             int samples) {
+  // A fixed stream: validate() gives the same answer for every seed and every run.
+  Rng rng(0x0b57ac1e5ull, Stream::Rewards);
+  int free = 0;
+  for (int i = 0; i < samples; ++i) free += obstacles.inside(draw_in_cluster(w, c, rng, [] {})) < 0;
+  return static_cast<double>(free) / samples;
+}
+
 std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
   Rng rng(seed, Stream::Rewards);
   std::vector<Reward> out;
   out.reserve(static_cast<std::size_t>(w.total_rewards()));
   const int dims = w.dimensions;
-  const bool periodic = w.arena.boundary == Boundary::Periodic;
+  // Rewards are never placed inside obstacles: a draw that falls in one is drawn again.
+  // (Worlds without obstacles draw exactly as before.)
+  const auto obstacles = make_obstacle_query(w);
+  auto blocked = [&](const Vec3& p) { return obstacles && obstacles->inside(p) >= 0; };
   for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k) {
     const auto& c = w.rewards.clusters[k];
-    const bool plain = periodic || plain_ok(w, c);
-    Vec3 lo, hi;
-    overlap_box(w, c, lo, hi);
     // Bounded effort: a cluster that keeps too few draws is an error, never a hang.
     const double budget = 1e6 + 1e4 * static_cast<double>(c.count);
     double draws = 0;
@@ -115,49 +171,28 @@ std::vector<Reward> place_rewards(const World& w, std::uint64_t seed) {
       if (++draws > budget)
         throw std::runtime_error(fmt::format(
             "rewards.clusters[{}]: gave up placing its rewards after {:.3g} draws (almost none "
-            "fall inside the arena)",
-            k, draws));
+            "fall inside the arena{})",
+            k, draws, obstacles ? " and outside the obstacles" : ""));
     };
     for (std::int64_t i = 0; i < c.count; ++i) {
-      Vec3 p;
-      if (plain) {
-        // On a torus a cluster near an edge continues across it: its points wrap. Behind
-        // walls, points that would fall outside the arena are drawn again, so the count
-        // holds.
-        do {
-          spend();
-          if (c.distribution == ClusterShape::Uniform) {
-            p = c.center + c.radius * in_unit_ball(rng, dims);
-          } else {
-            p = c.center;
-            for (int j = 0; j < dims; ++j) p[j] += c.radius * rng.normal();
-          }
-          if (periodic) p = wrap(w, p);
-        } while (!inside(w, p));
-      } else if (c.distribution == ClusterShape::Uniform) {
-        // Uniform in the overlap box, kept inside the disc: uniform in disc and arena.
-        do {
-          spend();
-          p = Vec3::Zero();
-          for (int j = 0; j < dims; ++j) p[j] = rng.uniform(lo[j], hi[j]);
-        } while ((p - c.center).squaredNorm() > c.radius * c.radius);
-      } else {
-        // Independent axes: each coordinate drawn within the arena's bounds.
-        p = Vec3::Zero();
-        for (int j = 0; j < dims; ++j) {
-          do {
-            spend();
-            p[j] = c.center[j] + c.radius * rng.normal();
-          } while (p[j] < w.arena.min[j] || p[j] > w.arena.max[j]);
-        }
-      }
+      Vec3 p = draw_in_cluster(w, c, rng, spend);
+      while (blocked(p)) p = draw_in_cluster(w, c, rng, spend);
       out.push_back({p, static_cast<std::int32_t>(k)});
     }
   }
   const std::int64_t n_poisson = w.poisson_count();
+  const double budget = 1e6 + 1e4 * static_cast<double>(n_poisson);
+  double draws = 0;
   for (std::int64_t i = 0; i < n_poisson; ++i) {
     Vec3 p = Vec3::Zero();
-    for (int j = 0; j < dims; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
+    do {
+      if (++draws > budget)
+        throw std::runtime_error(fmt::format(
+            "rewards.poisson: gave up placing its rewards after {:.3g} draws (almost none fall "
+            "outside the obstacles)",
+            draws));
+      for (int j = 0; j < dims; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
+    } while (blocked(p));
     out.push_back({p, -1});
   }
   for (const auto& p : w.rewards.points) out.push_back({p, -1});

@@ -42,13 +42,23 @@ SearchPolicy::SearchPolicy(const World& w) : world_(w) {
   if (w.search.policy == Policy::Lawnmower) waypoints_ = lawnmower_waypoints(w, w.start);
 }
 
+bool SearchPolicy::stuck(const Vec3& p, const Vec3& d) const {
+  if (world_.arena.boundary != Boundary::Truncate) return false;
+  if (!(distance_to_boundary(world_, p, d) > 1e-9)) return true;
+  if (!obstacles_ || !at_obstacle_) return false;
+  const auto h = obstacles_->first_hit(p, p + 1e-6 * d);
+  return h && !(h->fraction * 1e-6 > 1e-9);
+}
+
 Vec3 SearchPolicy::draw_direction(const Vec3& p, Rng& rng) const {
-  for (;;) {
-    const Vec3 d = random_direction(rng, world_.dimensions);
-    if (world_.arena.boundary != Boundary::Truncate) return d;
-    // A flight that would leave at once is no flight: draw the direction again.
-    if (distance_to_boundary(world_, p, d) > 1e-9) return d;
+  // A flight that would end at once is no flight: draw the direction again. (Bounded: a
+  // searcher wedged in a crevice of obstacles takes the last draw, a flight of length 0.)
+  Vec3 d = Vec3::UnitX();
+  for (int tries = 0; tries < 100000; ++tries) {
+    d = random_direction(rng, world_.dimensions);
+    if (!stuck(p, d)) return d;
   }
+  return d;
 }
 
 FlightPlan SearchPolicy::next_flight(const Vec3& p, Rng& rng) {
@@ -69,9 +79,7 @@ FlightPlan SearchPolicy::next_flight(const Vec3& p, Rng& rng) {
         const double l = v.norm();
         if (!(l > 0)) continue;
         const Vec3 d = v / l;
-        if (world_.arena.boundary == Boundary::Truncate &&
-            distance_to_boundary(world_, p, d) <= 1e-9)
-          continue;
+        if (stuck(p, d)) continue;
         return {d, l};
       }
     }

@@ -19,6 +19,7 @@ class Trial {
   Trial(const World& w, std::uint64_t seed, const TrialOptions& opt)
       : w_(w),
         opt_(opt),
+        obstacles_(make_obstacle_query(w)),
         field_(w, place_rewards(w, seed)),
         policy_(w),
         rng_(seed, Stream::Search),
@@ -33,6 +34,10 @@ class Trial {
     if (opt.full_logs) r_.first_collected.assign(field_.size(), kNaN);
     s_.p = w.start;
     agent_ = make_agent(w, seed);
+    if (obstacles_) {
+      agent_->set_obstacles(obstacles_.get());
+      policy_.set_obstacles(obstacles_.get());
+    }
     if (opt.full_logs) agent_->set_vehicle_log(&r_.vehicle_log);
     agent_->set_cancel(opt.cancel);
     if (opt.full_logs) agent_->set_log_check([this] { return check_logs(); });
@@ -49,6 +54,7 @@ class Trial {
     agent_->begin(s_, traj_);
     // Rewards already within r_d at the entry: Mode B from the start.
     field_.within(s_.p, w_.search.detection_radius, seen_);
+    keep_visible(seen_);
     if (!seen_.empty()) {
       sight_all(seen_);
       collect_from(pick(seen_));
@@ -153,6 +159,7 @@ class Trial {
       ++r_.finite_flights;
     }
     rec.end = m.end;
+    policy_.set_at_obstacle(m.end == LegEnd::Obstacle);
     if (opt_.full_logs) r_.flights_log.push_back(rec);
     if (m.end == LegEnd::Failed) {
       fail();
@@ -228,6 +235,7 @@ class Trial {
         if (field_.alive(target)) take(target);
         if (w_.search.collect == CollectRule::Arrival) {
           field_.within(s_.p, w_.search.collect_radius, seen_);
+          keep_visible(seen_);
           by_id(seen_);  // collected in id order (a few at most)
           for (const auto& v : seen_) take(v.id);
         }
@@ -244,10 +252,19 @@ class Trial {
     field_.within(s_.p, w_.search.detection_radius, seen_);
     if (!sense_.hidden.empty())
       std::erase_if(seen_, [&](const Sighting& v) { return hidden(v.id); });
+    keep_visible(seen_);
     if (seen_.empty()) return false;
     sight_all(seen_);
     target = pick(seen_);
     return true;
+  }
+
+  // Among obstacles, only the rewards with a free straight line from here count: they are
+  // the ones seen, and the line is the approach (a blocked reward is not picked).
+  void keep_visible(std::vector<Sighting>& v) const {
+    if (!obstacles_) return;
+    std::erase_if(v,
+                  [&](const Sighting& x) { return !obstacles_->visible(s_.p, s_.p + x.offset); });
   }
 
   bool hidden(RewardId id) const {
@@ -335,6 +352,7 @@ class Trial {
 
   const World& w_;
   TrialOptions opt_;
+  std::unique_ptr<ObstacleQuery> obstacles_;  // null without obstacles
   RewardField field_;
   SearchPolicy policy_;
   std::unique_ptr<Agent> agent_;

@@ -44,6 +44,7 @@ class Checker {
   void fail(std::string key, std::string message) {
     out_.push_back({std::move(key), std::move(message)});
   }
+  std::size_t count() const { return out_.size(); }
   bool finite(const std::string& key, double v) {
     if (std::isfinite(v)) return true;
     fail(key, fmt::format("must be a finite number, got {}", v));
@@ -71,6 +72,107 @@ class Checker {
 };
 
 }  // namespace
+
+bool inside_arena(const World& w, const Vec3& p);
+
+// Half extents of an obstacle's bounding box about its centre (x, y; z from its solid).
+static Vec3 half_extent(const Obstacle& o) {
+  if (o.kind == Obstacle::Kind::Cylinder) return Vec3(o.radius, o.radius, o.height / 2);
+  const double c = std::abs(std::cos(o.yaw)), s = std::abs(std::sin(o.yaw));
+  return Vec3(c * o.size.x() / 2 + s * o.size.y() / 2, s * o.size.x() / 2 + c * o.size.y() / 2,
+              o.size.z() / 2);
+}
+
+// Obstacles (core/obstacles.hpp): their shapes, that they meet the arena, and what they
+// do to the start and the rewards; and the settings not yet supported with them.
+static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
+  bool shapes_ok = true;
+  for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
+    const Obstacle& o = w.obstacles[k];
+    const bool box = o.kind == Obstacle::Kind::Box;
+    const std::string key = fmt::format("obstacles[{}].{}", k, box ? "box" : "cylinder");
+    const std::size_t before = c.count();
+    for (int i = 0; i < (box ? w.dimensions : 2); ++i) c.finite(key + ".center", o.center[i]);
+    if (box) {
+      for (int i = 0; i < w.dimensions; ++i) c.positive(key + ".size", o.size[i]);
+      c.finite(key + ".yaw_deg", o.yaw);
+    } else {
+      c.positive(key + ".radius", o.radius);
+      if (w.dimensions == 3) {
+        c.positive(key + ".height", o.height);
+        c.finite(key + ".base", o.base);
+      }
+    }
+    if (c.count() != before) {
+      shapes_ok = false;
+      continue;
+    }
+    if (!arena_ok) continue;
+    // Partly outside is fine (the walls cut it); wholly outside is a mistake.
+    const Vec3 h = half_extent(o);
+    const Vec3 mid = box ? o.center : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2);
+    for (int i = 0; i < w.dimensions; ++i)
+      if (mid[i] + h[i] < w.arena.min[i] || mid[i] - h[i] > w.arena.max[i]) {
+        c.fail(key + ".center",
+               fmt::format("lies wholly outside the arena (axis {}: it spans [{}, {}], the arena "
+                           "[{}, {}])",
+                           "xyz"[i], mid[i] - h[i], mid[i] + h[i], w.arena.min[i], w.arena.max[i]));
+        break;
+      }
+  }
+  if (w.arena.boundary == Boundary::Periodic)
+    c.fail("arena.boundary", "periodic is not supported with obstacles yet (truncate or reflect)");
+  if (w.agent.type != AgentType::Kinematic)
+    c.fail("agent.type", "the quadrotor does not fly among obstacles yet (use kinematic)");
+  if (w.search.policy == Policy::Lawnmower)
+    c.fail("search.policy",
+           "lawnmower is not supported with obstacles (its lanes would run into them)");
+  if (w.search.collect == CollectRule::Path)
+    c.fail("search.collect", "path is not supported with obstacles yet (picked or arrival)");
+  if (!w.search.line_of_sight)
+    c.fail("search.line_of_sight",
+           "false is not supported yet: with obstacles, detection needs a free line of sight");
+  if (!obstacles_available()) {
+    c.fail("obstacles",
+           "need the physics layer (Bullet): this levysim was built without it "
+           "(LEVYSIM_PHYSICS=OFF)");
+    return;
+  }
+  if (!shapes_ok || !arena_ok) return;
+  const auto q = make_obstacle_query(w);
+  if (const int k = q->inside(w.start); k >= 0)
+    c.fail("start", fmt::format("lies inside obstacles[{}]", k));
+  for (std::size_t i = 0; i < w.rewards.points.size(); ++i)
+    if (const int k = q->inside(w.rewards.points[i]); k >= 0)
+      c.fail(fmt::format("rewards.points[{}]", i), fmt::format("lies inside obstacles[{}]", k));
+  for (std::size_t i = 0; i < w.rewards.clusters.size(); ++i) {
+    const auto& cl = w.rewards.clusters[i];
+    if (cl.count <= 0 || !(cl.radius > 0) || !std::isfinite(cl.radius) ||
+        !inside_arena(w, cl.center) || cluster_acceptance(w, cl) < 1e-4)
+      continue;  // reported above
+    // Bounded effort: fewer than 8 of 8192 draws free (about 0.1%) is refused.
+    const double f = cluster_free_fraction(w, cl, *q);
+    if (f < 8.0 / 8192)
+      c.fail(fmt::format("rewards.clusters[{}]", i),
+             fmt::format("lies almost wholly inside obstacles ({:.2g}% of its draws are free): its "
+                         "{} rewards cannot be placed outside them",
+                         100 * f, cl.count));
+  }
+  if (w.poisson_count() > 0) {
+    // The same bound for the Poisson field, over the arena.
+    Rng rng(0x0b57ac1e5ull, Stream::Rewards);
+    int free = 0;
+    for (int i = 0; i < 8192; ++i) {
+      Vec3 p = Vec3::Zero();
+      for (int j = 0; j < w.dimensions; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
+      free += q->inside(p) < 0;
+    }
+    if (free < 8)
+      c.fail(
+          "rewards.poisson.density",
+          "the obstacles fill almost the whole arena: its rewards cannot be placed outside them");
+  }
+}
 
 bool inside_arena(const World& w, const Vec3& p) {
   for (int i = 0; i < w.dimensions; ++i)
@@ -370,6 +472,7 @@ std::vector<Problem> validate(World& w) {
   if (w.search.collect != CollectRule::Picked && w.search.foraging == Foraging::NonDestructive)
     c.fail("search.collect",
            "applies to destructive foraging only (non-destructive visits take the picked reward)");
+  if (!w.obstacles.empty()) check_obstacles(w, c, arena_ok);
   // Last, so every other problem is reported too: a build without the physics layer
   // (LEVYSIM_PHYSICS=OFF) refuses quadrotor worlds here, before any work.
   if (!agent_available(w.agent.type))

@@ -22,8 +22,11 @@ namespace {
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"",
-       {"name", "seed", "dimensions", "arena", "start", "rewards", "search", "agent", "wind",
-        "navigation", "stop"}},
+       {"name", "seed", "dimensions", "arena", "start", "rewards", "obstacles", "search", "agent",
+        "wind", "navigation", "stop"}},
+      {"obstacles[]", {"box", "cylinder", "terrain"}},
+      {"obstacles[].box", {"center", "size", "yaw_deg"}},
+      {"obstacles[].cylinder", {"center", "radius", "height", "base"}},
       {"wind",
        {"mean", "mean_speed", "heading_deg", "turbulence", "sigma", "length_scale", "airspeed",
         "gusts", "sine"}},
@@ -39,7 +42,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"search",
        {"policy", "mu", "min_flight", "max_flight", "detection_radius", "collect_radius",
         "restart_distance", "foraging", "collect", "speed", "step_length", "step_distribution",
-        "drift"}},
+        "drift", "line_of_sight"}},
       {"agent",
        {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
         "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance", "battery"}},
@@ -451,6 +454,56 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     }
   }
 
+  if (auto ob = root["obstacles"]) {
+    r.record("obstacles", ob);
+    if (!ob.IsSequence()) r.fail("obstacles", ob, "must be a list of obstacles");
+    r.at_most(ob, "obstacles", kMaxObstacles);
+    for (std::size_t k = 0; k < ob.size(); ++k) {
+      const auto key = fmt::format("obstacles[{}]", k);
+      const auto& item = ob[k];
+      r.record(key, item);
+      r.check_map(item, key, "obstacles[]");
+      if (item.size() != 1) r.fail(key, item, "must hold exactly one of box, cylinder or terrain");
+      Obstacle o;
+      o.name = key;
+      if (auto b = item["box"]) {
+        const auto bk = key + ".box";
+        r.record(bk, b);
+        r.check_map(b, bk, "obstacles[].box");
+        o.kind = Obstacle::Kind::Box;
+        if (!b["center"]) r.fail(bk + ".center", b, "is required");
+        if (!b["size"]) r.fail(bk + ".size", b, "is required");
+        o.center = r.vector(b["center"], bk + ".center", dims);
+        const Vec3 sz = r.vector(b["size"], bk + ".size", dims);
+        for (int i = 0; i < dims; ++i) o.size[i] = sz[i];
+        if (auto n = b["yaw_deg"]) o.yaw = radians(r.number(n, bk + ".yaw_deg"));
+      } else if (auto c = item["cylinder"]) {
+        const auto ck = key + ".cylinder";
+        r.record(ck, c);
+        r.check_map(c, ck, "obstacles[].cylinder");
+        o.kind = Obstacle::Kind::Cylinder;
+        if (!c["center"]) r.fail(ck + ".center", c, "is required");
+        if (!c["radius"]) r.fail(ck + ".radius", c, "is required");
+        // The axis's x and y in 2D and 3D alike; in 3D it stands on `base` (default 0).
+        o.center = r.vector(c["center"], ck + ".center", 2);
+        o.radius = r.number(c["radius"], ck + ".radius");
+        if (auto n = c["height"]) {
+          o.height = r.number(n, ck + ".height");
+        } else if (dims == 3) {
+          r.fail(ck + ".height", c, "is required in 3D");
+        }
+        if (auto n = c["base"]) {
+          if (dims == 2) r.fail(ck + ".base", n, "applies to 3D worlds (2D sees footprints)");
+          o.base = r.number(n, ck + ".base");
+        }
+      } else {
+        r.fail(key + ".terrain", item["terrain"],
+               "terrain is not supported yet; give boxes and cylinders");
+      }
+      w.obstacles.push_back(std::move(o));
+    }
+  }
+
   if (auto s = root["search"]) {
     r.record("search", s);
     r.check_map(s, "search", "search");
@@ -471,6 +524,12 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
       d.collect = r.choice(n, "search.collect",
                            {CollectRule::Picked, CollectRule::Arrival, CollectRule::Path});
     if (auto n = s["speed"]) d.speed = r.number(n, "search.speed");
+    if (auto n = s["line_of_sight"]) {
+      const std::string v = r.text(n, "search.line_of_sight");
+      if (v != "true" && v != "false")
+        r.fail("search.line_of_sight", n, fmt::format("must be true or false, got '{}'", clip(v)));
+      d.line_of_sight = v == "true";
+    }
     if (auto n = s["step_length"]) d.step_length = r.number(n, "search.step_length");
     if (auto n = s["step_distribution"])
       d.step_distribution = r.choice(n, "search.step_distribution",
@@ -960,8 +1019,20 @@ nlohmann::ordered_json world_to_json(const World& w) {
                         {"distribution", to_string(c.distribution)}});
   J points = J::array();
   for (const auto& p : w.rewards.points) points.push_back(vec(p));
+  J obstacles = J::array();
+  for (const auto& o : w.obstacles) {
+    if (o.kind == Obstacle::Kind::Box) {
+      obstacles.push_back(
+          {{"box",
+            {{"center", vec(o.center)}, {"size", vec(o.size)}, {"yaw_deg", degrees(o.yaw)}}}});
+    } else {
+      J c = {{"center", {o.center.x(), o.center.y()}}, {"radius", o.radius}, {"height", o.height}};
+      if (w.dimensions == 3) c["base"] = o.base;
+      obstacles.push_back({{"cylinder", c}});
+    }
+  }
   const auto& s = w.search;
-  return J{
+  J out{
       {"name", w.name},
       {"seed", w.seed},
       {"dimensions", w.dimensions},
@@ -1006,6 +1077,18 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {"max_flights", w.stop.max_flights},
         {"when", to_string(w.stop.when)}}},
   };
+  // Only worlds with obstacles carry them, so every other world's JSON (summary.json, a
+  // sweep's identity) stays as it was.
+  if (!w.obstacles.empty()) {
+    J placed;
+    for (auto& [k, v] : out.items()) {
+      placed[k] = v;
+      if (k == "rewards") placed["obstacles"] = obstacles;
+    }
+    placed["search"]["line_of_sight"] = s.line_of_sight;
+    return placed;
+  }
+  return out;
 }
 
 }  // namespace levysim

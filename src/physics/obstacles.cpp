@@ -7,6 +7,7 @@
 #include <btBulletCollisionCommon.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,10 +20,12 @@ btVector3 bt(const Vec3& v) {
   return {v.x(), v.y(), v.z()};
 }
 
-// An obstacle in its own frame: p -> R(-yaw)(p - c) for a box, p - c for a cylinder.
+// An obstacle in its own frame, centred: p -> R(-yaw)(p - c) for a box, p minus the
+// middle of its axis for a cylinder.
 Vec3 to_local(const Obstacle& o, const Vec3& p) {
+  if (o.kind == Obstacle::Kind::Cylinder)
+    return p - Vec3(o.center.x(), o.center.y(), o.base + o.height / 2);
   const Vec3 d = p - o.center;
-  if (o.kind == Obstacle::Kind::Cylinder) return d;
   const double c = std::cos(o.yaw), s = std::sin(o.yaw);
   return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
 }
@@ -40,8 +43,8 @@ bool inside_one(const Obstacle& o, const Vec3& p) {
   return q.x() * q.x() + q.y() * q.y() <= o.radius * o.radius && std::abs(q.z()) <= o.height / 2;
 }
 
-// The parameter interval [lo, hi] of the line a + t d inside the slab |x| <= h, narrowed
-// into (enter, exit) with the axis and side of the entry.
+// Narrows [enter, exit] to the parameters of the line a + t d inside the slab |x| <= h,
+// remembering the axis and side of the latest entry. False when the line misses it.
 bool slab(double a, double d, double h, double& enter, double& exit, int axis, int& enter_axis,
           double& enter_sign) {
   if (d == 0) return std::abs(a) <= h;
@@ -53,19 +56,23 @@ bool slab(double a, double d, double h, double& enter, double& exit, int axis, i
   return enter <= exit;
 }
 
-// Where the segment a -> a + d (t in [0, 1]) enters the obstacle, for a segment starting
-// outside it: t and the outward normal.
-std::optional<std::pair<double, Vec3>> enter_one(const Obstacle& o, const Vec3& a, const Vec3& b) {
+// The line a + t (b - a) inside the obstacle: t in [enter, exit], entering through the face
+// with outward normal n (world axes). None when the line misses it or a == b.
+struct Span {
+  double enter, exit;
+  Vec3 normal;
+};
+std::optional<Span> line_span(const Obstacle& o, const Vec3& a, const Vec3& b) {
   const Vec3 p = to_local(o, a), d = to_local(o, b) - p;
-  double enter = -std::numeric_limits<double>::infinity(),
-         exit = std::numeric_limits<double>::infinity();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double enter = -inf, exit = inf;
   int axis = -1;
   double sign = 0;
   Vec3 n = Vec3::Zero();
   if (o.kind == Obstacle::Kind::Box) {
     for (int k = 0; k < 3; ++k)
       if (!slab(p[k], d[k], o.size[k] / 2, enter, exit, k, axis, sign)) return std::nullopt;
-    if (axis < 0) return std::nullopt;
+    if (axis < 0) return std::nullopt;  // a == b
     n[axis] = sign;
   } else {
     // The side: |p_xy + t d_xy|^2 = r^2.
@@ -85,14 +92,12 @@ std::optional<std::pair<double, Vec3>> enter_one(const Obstacle& o, const Vec3& 
       enter = t0, exit = t1, side = true;
     }
     int cap_axis = -1;
-    double cap_sign = 0;
-    double cap_enter = -std::numeric_limits<double>::infinity();
-    double cap_exit = std::numeric_limits<double>::infinity();
+    double cap_sign = 0, cap_enter = -inf, cap_exit = inf;
     if (!slab(p.z(), d.z(), o.height / 2, cap_enter, cap_exit, 2, cap_axis, cap_sign))
       return std::nullopt;
-    if (cap_enter > enter || !side) {
+    if (!side && cap_axis < 0) return std::nullopt;  // a == b
+    if (cap_axis >= 0 && (!side || cap_enter > enter)) {
       enter = cap_enter;
-      if (cap_axis < 0) return std::nullopt;
       n = Vec3(0, 0, cap_sign);
     } else {
       const Vec3 h = p + enter * d;
@@ -101,14 +106,23 @@ std::optional<std::pair<double, Vec3>> enter_one(const Obstacle& o, const Vec3& 
     exit = std::min(exit, cap_exit);
     if (enter > exit) return std::nullopt;
   }
-  if (enter < 0 || enter > 1) return std::nullopt;
-  return std::pair{enter, to_world_dir(o, n)};
+  return Span{enter, exit, to_world_dir(o, n)};
+}
+
+// Where obstacle o blocks the segment a -> b (obstacles.hpp): the fraction at which the
+// segment's run through it begins, when that run is longer than kGrazeLength.
+std::optional<std::pair<double, Vec3>> block_one(const Obstacle& o, const Vec3& a, const Vec3& b) {
+  const auto s = line_span(o, a, b);
+  if (!s) return std::nullopt;
+  const double from = std::max(s->enter, 0.0), to = std::min(s->exit, 1.0);
+  if (!((to - from) * (b - a).norm() > kGrazeLength)) return std::nullopt;
+  return std::pair{from, s->normal};
 }
 
 void check(const Obstacle& o) {
   auto finite_pos = [](double v) { return std::isfinite(v) && v > 0; };
-  if (!o.center.allFinite() || !std::isfinite(o.yaw))
-    throw std::invalid_argument(fmt::format("{}: its centre and yaw must be finite", o.name));
+  if (!o.center.allFinite() || !std::isfinite(o.yaw) || !std::isfinite(o.base))
+    throw std::invalid_argument(fmt::format("{}: its centre, base and yaw must be finite", o.name));
   if (o.kind == Obstacle::Kind::Box &&
       !(finite_pos(o.size.x()) && finite_pos(o.size.y()) && finite_pos(o.size.z())))
     throw std::invalid_argument(fmt::format("{}: a box's sizes must be > 0 m", o.name));
@@ -127,6 +141,33 @@ struct ObstacleWorld::Impl {
   btCollisionWorld world{&dispatcher, &broadphase, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btCollisionObject>> objects;
+  // Traversal stacks kept across queries: btDbvtBroadphase's own ray and box tests allocate
+  // one per call (in a thread-safe Bullet build), which cost more than the walk itself.
+  mutable btAlignedObjectArray<const btDbvtNode*> ray_stack;
+  mutable std::vector<const btDbvtNode*> box_stack;
+
+  // Every obstacle whose bounding box meets [lo, hi], by index, to `leaf` (in no order).
+  template <class F>
+  void walk_box(const btVector3& lo, const btVector3& hi, F&& leaf) const {
+    const btDbvtVolume box = btDbvtVolume::FromMM(lo, hi);
+    for (const btDbvt& set : broadphase.m_sets) {
+      if (!set.m_root) continue;
+      box_stack.assign(1, set.m_root);
+      while (!box_stack.empty()) {
+        const btDbvtNode* n = box_stack.back();
+        box_stack.pop_back();
+        if (!Intersect(n->volume, box)) continue;
+        if (n->isinternal()) {
+          box_stack.push_back(n->childs[0]);
+          box_stack.push_back(n->childs[1]);
+        } else {
+          leaf(static_cast<const btCollisionObject*>(
+                   static_cast<const btBroadphaseProxy*>(n->data)->m_clientObject)
+                   ->getUserIndex());
+        }
+      }
+    }
+  }
 
   ~Impl() {
     for (auto& o : objects) world.removeCollisionObject(o.get());
@@ -145,13 +186,16 @@ ObstacleWorld::ObstacleWorld(const std::vector<Obstacle>& obstacles)
       shape = std::make_unique<btBoxShape>(bt(o.size / 2));
     else
       shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
+    const Vec3 origin = o.kind == Obstacle::Kind::Box
+                            ? o.center
+                            : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2);
     // No margin: Bullet's default 0.04 m would round a box's corners and grow its AABB.
     shape->setMargin(0);
     auto obj = std::make_unique<btCollisionObject>();
     obj->setCollisionShape(shape.get());
     btTransform tr;
     tr.setIdentity();
-    tr.setOrigin(bt(o.center));
+    tr.setOrigin(bt(origin));
     if (o.kind == Obstacle::Kind::Box) tr.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
     obj->setWorldTransform(tr);
     obj->setUserIndex(static_cast<int>(i));
@@ -160,6 +204,9 @@ ObstacleWorld::ObstacleWorld(const std::vector<Obstacle>& obstacles)
     m.objects.push_back(std::move(obj));
   }
   m.world.updateAabbs();
+  // Added one by one, the tree is lopsided: rebuild it top-down once (the obstacles never
+  // move).
+  m.broadphase.optimize();
 }
 
 ObstacleWorld::~ObstacleWorld() = default;
@@ -173,36 +220,31 @@ const Obstacle& ObstacleWorld::operator[](std::size_t i) const {
 
 namespace {
 
-// Bullet's ray traversal of its AABB tree hands each candidate to needsCollision: the
-// exact intersection is done there, and Bullet's own (approximate) narrow phase never runs.
-struct ExactRay : btCollisionWorld::RayResultCallback {
+// Bullet's ray traversal of its AABB tree (the broadphase's, asked directly: no narrow
+// phase, no per-ray transforms) hands each candidate here, and it is intersected exactly.
+struct ExactRay : btBroadphaseRayCallback {
   const std::vector<Obstacle>* obstacles = nullptr;
   Vec3 a, b;
-  mutable std::optional<ObstacleHit> best;
-  bool needsCollision(btBroadphaseProxy* proxy) const override {
+  std::optional<ObstacleHit> best;
+  // What the traversal needs for the piece from `from` to `to` (as btCollisionWorld sets it).
+  void aim(const btVector3& from, const btVector3& to) {
+    btVector3 dir = to - from;
+    dir.normalize();
+    for (int k = 0; k < 3; ++k) {
+      m_rayDirectionInverse[k] = dir[k] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / dir[k];
+      m_signs[k] = m_rayDirectionInverse[k] < 0;
+    }
+    m_lambda_max = dir.dot(to - from);
+  }
+  bool process(const btBroadphaseProxy* proxy) override {
     const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
     const int i = obj->getUserIndex();
     const Obstacle& o = (*obstacles)[static_cast<std::size_t>(i)];
-    if (inside_one(o, a)) return false;  // leaving it: the next one counts
-    if (const auto e = enter_one(o, a, b)) {
+    if (const auto e = block_one(o, a, b)) {
       const double f = e->first;
       if (!best || f < best->fraction || (f == best->fraction && i < best->obstacle))
         best = ObstacleHit{f, a + f * (b - a), e->second, i};
     }
-    return false;
-  }
-  btScalar addSingleResult(btCollisionWorld::LocalRayResult&, bool) override { return 1; }
-};
-
-struct PointQuery : btBroadphaseAabbCallback {
-  const std::vector<Obstacle>* obstacles = nullptr;
-  Vec3 p;
-  int found = -1;
-  bool process(const btBroadphaseProxy* proxy) override {
-    const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-    const int i = obj->getUserIndex();
-    if ((found < 0 || i < found) && inside_one((*obstacles)[static_cast<std::size_t>(i)], p))
-      found = i;
     return true;
   }
 };
@@ -218,18 +260,58 @@ std::optional<ObstacleHit> ObstacleWorld::first_hit(const Vec3& a, const Vec3& b
     // Bullet's ray traversal needs a direction; a point crosses nothing.
     return std::nullopt;
   }
-  impl_->world.rayTest(bt(a), bt(b), cb);
+  const btVector3 p = bt(a), q = bt(b);
+  cb.aim(p, q);
+  struct Leaves : btDbvt::ICollide {
+    ExactRay* cb;
+    void Process(const btDbvtNode* n) override {
+      cb->process(static_cast<const btBroadphaseProxy*>(n->data));
+    }
+  } leaves;
+  leaves.cb = &cb;
+  const btVector3 zero(0, 0, 0);
+  for (const btDbvt& set : impl_->broadphase.m_sets)
+    if (set.m_root)
+      set.rayTestInternal(set.m_root, p, q, cb.m_rayDirectionInverse, cb.m_signs, cb.m_lambda_max,
+                          zero, zero, impl_->ray_stack, leaves);
   return cb.best;
 }
 
 int ObstacleWorld::inside(const Vec3& p) const {
   if (impl_->obstacles.empty()) return -1;
-  PointQuery q;
-  q.obstacles = &impl_->obstacles;
-  q.p = p;
   const btVector3 e(1e-9, 1e-9, 1e-9);
-  impl_->broadphase.aabbTest(bt(p) - e, bt(p) + e, q);
-  return q.found;
+  int found = -1;
+  impl_->walk_box(bt(p) - e, bt(p) + e, [&](int i) {
+    if ((found < 0 || i < found) && inside_one(impl_->obstacles[static_cast<std::size_t>(i)], p))
+      found = i;
+  });
+  return found;
+}
+
+}  // namespace levysim
+
+namespace levysim {
+
+bool ObstacleWorld::blocks(int k, const Vec3& a, const Vec3& b) const {
+  return block_one(impl_->obstacles.at(static_cast<std::size_t>(k)), a, b).has_value();
+}
+
+namespace {
+std::unique_ptr<ObstacleQuery> make_world(const std::vector<Obstacle>& solids) {
+  return std::make_unique<ObstacleWorld>(solids);
+}
+}  // namespace
+
+void ObstacleWorld::overlapping(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const {
+  out.clear();
+  if (impl_->obstacles.empty()) return;
+  const btVector3 e(1e-9, 1e-9, 1e-9);
+  impl_->walk_box(bt(lo) - e, bt(hi) + e, [&](int i) { out.push_back(i); });
+  std::sort(out.begin(), out.end());
+}
+
+void register_obstacle_world() {
+  register_obstacle_query(make_world);
 }
 
 }  // namespace levysim

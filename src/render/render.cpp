@@ -23,9 +23,18 @@ namespace {
 struct Palette {
   Rgba background, arena, grid, frame, text, muted;
   Rgba forage, collect, remaining, collected, start, end, detection;
+  Rgba obstacle = {0, 0, 0};  // set by palette()
 };
 
+Palette palette_colours(Theme t);
 Palette palette(Theme t) {
+  // Obstacles: a slate grey, darker than a remaining reward's (light) or lighter than the
+  // arena (dark), so rewards beside a wall still show.
+  Palette p = palette_colours(t);
+  p.obstacle = t == Theme::Dark ? Rgba{78, 84, 98} : Rgba{120, 126, 140};
+  return p;
+}
+Palette palette_colours(Theme t) {
   // A colour means one thing: blue the Lévy (mode A) path, vermillion the mode B path,
   // bluish green a collected reward, grey a remaining one; markers (start, end, the
   // detection circle) in the text colour; clusters in cluster_color's, which none of
@@ -1078,6 +1087,11 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
     if (any_remaining) items.push_back({Item::Dot, pal.remaining, "reward left", {}});
     if (any_collected) items.push_back({Item::Dot, pal.collected, "reward collected", {}});
   }
+  if (!r.world.obstacles.empty())
+    items.push_back({Item::Square,
+                     pal.obstacle,
+                     fmt::format("obstacle{}", r.world.obstacles.size() == 1 ? "" : "s"),
+                     {}});
   for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k)
     items.push_back({Item::Ring,
                      cluster_color(k),
@@ -1220,6 +1234,26 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
     for (std::size_t i = 0; i < subs.size(); ++i)
       f.text({0.5 * tp, 1.5 * title_pt + 1.1 * sub_pt + 1.5 * sub_pt * static_cast<double>(i)},
              subs[i], sub_pt, pal.muted, Align::Left, false, "title");
+  }
+  // Obstacles first, filled footprints under everything else: a box as its turned
+  // rectangle, a cylinder as its disc.
+  for (const auto& o : r.world.obstacles) {
+    if (o.kind == Obstacle::Kind::Cylinder) {
+      FigureCircle c;
+      c.c = {X(o.center.x()), Y(o.center.y())};
+      c.r = o.radius * scale, c.fill = pal.obstacle, c.clip = true;
+      f.circles.push_back(c);
+      continue;
+    }
+    FigurePath q;
+    const double cs = std::cos(o.yaw), sn = std::sin(o.yaw);
+    for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      const double lx = u * o.size.x() / 2, ly = v * o.size.y() / 2;
+      q.points.push_back(
+          {X(o.center.x() + cs * lx - sn * ly), Y(o.center.y() + sn * lx + cs * ly)});
+    }
+    q.closed = true, q.fill = pal.obstacle, q.clip = true;
+    f.paths.push_back(q);
   }
   // Remaining rewards under the path, collected ones over it (they would hide beneath the
   // collection path), cluster outlines and markers over both.

@@ -32,6 +32,7 @@ enum class LegEnd {
   Boundary,   ///< a truncate wall cut it
   Stopped,    ///< the trial's time limit cut it
   Failed,     ///< the vehicle lost control or crashed (see Agent::failure)
+  Obstacle,   ///< an obstacle cut it (truncate), or it was wedged among obstacles (reflect)
 };
 const char* to_string(LegEnd e);
 
@@ -193,6 +194,11 @@ class Agent {
     pickup_ = std::move(sink);
   }
 
+  /// The world's obstacles (null: none), owned by the trial: moves stop at them or reflect
+  /// off them, and with line of sight a reward is detected only while the line to it is
+  /// free.
+  void set_obstacles(const ObstacleQuery* obstacles) { obstacles_ = obstacles; }
+
   /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
   /// within moves too: one flight can wrap or reflect for a very long time.
   void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
@@ -205,6 +211,7 @@ class Agent {
   bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
   bool log_at_limit() { return log_check_ && log_check_(); }
   const std::atomic<bool>* cancel_ = nullptr;
+  const ObstacleQuery* obstacles_ = nullptr;
   /// Reports the pick-ups along the straight segment p0 + u d, u in [0, length], flown
   /// from time t0 and distance dist0 at `speed` (m/s): ordered by the entry point
   /// u_in = max(0, along - sqrt(r^2 - perp^2)), ties by id.

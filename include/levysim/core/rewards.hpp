@@ -24,8 +24,9 @@ struct Reward {
 /// Places the world's rewards: uniform in each cluster's disc/ball, or Gaussian with
 /// sigma = radius, restricted to the arena (periodic arenas wrap the points instead);
 /// then the Poisson field (a fixed count round(density * measure), uniform); then the
-/// explicit points. Draws from the Rewards stream only, so the layout depends on the seed
-/// and not on search settings.
+/// explicit points. A draw inside an obstacle is drawn again (the points may not lie in
+/// one: validate() refuses them). Draws from the Rewards stream only, so the layout depends on the
+/// seed and not on search settings.
 ///
 /// A cluster whose disc reaches less than its radius into the arena on some axis (far
 /// larger than the arena, or cut by a thin strip) is drawn within the arena directly:
@@ -34,6 +35,11 @@ struct Reward {
 /// std::runtime_error if a cluster still needs more than 10 000 draws per reward
 /// (validate() refuses such worlds first, with cluster_acceptance()).
 std::vector<Reward> place_rewards(const World& world, std::uint64_t seed);
+
+/// The share of cluster c's draws (within the arena) that fall outside every obstacle,
+/// estimated from `samples` draws of a fixed stream (the same for every seed).
+double cluster_free_fraction(const World& world, const ClusterDef& c,
+                             const ObstacleQuery& obstacles, int samples = 8192);
 
 /// The expected fraction of draws that place_rewards keeps for cluster `c` (1 on a
 /// periodic arena); for Gaussian clusters drawn axis by axis, the smallest axis's.

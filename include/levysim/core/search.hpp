@@ -34,8 +34,22 @@ class SearchPolicy {
   /// A detection interrupted the current flight at p: the lawnmower resumes from there.
   void interrupted(const Vec3& p);
 
+  /// The world's obstacles (null: none): on truncate walls, a direction that runs into
+  /// one at once is drawn again too.
+  void set_obstacles(const ObstacleQuery* obstacles) { obstacles_ = obstacles; }
+  /// Whether the last flight ended on an obstacle's surface (LegEnd::Obstacle): only then
+  /// can a direction run into one at once, so only then is it checked. (A flight ending on
+  /// a surface otherwise, by a detection exactly there, is measure zero; its next flight
+  /// would end at once, `obstacle`, and the one after it is checked.)
+  void set_at_obstacle(bool at) { at_obstacle_ = at; }
+
  private:
   Vec3 draw_direction(const Vec3& p, Rng& rng) const;
+  // A flight from p along d would end at once (within 1e-9 m) at a truncate wall or an
+  // obstacle.
+  bool stuck(const Vec3& p, const Vec3& d) const;
+  const ObstacleQuery* obstacles_ = nullptr;
+  bool at_obstacle_ = false;
 
   const World& world_;
   std::optional<PowerLaw> levy_;

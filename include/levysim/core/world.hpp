@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "levysim/core/obstacles.hpp"
 #include "levysim/core/types.hpp"
 #include "levysim/vehicle/controller.hpp"
 #include "levysim/vehicle/vehicle.hpp"
@@ -69,6 +70,9 @@ struct SearchDef {
   /// drift_velocity plus, per flight, independent N(0, drift_noise^2) per axis.
   Vec3 drift_velocity = Vec3::Zero();  ///< m/s
   double drift_noise = 0;              ///< m/s
+  /// With obstacles: a reward within r_d is detected only while the straight line to it
+  /// is free (the only setting supported so far; ignored without obstacles).
+  bool line_of_sight = true;
 };
 
 enum class NavSource { GroundTruth, Odometry, AirRelative };
@@ -120,6 +124,8 @@ struct World {
   ArenaDef arena;
   Vec3 start{0, 0, 0};  ///< m
   RewardsDef rewards;
+  /// Static obstacles (core/obstacles.hpp), as written; none by default.
+  std::vector<Obstacle> obstacles;
   SearchDef search;
   AgentDef agent;
   WindDef wind;

@@ -26,6 +26,7 @@ inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{16} << 20;
 inline constexpr std::size_t kMaxClusters = 10'000;
 inline constexpr std::size_t kMaxPoints = 100'000;
 inline constexpr std::size_t kMaxGusts = 10'000;
+inline constexpr std::size_t kMaxObstacles = 100'000;
 
 /// Loads, applies `overrides` (each `key.path=value`, value in YAML flow syntax, list
 /// items as `clusters[1]`), resolves defaults and validates. Throws WorldError.

@@ -1,0 +1,104 @@
+#pragma once
+/// @file obstacles.hpp
+/// Static obstacles as the searchers see them (issue 16): boxes and upright cylinders, and
+/// the queries a trial asks of them. Core holds only the description and an interface; the
+/// physics layer answers the queries from one Bullet collision world
+/// (physics/obstacles.hpp) and registers itself with register_obstacle_query(). A build
+/// without the physics layer refuses worlds with obstacles (validate(), key `obstacles`).
+///
+/// Geometry, in metres, world axes:
+/// - a box: centre c, full sizes (sx, sy, sz), turned by yaw (rad, counter-clockwise about
+///   +z); inside when |R(-yaw)(p - c)| <= s/2 on every axis;
+/// - a cylinder: axis along +z through (cx, cy), radius r, from z = base to base + height;
+///   inside when (x - cx)^2 + (y - cy)^2 <= r^2 and base <= z <= base + height.
+/// A 2D world's obstacles are their footprints: rectangles and discs, heights ignored
+/// (obstacle_solids() extrudes them through the plane z = 0).
+///
+/// Blocking. A segment is blocked by an obstacle when it runs through the obstacle's
+/// closed set for more than kGrazeLength: touching a surface at one point (a searcher
+/// standing on a wall it hit, a tangent to a cylinder, a box's corner) blocks nothing.
+/// The hit is where that run begins (0 when the segment starts inside or on the surface
+/// and goes in).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "levysim/core/types.hpp"
+
+namespace levysim {
+
+struct World;
+
+struct Obstacle {
+  enum class Kind { Box, Cylinder } kind = Kind::Box;
+  /// Box: its centre. Cylinder: x and y of its axis; z is unused (see base).
+  Vec3 center = Vec3::Zero();  ///< m
+  Vec3 size = Vec3::Ones();    ///< box: full extents along its own axes, m
+  double yaw = 0;              ///< box: rad, about +z
+  double radius = 1;           ///< cylinder, m
+  double base = 0;             ///< cylinder: z of its bottom, m
+  double height = 1;           ///< cylinder, m
+  std::string name;            ///< how errors and failures name it ("obstacles[3]")
+};
+
+/// Where a segment is first blocked.
+struct ObstacleHit {
+  double fraction;  ///< along the segment, in [0, 1]
+  Vec3 point;       ///< m
+  Vec3 normal;      ///< unit, out of the obstacle, at the face the segment goes in through
+  int obstacle;     ///< its index
+};
+
+/// m: how far a reported hit may lie from the true surface crossing (tested against brute
+/// force in tests/obstacles_test.cpp).
+inline constexpr double kHitTolerance = 1e-6;
+/// m: a segment must run this far through an obstacle to be blocked by it.
+inline constexpr double kGrazeLength = 1e-9;
+
+/// The queries, answered by the physics layer's Bullet collision world. Not thread-safe
+/// (Bullet's traversal keeps scratch state): one per trial.
+class ObstacleQuery {
+ public:
+  virtual ~ObstacleQuery() = default;
+  /// The first obstacle blocking the segment from a to b, or none; ties by lower index.
+  virtual std::optional<ObstacleHit> first_hit(const Vec3& a, const Vec3& b) const = 0;
+  /// Whether obstacle k alone blocks the segment from a to b.
+  virtual bool blocks(int k, const Vec3& a, const Vec3& b) const = 0;
+  /// The obstacles whose bounding boxes meet the box [lo, hi], in index order.
+  virtual void overlapping(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const = 0;
+  /// The lowest-index obstacle p lies inside (or on), or -1.
+  virtual int inside(const Vec3& p) const = 0;
+  virtual std::size_t size() const = 0;
+  virtual const Obstacle& operator[](std::size_t i) const = 0;
+
+  /// True when nothing blocks the straight line from a to b (line of sight).
+  bool visible(const Vec3& a, const Vec3& b) const { return !first_hit(a, b); }
+};
+
+/// Makes the query object for a list of solids; throws std::invalid_argument naming an
+/// obstacle whose sizes are not positive finite numbers.
+using ObstacleFactory = std::unique_ptr<ObstacleQuery> (*)(const std::vector<Obstacle>& solids);
+/// Called by the physics layer (register_obstacle_world()); safe from several threads.
+void register_obstacle_query(ObstacleFactory make);
+/// True when this build can answer obstacle queries.
+bool obstacles_available();
+/// The query object for a world's obstacles (obstacle_solids), or null when it has none.
+/// Throws std::invalid_argument when the build has no physics layer.
+std::unique_ptr<ObstacleQuery> make_obstacle_query(const World& world);
+
+/// The world's obstacles as solids: as written in 3D; in 2D extruded through z = 0 (a
+/// box's z size and a cylinder's base and height replaced so that |z| <= 1 is inside).
+std::vector<Obstacle> obstacle_solids(const World& world);
+
+/// The first moment along the straight flight p0 + u d, u in [lo, hi] (d a unit vector),
+/// at which the line from the searcher to `target` is free: `lo` itself when it is, +inf
+/// when it never is on [lo, hi]. Exact to `tolerance` m along the flight: the moment
+/// returned is visible, and no moment more than `tolerance` before it is. Each convex
+/// obstacle hides the target over one interval of u (the set of points whose line to the
+/// target meets a convex set is convex); each interval's end is found by bisection.
+double first_visible(const ObstacleQuery& obstacles, const Vec3& p0, const Vec3& d, double lo,
+                     double hi, const Vec3& target, double tolerance, std::vector<int>& scratch);
+
+}  // namespace levysim
