@@ -9,7 +9,8 @@ Importable: `audit(run_dir) -> list[str]` (raises `Malformed`).
 
 Written from the model specification only (no simulator source was read): the path is
 rebuilt from trajectory.csv, the events are replayed in file order, and every geometric
-claim is re-derived by brute force (every path piece against every reward, numpy).
+claim is re-derived by brute force (every path piece against every reward, numpy; with
+obstacles, every line of sight against every obstacle near it).
 
 Conventions
 -----------
@@ -65,6 +66,41 @@ Choices where the specification is silent or ambiguous
 * c == r_d with `path`: a reward collected at the instant it would be detected is
   no longer available, so a detect event for it is reported (detect only available
   rewards), as is a Mode B episode without an approach.
+
+Obstacles (model 2a)
+--------------------
+A world without `obstacles` is audited exactly as before (every obstacle branch is
+skipped). With obstacles the geometry is our own (class Obstacles): closed boxes
+(slab method in the box frame) and cylinders (disc quadratic, z slab in 3D), 2D
+footprints in 2D; a segment's *run* through an obstacle is the length of their
+intersection; candidates are pruned with a uniform grid of AABBs (cells >= r_d, so a
+searcher-to-reward segment meets at most 2 cells per axis) and, for long segments, a
+dense AABB test.
+* Sight. Blocked = a run > GRAZE = 1e-9 m (the model's kGrazeLength). Before reporting
+  that a reward *should* have been seen (missed detection, mode_forage, look-again
+  candidates' absence, arrival collects) it must be surely visible: run <= VIS_SURE =
+  1e-10 m. Before reporting that a reward was seen *wrongly* (detect, approach target,
+  arrival collect, cluster_found) it must be surely hidden: run > OBS_TOL = 1e-6 m. In
+  between either outcome is accepted. Measured on real runs: the line of sight at
+  detects and approaches runs <= 9.9e-10 m through a corner (visible for the model);
+  1e-8 m of flight before an in-ball detection it is already blocked.
+* Missed detections (check_obstacle_sight) are found by sampling each chord every
+  min(0.05 m, r_d / 200), plus its exact entry, its end and 1e-5 .. 1e-2 m before its
+  end: one-sided (a visible window shorter than the step can be missed, never
+  invented); an earlier visible moment is reported only when it precedes the detection
+  by more than SIGHT_MARGIN = 1e-6 m of flight (the model bisects to 1e-9 m).
+* Surfaces: a flight end or a reflection vertex is on an obstacle when within OBS_TOL
+  of its surface (measured: <= 1.2e-12 m); a trajectory segment may run through an
+  obstacle for at most OBS_TOL (measured: <= 9.9e-10 m, approaches along a line of
+  sight that grazes a corner); rewards and the start inside an obstacle deeper than POS.
+* Reflections are checked on one face of one obstacle; on an edge, a corner, two
+  obstacles or an obstacle and a wall the normal is not unique and the vertex is
+  skipped (measured mirror error elsewhere <= 5e-14).
+* A reflect flight that ends `obstacle` (wedged, "more than 16 reflections in a row
+  without moving") must touch at least two surfaces: on one convex surface a mirrored
+  direction always leads away from it.
+* cluster_found also needs one of the cluster's rewards within r_d in sight (the
+  model registers clusters where rewards are seen: detections and look-agains).
 """
 
 import csv
@@ -157,6 +193,292 @@ def _fmt(x):
     return f"{x:.17g}" if isinstance(x, float) else str(x)
 
 
+# ----------------------------------------------------------------------------- obstacles
+# Obstacles (model section 2a), re-derived here from the world as written in
+# summary.json: boxes (centre, full size, yaw about +z) and upright cylinders (centre
+# x, y, radius; in 3D z from base to base + height); in 2D their footprints. Closed
+# convex sets. A segment is *blocked* by one when it runs through it for more than
+# GRAZE; its run through a box is the slab-method interval in the box frame, through a
+# cylinder the disc quadratic intersected with the z slab.
+GRAZE = 1e-9         # kGrazeLength of the model
+VIS_SURE = 1e-10     # a run below this is surely no block (our rounding: ~1e-13 m)
+OBS_TOL = 1e-6       # obstacle tolerance: surfaces, free segments, visible-with-tolerance
+SIGHT_MARGIN = 1e-6  # m of flight: an earlier visible moment must precede the detection by this
+
+
+class Obstacles:
+    """The world's obstacles as arrays, with a uniform grid for candidate pruning.
+
+    kind 0 = box, 1 = cylinder; c (n,D) centre (a 3D cylinder's at mid-height); h (n,D)
+    half extents in the obstacle frame (a cylinder: r, r[, height/2]); cs, sn the yaw
+    (boxes; cylinders 1, 0); AABBs blo, bhi."""
+
+    def __init__(self, specs, D, lo, hi, cell, where):
+        self.D = D
+        kind, cen, half, yaw = [], [], [], []
+        for i, o in enumerate(specs):
+            w = f"{where}: world.obstacles[{i}]"
+            if not isinstance(o, dict) or len(o) != 1:
+                raise Malformed(f"{w}: expected one of box / cylinder")
+            (k, p), = o.items()
+            try:
+                if k == "box":
+                    c = [float(v) for v in p["center"]]
+                    s = [float(v) for v in p["size"]]
+                    if len(c) < D or len(s) < D or any(v <= 0 for v in s[:D]):
+                        raise Malformed(f"{w}: box center/size need {D} values, sizes > 0")
+                    kind.append(0)
+                    cen.append(c[:D])
+                    half.append([0.5 * v for v in s[:D]])
+                    yaw.append(math.radians(float(p.get("yaw_deg", 0.0) or 0.0)))
+                elif k == "cylinder":
+                    c = [float(v) for v in p["center"]]
+                    r = float(p["radius"])
+                    if len(c) < 2 or r <= 0:
+                        raise Malformed(f"{w}: cylinder center needs x, y and radius > 0")
+                    kind.append(1)
+                    if D == 3:
+                        ht = float(p["height"])
+                        base = float(p.get("base", 0.0) or 0.0)
+                        if ht <= 0:
+                            raise Malformed(f"{w}: cylinder height must be > 0")
+                        cen.append([c[0], c[1], base + 0.5 * ht])
+                        half.append([r, r, 0.5 * ht])
+                    else:
+                        cen.append(c[:2])
+                        half.append([r, r])
+                    yaw.append(0.0)
+                else:
+                    raise Malformed(f"{w}: unknown obstacle kind {k!r}")
+            except (KeyError, TypeError, ValueError) as e:
+                raise Malformed(f"{w}: bad obstacle {o!r}: {e}")
+        self.n = len(kind)
+        self.kind = np.array(kind, int)
+        self.c = np.array(cen, float).reshape(-1, D)
+        self.h = np.array(half, float).reshape(-1, D)
+        yaw = np.array(yaw, float)
+        self.cs, self.sn = np.cos(yaw), np.sin(yaw)
+        self.cs[self.kind == 1], self.sn[self.kind == 1] = 1.0, 0.0
+        ext = self.h.copy()
+        b = self.kind == 0
+        ext[b, 0] = np.abs(self.cs[b]) * self.h[b, 0] + np.abs(self.sn[b]) * self.h[b, 1]
+        ext[b, 1] = np.abs(self.sn[b]) * self.h[b, 0] + np.abs(self.cs[b]) * self.h[b, 1]
+        ext *= 1 + 1e-12
+        self.blo, self.bhi = self.c - ext, self.c + ext
+        self.inside_arena = np.all((self.bhi >= lo) & (self.blo <= hi), axis=1)
+        # Grid: cells of side g >= `cell` (the caller's longest "short" segment), at most
+        # ~40k cells; every obstacle listed in each cell its AABB (clipped) meets.
+        span = hi - lo
+        g = max(float(cell), float(np.max(span)) / (200.0 if D == 2 else 34.0))
+        self.g, self.glo = g, lo.copy()
+        self.nc = np.maximum(1, np.ceil(span / g).astype(int))
+        pairs = []
+        for j in range(self.n):
+            c0 = self._cell(np.maximum(self.blo[j], lo))
+            c1 = self._cell(np.minimum(self.bhi[j], hi))
+            if np.any(c1 < c0):
+                continue
+            grids = np.meshgrid(*[np.arange(c0[k], c1[k] + 1) for k in range(D)], indexing="ij")
+            flat = np.ravel_multi_index([gg.ravel() for gg in grids], self.nc)
+            pairs.append(np.stack([flat, np.full(flat.size, j)], 1))
+        P = np.concatenate(pairs) if pairs else np.zeros((0, 2), int)
+        ncell = int(np.prod(self.nc))
+        cnt = np.bincount(P[:, 0], minlength=ncell) if len(P) else np.zeros(ncell, int)
+        self.maxk = max(1, int(cnt.max()) if ncell else 1)
+        self.lists = np.full((ncell, self.maxk), -1, int)
+        if len(P):
+            P = P[np.lexsort((P[:, 1], P[:, 0]))]
+            start = np.concatenate([[0], np.cumsum(cnt)])[P[:, 0]]
+            self.lists[P[:, 0], np.arange(len(P)) - start] = P[:, 1]
+
+    def _cell(self, x):
+        return np.clip(np.floor((x - self.glo) / self.g).astype(int), 0, self.nc - 1)
+
+    # ------------------------------------------------------------------ candidates
+    def _pairs(self, mn, mx):
+        """(segment, obstacle) pairs whose AABBs overlap, for AABBs mn..mx (m,D)."""
+        m = len(mn)
+        if m == 0 or self.n == 0:
+            return np.zeros(0, int), np.zeros(0, int)
+        short = np.all(mx - mn <= self.g, axis=1)
+        I, J = [], []
+        si = np.nonzero(short)[0]
+        step = max(1, 200_000 // (self.maxk << self.D))
+        for c0 in range(0, len(si), step):
+            idx = si[c0:c0 + step]
+            a0, a1 = self._cell(mn[idx]), self._cell(mx[idx])
+            cols = []
+            for off in np.ndindex(*([2] * self.D)):
+                cc = a0 + np.array(off)
+                valid = np.all(cc <= a1, axis=1)
+                cc = np.minimum(cc, self.nc - 1)
+                L = self.lists[np.ravel_multi_index(cc.T, self.nc)].copy()
+                L[~valid] = -1
+                cols.append(L)
+            C = np.concatenate(cols, axis=1)
+            ok = C >= 0
+            Cj = np.where(ok, C, 0)
+            ok &= np.all((self.blo[Cj] <= mx[idx][:, None, :]) & (self.bhi[Cj] >= mn[idx][:, None, :]), axis=2)
+            ii, kk = np.nonzero(ok)
+            I.append(idx[ii])
+            J.append(Cj[ii, kk])
+        li = np.nonzero(~short)[0]
+        step = max(1, 400_000 // max(self.n, 1))
+        for c0 in range(0, len(li), step):
+            idx = li[c0:c0 + step]
+            ok = np.all((self.blo[None, :, :] <= mx[idx][:, None, :]) & (self.bhi[None, :, :] >= mn[idx][:, None, :]), axis=2)
+            ii, jj = np.nonzero(ok)
+            I.append(idx[ii])
+            J.append(jj)
+        if not I:
+            return np.zeros(0, int), np.zeros(0, int)
+        I, J = np.concatenate(I), np.concatenate(J)
+        o = np.argsort(I, kind="stable")
+        return I[o], J[o]
+
+    # ------------------------------------------------------------------ primitives
+    def _local(self, X, j):
+        """X (P,D) in the frame of obstacles j (P,): rotated by -yaw about the centre."""
+        r = X - self.c[j]
+        cs, sn = self.cs[j], self.sn[j]
+        out = r.copy()
+        out[:, 0] = cs * r[:, 0] + sn * r[:, 1]
+        out[:, 1] = -sn * r[:, 0] + cs * r[:, 1]
+        return out
+
+    def _rot(self, d, j):
+        cs, sn = self.cs[j], self.sn[j]
+        out = d.copy()
+        out[:, 0] = cs * d[:, 0] + sn * d[:, 1]
+        out[:, 1] = -sn * d[:, 0] + cs * d[:, 1]
+        return out
+
+    @staticmethod
+    def _slab(a, d, h):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            s1 = (-h - a) / d
+            s2 = (h - a) / d
+        par = d == 0
+        inside = np.abs(a) <= h
+        lo = np.where(par, np.where(inside, -np.inf, np.inf), np.minimum(s1, s2))
+        hi = np.where(par, np.where(inside, np.inf, -np.inf), np.maximum(s1, s2))
+        return lo, hi
+
+    def runs(self, A, B, j):
+        """Length (m) of segment A->B (P,D) inside obstacle j (P,), per pair."""
+        P = len(j)
+        if P == 0:
+            return np.zeros(0)
+        al, dl = self._local(A, j), self._rot(B - A, j)
+        lo, hi = np.zeros(P), np.ones(P)
+        h = self.h[j]
+        box = self.kind[j] == 0
+        for k in (0, 1):
+            l1, h1 = self._slab(al[:, k], dl[:, k], h[:, k])
+            lo = np.where(box, np.maximum(lo, l1), lo)
+            hi = np.where(box, np.minimum(hi, h1), hi)
+        cyl = ~box
+        if cyl.any():
+            qa = dl[:, 0] ** 2 + dl[:, 1] ** 2
+            qb = al[:, 0] * dl[:, 0] + al[:, 1] * dl[:, 1]
+            qc = al[:, 0] ** 2 + al[:, 1] ** 2 - h[:, 0] ** 2
+            disc = qb * qb - qa * qc
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s1 = (-qb - sq) / qa
+                s2 = (-qb + sq) / qa
+            par = qa == 0
+            l1 = np.where(par, np.where(qc <= 0, -np.inf, np.inf), np.where(disc >= 0, s1, np.inf))
+            h1 = np.where(par, np.where(qc <= 0, np.inf, -np.inf), np.where(disc >= 0, s2, -np.inf))
+            lo = np.where(cyl, np.maximum(lo, l1), lo)
+            hi = np.where(cyl, np.minimum(hi, h1), hi)
+        if self.D == 3:
+            l1, h1 = self._slab(al[:, 2], dl[:, 2], h[:, 2])
+            lo, hi = np.maximum(lo, l1), np.minimum(hi, h1)
+        L = np.sqrt(((B - A) ** 2).sum(1))
+        return np.maximum(hi - lo, 0.0) * L
+
+    def sd(self, X, j):
+        """Signed distance of points X (P,D) to obstacles j (P,) (negative inside)."""
+        if len(j) == 0:
+            return np.zeros(0)
+        l = self._local(X, j)
+        h = self.h[j]
+        q = np.abs(l) - h                                   # boxes: per-axis excess
+        cyl = self.kind[j] == 1
+        rho = np.sqrt(l[:, 0] ** 2 + l[:, 1] ** 2) - h[:, 0]
+        if self.D == 2:
+            qc = rho[:, None]
+        else:
+            qc = np.stack([rho, q[:, 2]], 1)                # cylinders: (radial, z)
+        sd_b = np.sqrt((np.maximum(q, 0.0) ** 2).sum(1)) + np.minimum(q.max(1), 0.0)
+        sd_c = np.sqrt((np.maximum(qc, 0.0) ** 2).sum(1)) + np.minimum(qc.max(1), 0.0)
+        return np.where(cyl, sd_c, sd_b)
+
+    def normal(self, x, j, tol):
+        """Outward unit normal of obstacle j at surface point x, or None on an edge
+        or corner (two faces within tol)."""
+        l = self._local(x[None, :], np.array([j]))[0]
+        h = self.h[j]
+        if self.kind[j] == 0:
+            q = np.abs(l) - h
+            near = np.nonzero(np.abs(q) <= tol)[0]
+            if len(near) != 1 or np.sum(q > -tol) != 1:
+                return None
+            k = near[0]
+            nl = np.zeros(self.D)
+            nl[k] = 1.0 if l[k] >= 0 else -1.0
+        else:
+            rho = math.hypot(l[0], l[1])
+            side = abs(rho - h[0]) <= tol
+            cap = self.D == 3 and abs(abs(l[2]) - h[2]) <= tol
+            if side == cap or rho == 0:
+                return None
+            nl = np.zeros(self.D)
+            if side:
+                nl[0], nl[1] = l[0] / rho, l[1] / rho
+            else:
+                nl[2] = 1.0 if l[2] >= 0 else -1.0
+        cs, sn = self.cs[j], self.sn[j]
+        n = nl.copy()
+        n[0] = cs * nl[0] - sn * nl[1]
+        n[1] = sn * nl[0] + cs * nl[1]
+        return n
+
+    # ------------------------------------------------------------------ queries
+    def maxrun(self, A, B):
+        """Per segment A->B (m,D): its longest run through one obstacle (m)."""
+        m = len(A)
+        out = np.zeros(m)
+        if m == 0 or self.n == 0:
+            return out
+        mn, mx = np.minimum(A, B), np.maximum(A, B)
+        I, J = self._pairs(mn, mx)
+        step = 500_000
+        for c0 in range(0, len(I), step):
+            i, jj = I[c0:c0 + step], J[c0:c0 + step]
+            r = self.runs(A[i], B[i], jj)
+            st = np.flatnonzero(np.r_[True, i[1:] != i[:-1]])
+            v = np.maximum.reduceat(r, st)
+            out[i[st]] = np.maximum(out[i[st]], v)
+        return out
+
+    def near(self, X, tol):
+        """(point, obstacle, signed distance) for every obstacle whose AABB comes
+        within tol of a point X (m,D)."""
+        I, J = self._pairs(X - tol, X + tol)
+        return I, J, self.sd(X[I], J)
+
+    def min_sd(self, X, tol=0.0):
+        """Per point: the smallest signed distance to an obstacle whose AABB lies
+        within tol (inf if none)."""
+        out = np.full(len(X), np.inf)
+        I, J, s = self.near(X, tol)
+        if len(I):
+            np.minimum.at(out, I, s)
+        return out
+
+
 # ----------------------------------------------------------------------------- auditor
 
 class Auditor:
@@ -230,6 +552,14 @@ class Auditor:
         self.T_end = float(S["time"])
         self.TT = self.POS / self.speed + ROUND * max(1.0, abs(self.T_end))
 
+        # Obstacles (model 2a). None for a world without them: every obstacle-aware
+        # branch below is skipped and the folder is audited exactly as before.
+        specs = w.get("obstacles") or []
+        if not isinstance(specs, list):
+            raise Malformed(f"{p}: world.obstacles is not a list")
+        self.obs = Obstacles(specs, D, self.lo, self.hi, self.rd, p) if specs else None
+        self.los = bool(s.get("line_of_sight", True)) if self.obs is not None else False
+
         # --- trajectory.csv
         fn = os.path.join(self.dir, "trajectory.csv")
         rows = _read_csv(fn, TRAJ_HEADER)
@@ -292,6 +622,25 @@ class Auditor:
 
     def tol(self, R):
         return REL * R + ROUND * self.scale
+
+    def sight_run(self, X, R):
+        """Per pair (X[i], R[i]): the longest run of the segment through one obstacle
+        (0 without obstacles or without line of sight): > GRAZE is blocked."""
+        X = np.asarray(X, float).reshape(-1, self.D)
+        R = np.asarray(R, float).reshape(-1, self.D)
+        if self.obs is None or not self.los:
+            return np.zeros(len(X))
+        return self.obs.maxrun(np.broadcast_to(X, R.shape).copy() if len(X) == 1 else X, R)
+
+    def visible(self, x, idx, sure=True):
+        """Booleans for rewards idx: seen from x. sure=True: surely visible (run <=
+        VIS_SURE, used before reporting a reward that should have been seen);
+        sure=False: visible within OBS_TOL (used before reporting one that was seen)."""
+        idx = np.asarray(idx, int)
+        if self.obs is None or not self.los or len(idx) == 0:
+            return np.ones(len(idx), bool)
+        run = self.sight_run(np.asarray(x, float)[None, :], self.Q[idx])
+        return run <= (VIS_SURE if sure else OBS_TOL)
 
     def dist_to_rewards(self, x):
         """Distances from point x to every reward (minimum image)."""
@@ -547,7 +896,7 @@ def check_files(a):
         a.bad("trajectory.csv", f"line {i + 2}", f"unknown mode {a.mode[i]!r}")
     for i, e in enumerate(a.f_end):
         a.count()
-        if e not in FLIGHT_ENDS:
+        if e not in FLIGHT_ENDS and not (e == "obstacle" and a.obs is not None):
             a.bad("flights.csv", f"line {i + 2}", f"unknown end {e!r}")
     for k, kind in enumerate(a.e_kind):
         a.count()
@@ -760,6 +1109,8 @@ def check_forage_no_missed_detection(a):
         ds, de, dm, s_un, h2, ahead, ell = a.geom(a.pA[g], a.pB[g], a.Q)
         a.count(ds.size)
         ii, rr = np.nonzero((ds >= a.rd - t_d) & (dm < a.rd - t_d))
+        if a.obs is not None:
+            ii = rr = ()      # obstacles: the passes are check_obstacle_sight's (line of sight)
         for i, r in zip(ii, rr):
             missed.append((g[i], r, dm[i, r], s_un[i, r]))
         last = a.plast[g]
@@ -798,6 +1149,9 @@ def check_forage_no_missed_detection(a):
     for v, lst in touches.items():
         av = [(r, d) for (r, d) in lst
               if (a.t_dead[r] > a.T[v - 1] if not a.ndf else a.ndf_state(r, a.T[v - 1]) == "available")]
+        if a.obs is not None and av:     # line of sight: only rewards surely seen from the vertex
+            vis = a.visible(a.P[v], [r for r, _ in av], sure=True)
+            av = [x for x, ok in zip(av, vis) if ok]
         a.count()
         if not av:
             continue
@@ -815,7 +1169,11 @@ def check_forage_no_missed_detection(a):
 def check_detect_events(a):
     """Every detect event: at a trajectory vertex whose incoming segment is forage, at
     distance r_d (+-tol) from its reward, the reward available (DF alive; NDF not
-    hidden) and still being approached (not a ball behind the start)."""
+    hidden) and still being approached (not a ball behind the start).
+    Obstacles (line of sight): a reward may come into sight inside its ball, so the
+    detect is within r_d (+tol), not at it, and the reward is visible from the event
+    position (no block longer than OBS_TOL); that no earlier moment saw a reward is
+    check_obstacle_sight's."""
     t_d = a.tol(a.rd)
     for k in range(len(a.e_t)):
         if a.e_kind[k] != "detect" or a.e_rew[k] < 0:
@@ -824,7 +1182,15 @@ def check_detect_events(a):
         r, t, x = a.e_rew[k], a.e_t[k], a.e_p[k]
         where = f"line {k + 2}"
         d = float(np.linalg.norm(a.mi(a.Q[r] - x)))
-        if abs(d - a.rd) > t_d:
+        if a.obs is not None:
+            if d > a.rd + t_d:
+                a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} > r_d = {_fmt(a.rd)}")
+            a.count()
+            run = float(a.sight_run(x[None, :], a.Q[r][None, :])[0])
+            if a.los and run > OBS_TOL:
+                a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} from {_fmt(x.tolist())}: hidden, the line of "
+                                          f"sight runs {_fmt(run)} m through an obstacle")
+        elif abs(d - a.rd) > t_d:
             a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} != r_d = {_fmt(a.rd)}")
         v = a.vertex_of_event(k, "forage")
         if v < 0:
@@ -856,7 +1222,8 @@ def check_detect_events(a):
 def check_mode_forage(a):
     """When Mode A resumes (mode_forage) no available reward is within r_d - tol of the
     searcher: DF none alive; NDF none except hidden ones. At t = 0 likewise: an alive
-    reward within r_d of the start must put the searcher in Mode B at t = 0."""
+    reward within r_d of the start must put the searcher in Mode B at t = 0. With
+    obstacles only rewards surely visible (line of sight) count."""
     t_d = a.tol(a.rd)
     for k in range(len(a.e_t)):
         if a.e_kind[k] != "mode_forage":
@@ -871,14 +1238,16 @@ def check_mode_forage(a):
         d = a.dist_to_rewards(a.e_p[k])
         near = np.nonzero(d < a.rd - t_d)[0]
         bad = near[a.available_at_event(k, near)]
+        bad = bad[a.visible(a.e_p[k], bad, sure=True)]      # line of sight (obstacles)
         if len(bad):
             lst = ", ".join(f"{r} at {_fmt(float(d[r]))} m" for r in bad[:5])
             a.bad("events.csv", f"line {k + 2}",
-                  f"mode_forage at t = {_fmt(a.e_t[k])} with {len(bad)} available reward(s) within r_d = "
+                  f"mode_forage at t = {_fmt(a.e_t[k])} with {len(bad)} available{' visible' if a.obs is not None else ''} reward(s) within r_d = "
                   f"{_fmt(a.rd)}: {lst}{' ...' if len(bad) > 5 else ''}")
     a.count()
     d0 = a.dist_to_rewards(a.P[0])
     near = np.nonzero(d0 < a.rd - t_d)[0]
+    near = near[a.visible(a.P[0], near, sure=True)]
     starts_b = any(a.e_kind[k] == "mode_collect" and a.e_t[k] == 0.0 for k in range(len(a.e_t)))
     if len(near) and not starts_b:
         a.bad("events.csv", "t = 0", f"rewards {near[:5].tolist()} within r_d of the start but no mode_collect at t = 0")
@@ -925,7 +1294,9 @@ def check_approach_targets(a):
     within c (DF); the travel time is distance/speed. Look-again choices (DF approaches
     that do not follow a detect) are checked to be uniform over the candidates with a
     6-sigma test on the distance rank and on the index rank of the chosen target
-    (spec: "pick one uniformly at random")."""
+    (spec: "pick one uniformly at random"). Obstacles: the target is visible from the
+    pick point and the approach, the line of sight to it, is not blocked (within
+    OBS_TOL); the look-again candidates are the visible rewards only."""
     t_d, t_c = a.tol(a.rd), a.tol(a.c)
     groups, _ = _approach_groups(a)
     ranks = []
@@ -951,11 +1322,19 @@ def check_approach_targets(a):
             a.bad("events.csv", where, f"approach target {q_i} is hidden (visited, path not yet beyond r_o)")
         if d[q_i] > a.rd + t_d:
             a.bad("events.csv", where, f"approach target {q_i} at {_fmt(float(d[q_i]))} m > r_d = {_fmt(a.rd)}")
+        if a.obs is not None:
+            a.count()
+            run = float(a.sight_run(s[None, :], a.Q[q_i][None, :])[0])
+            if run > OBS_TOL:
+                a.bad("events.csv", where, f"approach target {q_i} picked from {_fmt(s.tolist())} is hidden: the line of "
+                                          f"sight (the approach) runs {_fmt(run)} m through an obstacle")
         # Look-again uniformity statistics (DF only; the first approach after a detect
         # has no choice: it targets the detected reward).
         if not a.ndf and k not in after_detect:
             cand = np.nonzero(d <= a.rd)[0]
             cand = cand[a.available_at_event(k, cand)]
+            if a.obs is not None and a.los and len(cand):
+                cand = cand[a.sight_run(s[None, :], a.Q[cand]) <= GRAZE]
             if len(cand) >= 2 and q_i in cand:
                 by_dist = cand[np.argsort(d[cand], kind="stable")]
                 ranks.append((int(np.nonzero(by_dist == q_i)[0][0]),
@@ -1032,7 +1411,9 @@ def check_df_collects(a):
     """DF collects: each collect's reward is alive (collected exactly once), within c
     (+tol) of the searcher; `picked`: each approach collects exactly its target;
     `arrival`: the target and every other reward alive within c of the arrival point,
-    all at the arrival, no other; `path`: every reward is collected exactly when the
+    all at the arrival, no other (obstacles: only rewards visible from the arrival
+    point, surely visible to be required, visible within OBS_TOL to be allowed);
+    `path`: every reward is collected exactly when the
     path first comes within c of it (time band between the first time within c + tol
     and the first time within c - tol), and none is passed within c and left alive."""
     if a.ndf:
@@ -1076,14 +1457,20 @@ def check_df_collects(a):
             d = a.dist_to_rewards(e)
             alive = a.first_take_ev >= min(takes)
             got = set(int(a.e_rew[j]) for j in takes)
-            need = set(np.nonzero(alive & (d <= a.c - t_c))[0].tolist()) | {int(q_i)}
-            allow = set(np.nonzero(alive & (d <= a.c + t_c))[0].tolist()) | {int(q_i)}
+            need_i = np.nonzero(alive & (d <= a.c - t_c))[0]
+            allow_i = np.nonzero(alive & (d <= a.c + t_c))[0]
+            if a.obs is not None:
+                need_i = need_i[a.visible(e, need_i, sure=True)]
+                allow_i = allow_i[a.visible(e, allow_i, sure=False)]
+            need = set(need_i.tolist()) | {int(q_i)}
+            allow = set(allow_i.tolist()) | {int(q_i)}
             miss, extra = sorted(need - got), sorted(got - allow)
             if miss:
                 a.bad("events.csv", where, f"arrival at t = {_fmt(t_b)}: alive rewards within c not collected: "
                                           + ", ".join(f"{r} at {_fmt(float(d[r]))} m" for r in miss[:5]))
             if extra:
-                a.bad("events.csv", where, f"arrival at t = {_fmt(t_b)}: collected rewards not within c: {extra[:5]}")
+                a.bad("events.csv", where, f"arrival at t = {_fmt(t_b)}: collected rewards not within c"
+                                          f"{' or hidden' if a.obs is not None else ''}: {extra[:5]}")
         else:
             for j in takes:
                 if a.e_t[j] < g["t"] - a.TT or a.e_t[j] > t_b + a.TT:
@@ -1171,7 +1558,7 @@ def check_flights(a):
     executed/speed] equals executed_length, and all forage time lies in some flight;
     executed <= commanded; completed => executed = commanded; the flights ending in a
     detection and the detect events correspond one to one, in order, at equal times; boundary only in truncate, ending on a wall; stopped only for the
-    last flight, ending at the run's end."""
+    last flight, ending at the run's end; obstacle: see _check_obstacle_end."""
     F = len(a.f_t)
     a.count(2)
     if not np.array_equal(a.f_index, np.arange(F)):
@@ -1227,6 +1614,8 @@ def check_flights(a):
                 a.bad("flights.csv", where, f"end=boundary in a {a.boundary} arena (flights continue there)")
             elif not onwall:
                 a.bad("flights.csv", where, f"end=boundary but the flight ends off the walls at {pe}")
+        if end == "obstacle":
+            _check_obstacle_end(a, i, t1, where)
         if end == "stopped" and (i != F - 1 or abs(t1 - a.T_end) > a.TT + REL * a.T_end):
             a.bad("flights.csv", where, "end=stopped but not the last flight ending at the run's end")
     # All forage travel is inside flights.
@@ -1246,11 +1635,84 @@ def check_flights(a):
             break
 
 
+def _contacts(a, v):
+    """Obstacles whose surface passes within OBS_TOL of point v, and the walls
+    (booleans per axis, like check_flight_continuity's) within POS."""
+    on = np.zeros(0, int)
+    if a.obs is not None:
+        I, J, sdv = a.obs.near(v[None, :], OBS_TOL)
+        on = np.unique(J[np.abs(sdv) <= OBS_TOL])
+    wall = (np.abs(v - a.lo) <= a.POS) | (np.abs(v - a.hi) <= a.POS)
+    return on, wall
+
+
+def _flight_dir_at_end(a, t0, t1):
+    """Unit direction of the last positive-length forage segment ending at time t1
+    and starting no earlier than t0 (None if the flight has none)."""
+    j = int(np.searchsorted(a.T, t1 + a.TT, "right")) - 2
+    while j >= 0 and a.T[j] >= t0 - a.TT:
+        if a.seglen[j] > 0 and not a.wrap[j] and a.segmode[j] == "forage" and abs(a.T[j + 1] - t1) <= a.TT:
+            return (a.P[j + 1] - a.P[j]) / a.seglen[j]
+        if a.seglen[j] > 0:
+            return None
+        j -= 1
+    return None
+
+
+def _check_obstacle_end(a, i, t1, where):
+    """A flight with end `obstacle` (model 2a): obstacles exist, the arena is truncate
+    or reflect; it ends on an obstacle surface (within OBS_TOL), cut short (executed <
+    commanded). Truncate: it has a length (a direction ending the flight within 1e-9 m
+    is drawn again), and its continuation (the next min(rest, 1 mm) along its last
+    direction) runs into an obstacle: it was cut by the obstacle and not by something
+    else. Reflect (wedged): the end touches at least two surfaces (obstacles or walls),
+    since a searcher on one convex surface can always reflect away from it."""
+    if a.obs is None:
+        return      # reported as an unknown end by check_files
+    a.count(3)
+    if a.boundary not in ("truncate", "reflect"):
+        a.bad("flights.csv", where, f"end=obstacle in a {a.boundary} arena (refused with obstacles)")
+        return
+    pe = a.path_at(t1)
+    if pe is None:
+        return
+    on, wall = _contacts(a, pe)
+    sdv = float(a.obs.min_sd(pe[None, :], 1.0)[0])
+    if not len(on):
+        a.bad("flights.csv", where, f"flight {i}: end=obstacle but it ends {_fmt(sdv) if np.isfinite(sdv) else '> 1'} m "
+                                    f"from the nearest obstacle surface, at {_fmt(pe.tolist())}")
+    rest = a.f_cmd[i] - a.f_exe[i]
+    if rest <= REL * a.f_cmd[i] + ROUND * a.scale:
+        a.bad("flights.csv", where, f"flight {i}: end=obstacle but executed_length {_fmt(a.f_exe[i])} = commanded "
+                                    f"{_fmt(a.f_cmd[i])} (a completed flight)")
+    if a.boundary == "truncate":
+        if a.f_exe[i] < 0.5 * GRAZE:
+            a.bad("flights.csv", where, f"flight {i}: end=obstacle with executed_length {_fmt(a.f_exe[i])} (truncate draws "
+                                        f"again a direction that ends the flight within 1e-9 m)")
+            return
+        u = _flight_dir_at_end(a, a.f_t[i], t1)
+        if u is not None and len(on) and rest > 0:
+            cont = pe + min(rest, 1e-3) * u
+            run = float(a.obs.maxrun(pe[None, :], cont[None, :])[0])
+            if run <= VIS_SURE:
+                a.bad("flights.csv", where, f"flight {i}: end=obstacle at {_fmt(pe.tolist())}, but its continuation along "
+                                            f"{_fmt(u.tolist())} is not blocked (run {_fmt(run)} m): not cut by the obstacle")
+    else:
+        nsurf = len(on) + int(wall.sum())
+        if len(on) and nsurf < 2:
+            a.bad("flights.csv", where, f"flight {i}: end=obstacle (wedged) at {_fmt(pe.tolist())} on a single surface "
+                                        f"(obstacle {int(on[0])}): one convex surface cannot wedge a reflecting searcher")
+
+
 def check_flight_continuity(a):
     """Within one flight: truncate ends the flight at the wall (no forage continues from
     a wall vertex inside a flight); reflect mirrors the direction on the wall (the normal
     components flip, the others stay); periodic wraps keep the direction; elsewhere the
-    direction does not change inside a flight."""
+    direction does not change inside a flight. Obstacles: truncate never changes the
+    direction at an obstacle surface inside a flight (the flight ends there); reflect,
+    at a vertex on one obstacle face (not on an edge or corner, a second obstacle or a
+    wall, where the normal is not unique: skipped), mirrors the direction on the outward
+    normal, d' = d - 2 (d.n) n, when it heads into the obstacle."""
     F = len(a.f_t)
     if F == 0 or len(a.T) < 3:
         return
@@ -1279,6 +1741,27 @@ def check_flight_continuity(a):
         wall = (np.abs(v - a.lo) <= a.POS) | (np.abs(v - a.hi) <= a.POS)
         wrapped = any(a.wrap[j] for j in range(j1 + 1, j2))
         exp = u1.copy()
+        tolu = REL + 4 * ROUND * a.scale / min(a.seglen[j1], a.seglen[j2])
+        on = _contacts(a, v)[0] if a.obs is not None else ()
+        if len(on):
+            if a.boundary == "reflect" and (wall.any() or len(on) > 1):
+                continue        # a corner of several surfaces: the normal is not unique
+            n = a.obs.normal(v, int(on[0]), OBS_TOL) if a.boundary == "reflect" else None
+            if a.boundary == "reflect" and n is None:
+                continue        # an edge or a corner of the obstacle
+            if n is not None and np.dot(u1, n) < 0:
+                exp = u1 - 2 * np.dot(u1, n) * n
+            if np.linalg.norm(u2 - exp) > tolu:
+                nbad += 1
+                if nbad <= 20:
+                    if a.boundary == "truncate":
+                        msg = (f"truncate: flight {f} changes direction at obstacle {int(on[0])}'s surface at t = "
+                               f"{_fmt(tj)} ({u1.tolist()} -> {u2.tolist()}): it should end there")
+                    else:
+                        msg = (f"flight {f}: direction {u2.tolist()} after the reflection on obstacle {int(on[0])} at "
+                               f"t = {_fmt(tj)} should be {exp.tolist()} (mirror on the normal {n.tolist()})")
+                    a.bad("trajectory.csv", f"line {j2 + 3}", msg)
+            continue
         if wall.any() and not wrapped:
             if a.boundary == "truncate":
                 nbad += 1
@@ -1287,7 +1770,6 @@ def check_flight_continuity(a):
                 continue
             if a.boundary == "reflect":
                 exp[wall] = -exp[wall]
-        tolu = REL + 4 * ROUND * a.scale / min(a.seglen[j1], a.seglen[j2])
         if np.linalg.norm(u2 - exp) > tolu:
             nbad += 1
             if nbad <= 20:
@@ -1351,7 +1833,8 @@ def check_clusters(a):
     or Mode B look-again point, with one of the cluster's rewards within r_d there,
     not earlier than the first time any of its rewards is within r_d of the path and
     not later than the first detect/approach/collect/visit of one of its rewards;
-    first_detection_distance = path length then; first_collection_time/distance (when
+    first_detection_distance = path length then (obstacles: one of them in sight from
+    there); first_collection_time/distance (when
     present) = first collect/visit of one of its rewards; depleted_time = last reward's
     collection when all are collected (else null) with a cluster_depleted event then;
     arrival_order = clusters in order of first_detection_time."""
@@ -1407,6 +1890,11 @@ def check_clusters(a):
             if not len(dm) or dm.min() > a.rd + t_d:
                 a.bad("events.csv", f"line {k + 2}", f"cluster {i} found with none of its rewards within r_d "
                                                     f"(nearest {_fmt(float(dm.min())) if len(dm) else 'none'} m)")
+            elif a.obs is not None and a.los:
+                near = members[dm <= a.rd + t_d]
+                if not a.visible(a.e_p[k], near, sure=False).any():
+                    a.bad("events.csv", f"line {k + 2}", f"cluster {i} found with its {len(near)} reward(s) within r_d "
+                                                        f"all hidden by obstacles (line of sight)")
             firsts = [j for j in range(E) if a.e_kind[j] in ("detect", "approach", "collect", "visit")
                       and a.e_rew[j] >= 0 and a.r_cl[a.e_rew[j]] == i]
             if firsts and firsts[0] < k and a.e_t[firsts[0]] < tf - a.TT:
@@ -1464,6 +1952,203 @@ def check_clusters(a):
         a.bad("summary.json", "arrival_order", f"{order} != clusters by first_detection_time {exp}")
 
 
+# ----------------------------------------------------------------------------- obstacle checks
+
+def check_obstacle_world(a):
+    """Obstacles (model 2a): the world is one levysim accepts with obstacles (not
+    periodic, line of sight on, no obstacle wholly outside the arena, no quadrotor,
+    lawnmower or collect: path); the start and
+    every reward (rewards.csv) lie outside every obstacle (closed sets: a point deeper
+    inside than POS is reported; on a surface is within tolerance)."""
+    if a.obs is None:
+        return
+    o = a.obs
+    a.count(3)
+    if a.periodic:
+        a.bad("summary.json", "world", "obstacles in a periodic arena (refused by the model)")
+    if not a.los:
+        a.bad("summary.json", "world.search.line_of_sight", "false with obstacles (refused by the model)")
+    agent = (a.summary["world"].get("agent") or {}).get("type", "kinematic")
+    for key, val, refused in (("agent.type", agent, "quadrotor"), ("search.policy", a.policy, "lawnmower"),
+                              ("search.collect", a.collect, "path")):
+        a.count()
+        if val == refused:
+            a.bad("summary.json", f"world.{key}", f"{refused} with obstacles (refused by the model)")
+    for j in np.nonzero(~o.inside_arena)[0][:20]:
+        a.bad("summary.json", f"world.obstacles[{j}]", "lies wholly outside the arena (refused by the model)")
+    s0 = float(o.min_sd(a.start[None, :])[0])
+    if s0 < -a.POS:
+        a.bad("summary.json", "world.start", f"start {a.start.tolist()} is {_fmt(-s0)} m inside an obstacle")
+    a.count(a.N)
+    sd = o.min_sd(a.Q)
+    for r in np.nonzero(sd < -a.POS)[0][:20]:
+        I, J, s = o.near(a.Q[r][None, :], 0.0)
+        j = int(J[np.argmin(s)])
+        a.bad("rewards.csv", f"line {r + 2}", f"reward {r} at {a.Q[r].tolist()} lies inside obstacle {j} "
+                                             f"({_fmt(float(-sd[r]))} m deep)")
+
+
+def check_obstacle_segments(a):
+    """Every trajectory segment (consecutive rows, both modes) is free: it runs through
+    no obstacle for more than OBS_TOL (flights and approaches end at the hit; an
+    approach is a line of sight)."""
+    if a.obs is None or len(a.T) < 2:
+        return
+    j = np.nonzero(a.seglen > 0)[0]
+    a.count(len(j))
+    run = a.obs.maxrun(a.P[j], a.P[j + 1])
+    bad = np.nonzero(run > OBS_TOL)[0]
+    for b in bad[:50]:
+        k = j[b]
+        A_, B_ = a.P[k][None, :], a.P[k + 1][None, :]
+        I, J = a.obs._pairs(np.minimum(A_, B_), np.maximum(A_, B_))
+        rr = a.obs.runs(np.repeat(A_, len(J), 0), np.repeat(B_, len(J), 0), J)
+        a.bad("trajectory.csv", f"lines {k + 2}-{k + 3}",
+              f"{a.segmode[k]} segment t = {_fmt(a.T[k])}..{_fmt(a.T[k + 1])} runs {_fmt(float(run[b]))} m through "
+              f"obstacle {int(J[np.argmax(rr)])}")
+    if len(bad) > 50:
+        a.bad("trajectory.csv", "segments", f"... {len(bad)} segments run through obstacles in all")
+
+
+def check_obstacle_sight(a):
+    """THE KEY RULE with obstacles (line of sight replaces check_forage_no_missed_
+    detection's passes). Along each Mode A piece, by brute force: every available
+    reward whose r_d - tol ball the piece enters (the chord, from the piece start when
+    it starts inside, NDF: from the reward's release) is tested for sight at points every
+    h = min(0.05 m, r_d / 200) of the chord, at its exact entry point, at its end and
+    1e-5 .. 1e-2 m before its end. A
+    point at which the reward is surely visible (no run through an obstacle above
+    VIS_SURE) is a moment the model detects it: it must not precede the detect event that
+    ends this Mode A stretch (the first detect at or after the piece's end) by more than
+    SIGHT_MARGIN m of flight, nor, without one, the end of the run. One-sided: a
+    visible window shorter than h can be missed, never invented."""
+    if a.obs is None or not a.los or a.N == 0 or len(a.pta) == 0:
+        return
+    t_d = a.tol(a.rd)
+    R1 = a.rd - t_d
+    h = min(0.05, a.rd / 200.0)
+    det_t = np.array(sorted(a.e_t[k] for k in range(len(a.e_t)) if a.e_kind[k] == "detect"))
+    mt = SIGHT_MARGIN / a.speed + a.TT
+    fidx = np.nonzero(a.pforage & (a.ptb - a.pta > 2 * a.TT))[0]
+    if not len(fidx):
+        return
+    # the time limit of each piece: the detect ending its stretch (or the run's end)
+    nd = np.searchsorted(det_t, a.ptb[fidx] - a.TT, "left")
+    t_lim = np.where(nd < len(det_t), det_t[np.minimum(nd, max(len(det_t) - 1, 0))] if len(det_t) else np.inf,
+                     a.T_end) - mt
+    # NDF: per reward, its visits (time, late release time) in time order
+    rel = {}
+    if a.ndf:
+        for r, lst in a.visits.items():
+            rel[r] = (np.array([v[1] for v in lst]), np.array([v[3] for v in lst]))
+    m = max(1, CHUNK // max(a.N, 1))
+    P_p, P_r, P_u0, P_u1 = [], [], [], []
+    for c0 in range(0, len(fidx), m):
+        g = fidx[c0:c0 + m]
+        A, B = a.pA[g], a.pB[g]
+        ell = np.sqrt(((B - A) ** 2).sum(1))
+        u = (B - A) / ell[:, None]
+        W = a.Q[None, :, :] - A[:, None, :]
+        along = np.einsum("mnd,md->mn", W, u)
+        h2 = np.einsum("mnd,mnd->mn", W, W) - along * along
+        half = np.sqrt(np.maximum(R1 * R1 - h2, 0.0))
+        dur = a.ptb[g] - a.pta[g]
+        ulim = np.minimum(ell, (t_lim[c0:c0 + m] - a.pta[g]) / dur * ell)
+        u0 = np.maximum(along - half, 0.0)
+        u1 = np.minimum(along + half, ulim[:, None])
+        ok = (h2 < R1 * R1) & (u1 >= u0)
+        if not a.ndf:
+            ok &= a.t_dead[None, :] > a.pta[g][:, None]
+        ii, rr = np.nonzero(ok)
+        a.count(ok.size)
+        if not len(ii):
+            continue
+        uu0, uu1 = u0[ii, rr], u1[ii, rr]
+        if a.ndf:
+            keep = np.ones(len(ii), bool)
+            for n_, (i, r) in enumerate(zip(ii, rr)):
+                if r not in rel:
+                    continue
+                tv, rl = rel[r]
+                k = int(np.searchsorted(tv, a.pta[g[i]], "right")) - 1
+                if k < 0:
+                    continue
+                if rl[k] >= a.ptb[g[i]]:
+                    keep[n_] = False
+                elif rl[k] > a.pta[g[i]]:       # released on this piece: from then on
+                    uu0[n_] = max(uu0[n_], (rl[k] - a.pta[g[i]]) / dur[i] * ell[i])
+                    keep[n_] = uu0[n_] <= uu1[n_]
+            ii, rr, uu0, uu1 = ii[keep], rr[keep], uu0[keep], uu1[keep]
+        P_p.append(g[ii])
+        P_r.append(rr)
+        P_u0.append(uu0)
+        P_u1.append(uu1)
+    if not P_p:
+        return
+    pp, pr, pu0, pu1 = (np.concatenate(x) for x in (P_p, P_r, P_u0, P_u1))
+    # samples: u0, the h-grid strictly inside (u0, u1), u1, and u1 - FINE (u1 is the
+    # detection moment less SIGHT_MARGIN when the chord reaches it: a detection late by
+    # less than h is caught there)
+    FINE = np.array([1e-5, 1e-4, 1e-3, 1e-2])
+    nin = np.maximum(np.ceil(pu1 / h) - np.floor(pu0 / h) - 1, 0).astype(int)
+    ns = nin + 2 + len(FINE)
+    first = np.full(len(pp), np.inf)          # first surely visible u per pair
+    starts = np.concatenate([[0], np.cumsum(ns)])
+    npairs = len(pp)
+    a.count(int(starts[-1]))
+    c0 = 0
+    CH = 250_000
+    while c0 < npairs:
+        c1 = int(np.searchsorted(starts, starts[c0] + CH, "right")) - 1
+        c1 = max(c1, c0 + 1)
+        sl = slice(c0, c1)
+        cnt = ns[sl]
+        pid = np.repeat(np.arange(c0, c1), cnt)
+        k = np.arange(len(pid)) - np.repeat(starts[c0:c1] - starts[c0], cnt)
+        base = np.floor(pu0[pid] / h)
+        kf = k - (cnt.repeat(cnt) - len(FINE))          # >= 0: a FINE sample
+        us = np.where(k == 0, pu0[pid], (base + k) * h)
+        us = np.where(kf == -1, pu1[pid], us)
+        us = np.where(kf >= 0, pu1[pid] - FINE[np.clip(kf, 0, len(FINE) - 1)], us)
+        us = np.minimum(np.maximum(us, pu0[pid]), pu1[pid])
+        p = pp[pid]
+        ell = np.sqrt(((a.pB[p] - a.pA[p]) ** 2).sum(1))
+        X = a.pA[p] + (us / ell)[:, None] * (a.pB[p] - a.pA[p])
+        run = a.obs.maxrun(X, a.Q[pr[pid]])
+        vis = run <= VIS_SURE
+        if vis.any():
+            np.minimum.at(first, pid[vis], us[vis])
+        c0 = c1
+    bad = np.nonzero(np.isfinite(first))[0]
+    if not len(bad):
+        return
+    # one report per piece: its earliest visible moment
+    tb = a.pta[pp[bad]] + first[bad] / np.sqrt(((a.pB[pp[bad]] - a.pA[pp[bad]]) ** 2).sum(1)) * (a.ptb[pp[bad]] - a.pta[pp[bad]])
+    order = np.lexsort((pr[bad], tb))
+    seen = set()
+    nrep = 0
+    for o in order:
+        b = bad[o]
+        p, r = int(pp[b]), int(pr[b])
+        if p in seen:
+            continue
+        seen.add(p)
+        nrep += 1
+        if nrep > 20:
+            continue
+        X = a.pA[p] + first[b] / np.linalg.norm(a.pB[p] - a.pA[p]) * (a.pB[p] - a.pA[p])
+        d = float(np.linalg.norm(a.Q[r] - X))
+        nd_ = int(np.searchsorted(det_t, a.ptb[p] - a.TT, "left"))
+        nxt = (f"the stretch's detect is at t = {_fmt(float(det_t[nd_]))}" if nd_ < len(det_t)
+               else "no detect follows")
+        j = a.pseg[p]
+        a.bad("trajectory.csv", f"lines {j + 2}-{j + 3}",
+              f"Mode A: available reward {r} is within r_d ({_fmt(d)} m) and in sight at t = {_fmt(float(tb[o]))} "
+              f"from {_fmt(X.tolist())} without a detection ({nxt})")
+    if nrep > 20:
+        a.bad("trajectory.csv", "Mode A", f"... {nrep} pieces in all miss a reward in sight")
+
+
 CHECKS = [
     check_files,
     check_trajectory_kinematics,
@@ -1479,6 +2164,9 @@ CHECKS = [
     check_flight_continuity,
     check_counts,
     check_clusters,
+    check_obstacle_world,
+    check_obstacle_segments,
+    check_obstacle_sight,
 ]
 
 

@@ -3,13 +3,16 @@
 #
 # Generates levysim run folders over a matrix of worlds (foraging x boundary x
 # dimension, every search.collect value, brownian and ballistic policies, several
-# seeds), audits them all with the independent brute-force auditor audit_run.py,
+# seeds; worlds with obstacles: the town grid, the forest, a 3D world of turned boxes
+# and cylinders, a cluttered one of overlapping obstacles), audits them all with the
+# independent brute-force auditor audit_run.py,
 # then proves the auditor can fail: copies of real run folders with one injected
 # fault each must each be reported (non-zero exit and a new violation of the expected
 # kind).
 # Exit status: 0 when every real folder is clean and every injected fault is caught.
 # Set AUDIT_VIOLATIONS_OUT=FILE to keep the full list of violations on real folders.
-# Runs in ~20 s on 2 cores (generation ~2 s, audit ~9 s in 2 processes, faults ~7 s).
+# Runs in ~27 s on 2 cores (generation ~1.5 s, audit ~11 s in 2 processes, faults ~15 s;
+# the obstacle runs and faults add ~12 s).
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -33,7 +36,8 @@ mkdir -p "$RUNS"
 run() {
     local name=$1 world=$2
     shift 2
-    "$BIN" run "$W/$world" --out "$RUNS/$name" --force -q "$@"
+    [[ $world == /* ]] || world="$W/$world"
+    "$BIN" run "$world" --out "$RUNS/$name" --force -q "$@"
     echo "$RUNS/$name" >> "$TMP/list"
 }
 
@@ -100,15 +104,110 @@ for p in brownian ballistic; do
     run "ndf2_${p}_periodic" "${NDF2[@]}" --set search.policy=$p --set arena.boundary=periodic --seed 6
     run "ndf3_${p}_reflect"  "${NDF3[@]}" --set search.policy=$p --set arena.boundary=reflect --seed 7
 done
+
+# --- Worlds with obstacles (model 2a; truncate and reflect only, line of sight on) ---
+# A 3D world: turned boxes (one reaching past the walls) and cylinders standing on the
+# ground or floating (base > 0), two clusters among them, r_d = 4 m.
+cat > "$TMP/obstacles_3d.yaml" <<'YAML'
+name: obstacles_3d
+seed: 1
+dimensions: 3
+arena: {min: [-30, -30, 0], max: [30, 30, 24], boundary: truncate}
+start: [0, 0, 12]
+rewards:
+  clusters:
+    - {center: [12, 12, 8], radius: 9, count: 300}
+    - {center: [-14, -10, 14], radius: 8, count: 300}
+obstacles:
+  - {box: {center: [10, 10, 6], size: [6, 4, 12], yaw_deg: 30}}
+  - {box: {center: [16, 14, 10], size: [3, 8, 4], yaw_deg: -20}}
+  - {box: {center: [-12, -12, 12], size: [5, 5, 24]}}
+  - {box: {center: [-16, -6, 16], size: [8, 2, 3], yaw_deg: 45}}
+  - {box: {center: [0, 20, 5], size: [20, 2, 10], yaw_deg: 10}}
+  - {box: {center: [28, -28, 12], size: [10, 10, 30], yaw_deg: 15}}
+  - {cylinder: {center: [8, 16], radius: 1.5, height: 20, base: 0}}
+  - {cylinder: {center: [14, 6], radius: 1, height: 6, base: 4}}
+  - {cylinder: {center: [-8, -14], radius: 2, height: 8, base: 10}}
+  - {cylinder: {center: [-18, -12], radius: 1.2, height: 24}}
+  - {cylinder: {center: [-10, -4], radius: 0.8, height: 10, base: 12}}
+  - {cylinder: {center: [5, -5], radius: 3, height: 4, base: 2}}
+search: {policy: levy, mu: 2.0, detection_radius: 4, collect_radius: 0.3, foraging: destructive, speed: 2.0}
+agent: {type: kinematic}
+stop: {max_time: 1500, when: all_collected}
+YAML
+# A small cluttered 2D world: overlapping boxes forming V-shaped corners, touching
+# cylinders, obstacles reaching past the walls; a dense NDF Poisson field, r_d = 1 m.
+cat > "$TMP/clutter.yaml" <<'YAML'
+name: clutter
+seed: 1
+dimensions: 2
+arena: {min: [-20, -20], max: [20, 20], boundary: reflect}
+start: [0, 0]
+rewards: {poisson: {density: 0.3}}
+obstacles:
+  - {box: {center: [-10, 10], size: [12, 1], yaw_deg: 20}}
+  - {box: {center: [-10, 10], size: [12, 1], yaw_deg: -20}}
+  - {box: {center: [10, 10], size: [8, 8], yaw_deg: 45}}
+  - {box: {center: [14, 14], size: [8, 2]}}
+  - {cylinder: {center: [10, -10], radius: 3}}
+  - {box: {center: [10, -14], size: [6, 6], yaw_deg: 10}}
+  - {box: {center: [-20, -10], size: [6, 6], yaw_deg: 30}}
+  - {cylinder: {center: [20, 0], radius: 2}}
+  - {box: {center: [-5, -12], size: [10, 0.5], yaw_deg: 80}}
+  - {box: {center: [-3, -12], size: [10, 0.5], yaw_deg: 100}}
+  - {cylinder: {center: [0, 8], radius: 1.5}}
+  - {cylinder: {center: [2.5, 8], radius: 1.5}}
+  - {box: {center: [0, 19.5], size: [10, 3]}}
+search: {policy: levy, mu: 1.6, detection_radius: 1, collect_radius: 0.2, foraging: non_destructive,
+         restart_distance: 2, speed: 1.0}
+agent: {type: kinematic}
+stop: {max_time: 3000, when: max_time}
+YAML
+# The town with a sparse Poisson field and r_d = 20 m (longer than a building): many
+# rewards lie within r_d behind buildings and come into sight inside their balls.
+UBP=(urban_blocks.yaml --set rewards.poisson.density=0.003 --set search.detection_radius=20
+     --set search.min_flight=5 --set stop.max_time=3000)
+# The forest with a Poisson field and r_d = 3 m: detections among the trunks.
+FOP=(forest.yaml --set stop.max_time=1500 --set rewards.poisson.density=0.02 --set search.detection_radius=3)
+run ob_urban_s1           urban_blocks.yaml --set stop.max_time=3000 --seed 1
+run ob_urban_reflect_s2   urban_blocks.yaml --set stop.max_time=3000 --set arena.boundary=reflect --seed 2
+run ob_urban_arrival_s3   urban_blocks.yaml --set stop.max_time=1500 --set search.collect=arrival \
+    --set search.collect_radius=1.5 --set 'start=[-96,30]' --seed 3
+run ob_urbanp_s2          "${UBP[@]}" --seed 2
+run ob_urbanp_reflect_s4  "${UBP[@]}" --set arena.boundary=reflect --seed 4
+run ob_urbanp_ndf_s3      "${UBP[@]}" --set search.foraging=non_destructive --set search.restart_distance=30 --seed 3
+run ob_forest_s1          forest.yaml --set stop.max_time=3000 --seed 1
+run ob_forestp_ndf_s2     "${FOP[@]}" --set search.foraging=non_destructive --set search.restart_distance=6 --seed 2
+run ob_forestp_arrival_reflect_s4 "${FOP[@]}" --set search.collect=arrival --set search.collect_radius=1.5 \
+    --set arena.boundary=reflect --seed 4
+run ob_3d_s1              "$TMP/obstacles_3d.yaml" --seed 1
+run ob_3d_reflect_s5      "$TMP/obstacles_3d.yaml" --set arena.boundary=reflect --set rewards.poisson.density=0.01 --seed 5
+run ob_3d_ndf_s2          "$TMP/obstacles_3d.yaml" --set search.foraging=non_destructive \
+    --set search.restart_distance=6 --set stop.max_time=1000 --seed 2
+# Few rewards and long flights: hundreds of reflections on obstacle faces (3D: box
+# tops, cylinder caps and sides), each checked as a mirror on the normal.
+run ob_3d_bounce_s1       "$TMP/obstacles_3d.yaml" --set arena.boundary=reflect --set 'rewards.clusters[0].count=3' \
+    --set 'rewards.clusters[1].count=3' --set search.mu=1.2 --set search.detection_radius=1 \
+    --set search.min_flight=1 --set stop.max_time=3000 --set stop.when=max_time --seed 1
+run ob_clutter_bounce_s3  "$TMP/clutter.yaml" --set rewards.poisson.density=0.002 --set search.mu=1.1 \
+    --set stop.max_time=10000 --seed 3
+run ob_clutter_ndf_reflect_s1  "$TMP/clutter.yaml" --set stop.max_time=1500 --seed 1
+run ob_clutter_df_truncate_s2  "$TMP/clutter.yaml" --set stop.max_time=1500 --set search.foraging=destructive \
+    --set arena.boundary=truncate --seed 2
 GEN=$(date +%s.%N)
 
 # --- Audit every real folder (two processes: the test may use 2 cores) ---------------
 mapfile -t FOLDERS < "$TMP/list"
-half=$(( (${#FOLDERS[@]} + 1) / 2 ))
+# alternate folders between the two processes (the obstacle runs, listed last, are
+# the slowest to audit)
+F1=() F2=()
+for i in "${!FOLDERS[@]}"; do
+    if (( i % 2 == 0 )); then F1+=("${FOLDERS[$i]}"); else F2+=("${FOLDERS[$i]}"); fi
+done
 set +e
-"$PY" "$AUDIT" "${FOLDERS[@]:0:$half}" > "$TMP/audit1.txt" 2>&1 &
+"$PY" "$AUDIT" "${F1[@]}" > "$TMP/audit1.txt" 2>&1 &
 p1=$!
-"$PY" "$AUDIT" "${FOLDERS[@]:$half}" > "$TMP/audit2.txt" 2>&1
+"$PY" "$AUDIT" "${F2[@]}" > "$TMP/audit2.txt" 2>&1
 rc2=$?
 wait $p1
 rc1=$?
@@ -161,9 +260,18 @@ inject_fail=0
 "$BIN" run "$W/viswanathan_destructive.yaml" --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]' \
     --set rewards.poisson.density=0.4 --set search.collect_radius=0.3 --set stop.max_time=600 \
     --set search.collect=arrival --seed 3 --out "$FAULTS/base_dfp" --force -q
+# obstacle bases: the town (truncate, reflect, arrival), its sparse field with r_d = 20
+# m (rewards coming into sight inside their balls), the 3D world
+"$BIN" run "$W/urban_blocks.yaml" --set stop.max_time=1500 --seed 1 --out "$FAULTS/base_ob_urban" --force -q
+"$BIN" run "$W/urban_blocks.yaml" --set stop.max_time=1500 --set arena.boundary=reflect --seed 2 \
+    --out "$FAULTS/base_ob_reflect" --force -q
+"$BIN" run "$W/urban_blocks.yaml" --set stop.max_time=600 --set search.collect=arrival \
+    --set search.collect_radius=1.5 --set 'start=[-96,30]' --seed 3 --out "$FAULTS/base_ob_arrival" --force -q
+"$BIN" run "$W/${UBP[0]}" "${UBP[@]:1}" --set stop.max_time=2000 --seed 2 --out "$FAULTS/base_ob_urbanp" --force -q
+"$BIN" run "$TMP/obstacles_3d.yaml" --set stop.max_time=800 --seed 1 --out "$FAULTS/base_ob_3d" --force -q
 cat > "$TMP/inject.py" <<'EOF'
 """Fault injectors for audit_test.sh: python3 inject.py FOLDER 'call(d)'."""
-import csv, json, os, sys
+import csv, json, math, os, sys
 
 
 def rd(d, f):
@@ -203,15 +311,15 @@ def alive(d):
     return rw, [i for i in range(1, len(rw)) if rw[i][5] == "" and rw[i][0] not in taken]
 
 
-def reward_on_forage_segment(d):
+def reward_on_forage_segment(d, k=3):
     """Move one never-touched reward onto the midpoint of a Mode A segment longer than
-    3 r_d (so the flight enters its ball from outside)."""
+    k r_d (k = 3: the flight enters its ball from outside)."""
     with open(os.path.join(d, "summary.json")) as fh:
         s = json.load(fh)
     r_d, v = s["world"]["search"]["detection_radius"], s["world"]["search"]["speed"]
     tr = rd(d, "trajectory.csv")
     segs = [i for i in range(2, len(tr)) if tr[i][4] == "forage"
-            and (float(tr[i][0]) - float(tr[i - 1][0])) * v > 3 * r_d]
+            and (float(tr[i][0]) - float(tr[i - 1][0])) * v > k * r_d]
     i = middle(segs)
     mid = [(float(tr[i - 1][k]) + float(tr[i][k])) / 2 for k in (1, 2, 3)]
     rw, al = alive(d)
@@ -325,6 +433,224 @@ def remove_file(d, f):
     os.remove(os.path.join(d, f))
 
 
+# --- obstacles (model 2a) -------------------------------------------------------------
+
+def _world(d):
+    with open(os.path.join(d, "summary.json")) as fh:
+        return json.load(fh)["world"]
+
+
+def _pt(row, i0):
+    return [float(v) for v in row[i0:i0 + 3]]
+
+
+def reward_into_obstacle(d, kind):
+    """Move one never-touched reward to the centre of an obstacle of `kind` (box or
+    cylinder; a 3D cylinder's centre at mid-height)."""
+    w = _world(d)
+    D = w["dimensions"]
+    o = middle([o[kind] for o in w["obstacles"] if kind in o])
+    if kind == "box":
+        c = list(o["center"][:D])
+    else:
+        c = list(o["center"][:2]) + ([o.get("base", 0.0) + 0.5 * o["height"]] if D == 3 else [])
+    c += [0.0] * (3 - len(c))
+    rw, al = alive(d)
+    r = middle(al)
+    rw[r][2:5] = [repr(v) for v in c]
+    wr(d, "rewards.csv", rw)
+
+
+def _inside_ball_detects(d):
+    """detect events of a reward strictly inside its r_d ball (it came into sight
+    there): (event row, reward, position, incoming unit direction, a distance dl back
+    along the incoming segment over which the reward was within r_d and not yet seen)."""
+    r_d = _world(d)["search"]["detection_radius"]
+    ev, tr, rw = rd(d, "events.csv"), rd(d, "trajectory.csv"), rd(d, "rewards.csv")
+    out = []
+    for i in range(1, len(ev)):
+        if ev[i][1] != "detect":
+            continue
+        r = int(ev[i][2])
+        q, x = _pt(rw[r + 1], 2), _pt(ev[i], 4)
+        if math.dist(q, x) > r_d - 1e-3:
+            continue
+        js = [j for j in range(1, len(tr)) if tr[j][0] == ev[i][0] and tr[j][1:4] == ev[i][4:7]]
+        if not js:
+            continue
+        k = js[0] - 1
+        while k >= 1 and tr[k][1:4] == ev[i][4:7]:
+            k -= 1
+        if k < 1:
+            continue
+        p0 = _pt(tr[k], 1)
+        L = math.dist(p0, x)
+        u = [(x[m] - p0[m]) / L for m in range(3)]
+        wv = [q[m] - p0[m] for m in range(3)]
+        along = sum(wv[m] * u[m] for m in range(3))
+        half = math.sqrt(max(r_d * r_d - sum(v * v for v in wv) + along * along, 0.0))
+        u_in = max(0.0, along - half)
+        out.append((i, r, x, u, min(0.2, 0.5 * (L - u_in))))
+    return out
+
+
+def detect_back_into_shadow(d):
+    """Move one detect that happened inside the reward's ball (the moment it came into
+    sight), with its Mode B events and its path vertex, back along the flight to where
+    the reward was still hidden."""
+    i, r, x, u, dl = middle(_inside_ball_detects(d))
+    ev, tr = rd(d, "events.csv"), rd(d, "trajectory.csv")
+    t, key = ev[i][0], list(ev[i][4:7])
+    new = [repr(x[m] - dl * u[m]) for m in range(3)]
+    for row in ev[1:]:
+        if row[0] == t and row[4:7] == key:
+            row[4:7] = new
+    for row in tr[1:]:
+        if row[0] == t and row[1:4] == key:
+            row[1:4] = new
+    wr(d, "events.csv", ev)
+    wr(d, "trajectory.csv", tr)
+
+
+def _run2d(o, a, b):
+    """Length of 2D segment a->b inside obstacle o ({box: ...} or {cylinder: ...})."""
+    if "box" in o:
+        bx = o["box"]
+        t = math.radians(bx.get("yaw_deg", 0.0))
+        cs, sn = math.cos(t), math.sin(t)
+        rel = [a[0] - bx["center"][0], a[1] - bx["center"][1]]
+        dv = [b[0] - a[0], b[1] - a[1]]
+        al = [cs * rel[0] + sn * rel[1], -sn * rel[0] + cs * rel[1]]
+        dl = [cs * dv[0] + sn * dv[1], -sn * dv[0] + cs * dv[1]]
+        lo, hi = 0.0, 1.0
+        for k in (0, 1):
+            h = 0.5 * bx["size"][k]
+            if dl[k] == 0:
+                if abs(al[k]) > h:
+                    return 0.0
+                continue
+            s1, s2 = sorted(((-h - al[k]) / dl[k], (h - al[k]) / dl[k]))
+            lo, hi = max(lo, s1), min(hi, s2)
+    else:
+        cy = o["cylinder"]
+        rel = [a[0] - cy["center"][0], a[1] - cy["center"][1]]
+        dv = [b[0] - a[0], b[1] - a[1]]
+        qa = dv[0] ** 2 + dv[1] ** 2
+        qb = rel[0] * dv[0] + rel[1] * dv[1]
+        qc = rel[0] ** 2 + rel[1] ** 2 - cy["radius"] ** 2
+        disc = qb * qb - qa * qc
+        if qa == 0 or disc < 0:
+            return 0.0
+        lo, hi = max(0.0, (-qb - math.sqrt(disc)) / qa), min(1.0, (-qb + math.sqrt(disc)) / qa)
+    return max(hi - lo, 0.0) * math.dist(a[:2], b[:2])
+
+
+def drop_hiding_obstacle(d):
+    """Delete from summary.json's world the obstacles that hid the reward of one
+    inside-ball detect just before it (2D): it was then in sight earlier."""
+    i, r, x, u, dl = middle(_inside_ball_detects(d))
+    q = _pt(rd(d, "rewards.csv")[r + 1], 2)
+    X = [x[m] - dl * u[m] for m in range(3)]
+
+    def f(s):
+        obs = s["world"]["obstacles"]
+        keep = [o for o in obs if _run2d(o, X, q) <= 1e-6]
+        if len(keep) == len(obs):
+            raise SystemExit("no hiding obstacle found")
+        s["world"]["obstacles"] = keep
+    _summary(d, f)
+
+
+def vertex_into_obstacle(d):
+    """Push the end vertex of one flight cut by an obstacle (truncate) 0.5 m further
+    along its flight, into the obstacle."""
+    v = _world(d)["search"]["speed"]
+    fl, tr = rd(d, "flights.csv"), rd(d, "trajectory.csv")
+    ends = [float(r[1]) + float(r[6]) / v for r in fl[1:] if r[7] == "obstacle" and float(r[6]) > 1.0]
+    te = middle(ends)
+    j = min(range(2, len(tr) - 1), key=lambda j: abs(float(tr[j][0]) - te))
+    p0, p1 = _pt(tr[j - 1], 1), _pt(tr[j], 1)
+    L = math.dist(p0, p1)
+    tr[j][1:4] = [repr(p1[m] + 0.5 * (p1[m] - p0[m]) / L) for m in range(3)]
+    wr(d, "trajectory.csv", tr)
+
+
+def turn_after_reflection(d):
+    """Turn the segment leaving one reflection on an obstacle (a forage vertex inside a
+    flight, off the walls) by 2 degrees about z."""
+    w = _world(d)
+    lo, hi = w["arena"]["min"], w["arena"]["max"]
+    starts = {r[1] for r in rd(d, "flights.csv")[1:]}
+    tr = rd(d, "trajectory.csv")
+    cands = []
+    for j in range(2, len(tr) - 1):
+        if not all(tr[k][4] == "forage" for k in (j - 1, j, j + 1)):
+            continue
+        if not float(tr[j - 1][0]) < float(tr[j][0]) < float(tr[j + 1][0]) or tr[j][0] in starts:
+            continue
+        p = _pt(tr[j], 1)
+        if any(abs(p[k] - lo[k]) < 1e-6 or abs(p[k] - hi[k]) < 1e-6 for k in range(2)):
+            continue
+        cands.append(j)
+    j = middle(cands)
+    p, q = _pt(tr[j], 1), _pt(tr[j + 1], 1)
+    a = math.radians(2.0)
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    tr[j + 1][1] = repr(p[0] + math.cos(a) * dx - math.sin(a) * dy)
+    tr[j + 1][2] = repr(p[1] + math.sin(a) * dx + math.cos(a) * dy)
+    wr(d, "trajectory.csv", tr)
+
+
+def relabel_end(d, old, new):
+    """Change one flights.csv end from `old` to `new`."""
+    fl = rd(d, "flights.csv")
+    i = middle([i for i in range(1, len(fl)) if fl[i][7] == old])
+    fl[i][7] = new
+    wr(d, "flights.csv", fl)
+
+
+def _add_cylinder(d, c, radius):
+    _summary(d, lambda s: s["world"]["obstacles"].append(
+        {"cylinder": {"center": [c[0], c[1]], "radius": radius, "height": 1.0}}))
+
+
+def block_approach(d):
+    """Put a small cylinder (2D) on the line of sight of one approach longer than 2 m."""
+    ev = rd(d, "events.csv")
+    cands = []
+    for i in range(1, len(ev)):
+        if ev[i][1] != "approach":
+            continue
+        for j in range(i + 1, len(ev)):
+            if ev[j][1] == "collect" and ev[j][2] == ev[i][2]:
+                s, e = _pt(ev[i], 4), _pt(ev[j], 4)
+                if math.dist(s, e) > 2.0:
+                    cands.append((s, e))
+                break
+    s, e = middle(cands)
+    _add_cylinder(d, [(s[k] + e[k]) / 2 for k in range(2)], 0.1 * math.dist(s, e))
+
+
+def hide_arrival_collect(d):
+    """Put a small cylinder (2D) between one arrival point and a reward collected there
+    that is not the approach's target (collect: arrival)."""
+    ev, rw = rd(d, "events.csv"), rd(d, "rewards.csv")
+    cands, target, t_arr = [], None, None
+    for i in range(1, len(ev)):
+        if ev[i][1] == "approach":
+            target, t_arr = ev[i][2], None
+            for j in range(i + 1, len(ev)):
+                if ev[j][1] == "collect" and ev[j][2] == target:
+                    t_arr = ev[j][0]
+                    break
+        elif ev[i][1] == "collect" and ev[i][2] != target and ev[i][0] == t_arr:
+            e, q = _pt(ev[i], 4), _pt(rw[int(ev[i][2]) + 1], 2)
+            if math.dist(e, q) > 0.4:
+                cands.append((e, q))
+    e, q = middle(cands)
+    _add_cylinder(d, [(e[k] + q[k]) / 2 for k in range(2)], 0.2 * math.dist(e, q))
+
+
 if __name__ == "__main__":
     d = sys.argv[1]
     eval(sys.argv[2])
@@ -374,6 +700,18 @@ fault ndf_del_detect    base_ndf  'del_detect(d)'                      'no detec
 fault ndf_on_segment    base_ndf  'reward_on_forage_segment(d)'        'without a detection'
 fault shift_visit       base_ndf  'shift_event(d, "visit", 0.01)'      'visit of reward .* ends .* from it'
 fault summary_visits    base_ndf  'bump_summary(d, "visits", 1)'       '^ ?summary.json visits'
+# obstacles (model 2a)
+fault ob_reward_in_box    base_ob_urban   'reward_into_obstacle(d, "box")'      'lies inside obstacle'
+fault ob_reward_in_cyl_3d base_ob_3d      'reward_into_obstacle(d, "cylinder")' 'lies inside obstacle'
+fault ob_detect_in_shadow base_ob_urbanp  'detect_back_into_shadow(d)'          'hidden, the line of sight'
+fault ob_drop_hider       base_ob_urbanp  'drop_hiding_obstacle(d)'             'in sight .* without a detection'
+fault ob_on_segment       base_ob_urbanp  'reward_on_forage_segment(d, 0.5)'    'in sight .* without a detection'
+fault ob_vertex_cut       base_ob_urban   'vertex_into_obstacle(d)'             'runs .* through obstacle'
+fault ob_vertex_cut_3d    base_ob_3d      'vertex_into_obstacle(d)'             'runs .* through obstacle'
+fault ob_mirror           base_ob_reflect 'turn_after_reflection(d)'            'after the reflection on obstacle'
+fault ob_end_relabel      base_ob_urban   'relabel_end(d, "completed", "obstacle")' 'end=obstacle but'
+fault ob_block_approach   base_ob_urban   'block_approach(d)'                   'approach target .* is hidden'
+fault ob_hide_arrival     base_ob_arrival 'hide_arrival_collect(d)'             'not within c or hidden'
 END=$(date +%s.%N)
 
 awk -v a="$START" -v b="$GEN" -v c="$AUD" -v d="$END" 'BEGIN {
