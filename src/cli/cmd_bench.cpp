@@ -236,6 +236,73 @@ int cmd_startup_bench(int repeats) {
   return 0;
 }
 
+// Flights per second among obstacles (line of sight on) against the same world with its
+// obstacles removed, in this process: the shipped town and forest, and a larger town of
+// 484 buildings (11 x 11 blocks). As the main benchmark: non-destructive foraging in a
+// sparse Poisson field (5e-4 per m^2, lambda = 100 m; the clusters removed), so every run
+// flies its whole flight budget; summary logs.
+int cmd_obstacle_bench(std::int64_t flights, int repeats) {
+  struct Case {
+    std::string name;
+    World world;
+  };
+  std::vector<Case> cases;
+  const std::vector<std::string> sets = {"search.foraging=non_destructive",
+                                         "rewards.clusters=[]",
+                                         "rewards.poisson.density=5e-4",
+                                         "stop.when=max_time",
+                                         "stop.max_time=1e12",
+                                         fmt::format("stop.max_flights={}", flights)};
+  for (const char* n : {"urban_blocks", "forest"})
+    cases.push_back({n, load_world(default_world_named(n), sets)});
+  {
+    World big = load_world(default_world_named("urban_blocks"), sets);
+    big.name = "town_484";
+    big.arena.min = Vec3(-264, -264, 0), big.arena.max = Vec3(264, 264, 0);
+    big.obstacles.clear();
+    for (int bx = 0; bx < 11; ++bx)
+      for (int by = 0; by < 11; ++by)
+        for (double dx : {-10.5, 10.5})
+          for (double dy : {-10.5, 10.5}) {
+            Obstacle o;
+            o.center = Vec3(-240 + 48 * bx + dx, -240 + 48 * by + dy, 0);
+            o.size = Vec3(15, 15, 1);
+            o.name = fmt::format("obstacles[{}]", big.obstacles.size());
+            big.obstacles.push_back(o);
+          }
+    if (const auto p = validate(big); !p.empty())
+      throw std::runtime_error(fmt::format("bench town_484: {}: {}", p[0].key, p[0].message));
+    cases.push_back({"town_484", big});
+  }
+  fmt::print(
+      "levysim bench --obstacles: flights per second with obstacles (line of sight) against\n"
+      "the same world without them, {} flights per run, best of {}, NDF\n",
+      flights, repeats);
+  auto time_world = [&](const World& w, TrialResult& r) {
+    double best = 1e300;
+    for (int rep = 0; rep < repeats; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      r = run_trial(w, w.seed, TrialOptions{.full_logs = false});
+      best = std::min(best,
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return static_cast<double>(r.flights) / best;
+  };
+  for (auto& c : cases) {
+    World open = c.world;
+    open.obstacles.clear();
+    TrialResult ro, rc;
+    const double f_open = time_world(open, ro), f_clut = time_world(c.world, rc);
+    fmt::print(
+        "  {:<13} {:>4} obstacles: {:>9.0f} flights/s, without: {:>9.0f}; x{:.2f} slower "
+        "({:.3g} and {:.3g} visits per flight)\n",
+        c.name, c.world.obstacles.size(), f_clut, f_open, f_open / f_clut,
+        static_cast<double>(rc.visits) / static_cast<double>(rc.flights),
+        static_cast<double>(ro.visits) / static_cast<double>(ro.flights));
+  }
+  return 0;
+}
+
 class BenchCommand final : public Command {
  public:
   explicit BenchCommand(CLI::App& app)
@@ -254,6 +321,9 @@ class BenchCommand final : public Command {
     app_->add_flag("--figures", figures_,
                    "Time the 1M-point top view as PNG, SVG and PDF, and a 20 s 1080p animation "
                    "against a PNG");
+    app_->add_flag("--obstacles", obstacles_,
+                   "Time the searcher among obstacles (line of sight) against the same worlds "
+                   "without them (--flights: per run; default 200000 here)");
     app_->add_flag("--startup", startup_,
                    "Time whole processes: validate and a short run against --help and /bin/true");
   }
@@ -263,12 +333,15 @@ class BenchCommand final : public Command {
     if (render_) return cmd_render_bench(o_.repeats, aa_ == "msaa");
     if (startup_) return cmd_startup_bench(o_.repeats);
     if (figures_) return cmd_figure_bench(o_.repeats);
+    if (obstacles_)
+      return cmd_obstacle_bench(app_->count("--flights") ? o_.flights : 200000, o_.repeats);
     return cmd_bench(o_);
   }
 
  private:
   BenchOptions o_;
-  bool render_ = false, quad_ = false, memory_ = false, startup_ = false, figures_ = false;
+  bool render_ = false, quad_ = false, memory_ = false, startup_ = false, figures_ = false,
+       obstacles_ = false;
   std::string aa_ = "msaa";
 };
 
