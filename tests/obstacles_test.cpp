@@ -64,6 +64,13 @@ TEST(Obstacles, AnalyticCases) {
   EXPECT_EQ(h->obstacle, 0);
   EXPECT_EQ(h->fraction, 0);
   EXPECT_NEAR((h->normal - Vec3(-1, 0, 0)).norm(), 0, 1e-15);
+  // A hair inside a face after a hit (rounding), leaving at a grazing angle: the box is
+  // behind that face's plane, so it does not block (were it judged by the run inside, it
+  // would, through the wrong face: a reflecting searcher would bounce in place).
+  EXPECT_TRUE(w.visible({11 - 1e-14, 0, 0}, {11 - 1e-14 + 1e-7, -1, 0}));
+  EXPECT_FALSE(w.visible({11 - 1e-14, 0, 0}, {11 - 1e-7, -1, 0})) << "a grazing entry still blocks";
+  EXPECT_TRUE(w.visible({-10, 1.5 - 1e-14, 0}, {-9, 2.5, 0})) << "leaving the cylinder's side";
+  EXPECT_TRUE(w.visible({-10, 0, 2 - 1e-14}, {-9, 0.5, 2 + 1e-9})) << "leaving its top cap";
   // A tangent to the cylinder touches one point: not blocked (obstacles.hpp, kGrazeLength).
   EXPECT_TRUE(w.visible({-20, 1.5, 0}, {0, 1.5, 0}));
   EXPECT_FALSE(w.visible({-20, 1.49, 0}, {0, 1.49, 0}));

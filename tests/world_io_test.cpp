@@ -351,6 +351,13 @@ TEST(WorldIo, ObstacleRefusalsNameTheKey) {
        "w.yaml:2:", "obstacles[0].cylinder.base: applies to 3D worlds"},
       {"obstacles:\n  - {box: {center: [300, 0], size: [10, 10]}}\n",
        "w.yaml:2:", "obstacles[0].box.center: lies wholly outside the arena (axis x"},
+      // Beyond a corner: bounding boxes meet the arena, the shapes do not.
+      {"obstacles:\n  - {cylinder: {center: [-100.8, -100.8], radius: 1}}\n", "w.yaml:2:",
+       "obstacles[0].cylinder.center: lies wholly outside the arena (beyond a corner)"},
+      {"obstacles:\n  - {box: {center: [-100.8, -100.8], size: [4, 0.2], yaw_deg: -45}}\n",
+       "w.yaml:2:", "obstacles[0].box.center: lies wholly outside the arena (beyond a corner)"},
+      {"obstacles:\n  - {cylinder: {center: [30, 0], radius: 1, height: .nan}}\n",
+       "w.yaml:2:", "obstacles[0].cylinder.height: must be a finite number"},
       {"obstacles:\n  - {cylinder: {center: [1, 1], radius: 3}}\n",
        "w.yaml:", "start: lies inside obstacles[0]"},
       {wall + "rewards: {points: [[20, 5]]}\n",
@@ -369,8 +376,9 @@ TEST(WorldIo, ObstacleRefusalsNameTheKey) {
       {"obstacles: {box: {}}\n", "w.yaml:1:", "obstacles: must be a list of obstacles"},
   };
   for (const auto& c : cases) EXPECT_ERROR(c.yaml, c.where, c.text);
-  // A wall partly outside the arena is fine: the walls cut it.
+  // A wall partly outside the arena is fine: the walls cut it; so is a disc over a corner.
   EXPECT_EQ(error_of("obstacles:\n  - {box: {center: [100, 0], size: [10, 10]}}\n"), "");
+  EXPECT_EQ(error_of("obstacles:\n  - {cylinder: {center: [-100.5, -100.5], radius: 1}}\n"), "");
 }
 
 }  // namespace

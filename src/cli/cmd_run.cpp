@@ -167,8 +167,30 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
                static_cast<double>(c.count) / v, unit);
     if (obstacles) {
       const double f = cluster_free_fraction(w, c, *obstacles, kDraws);
-      fmt::print("; free share of its draws {}, effective density {:.4g} per {} free", share(f),
-                 static_cast<double>(c.count) / (f * v), unit);
+      fmt::print("; free share of its draws {}", share(f));
+      if (c.distribution == ClusterShape::Uniform) {
+        // Over the free part of the disc (ball) within the arena: the disc's share inside
+        // the arena on a 64-point-per-axis lattice, times the free share.
+        const int n = 64;
+        long in = 0, all = 0;
+        for (int a = 0; a < n; ++a)
+          for (int b = 0; b < n; ++b)
+            for (int e = 0; e < (w.dimensions == 3 ? n : 1); ++e) {
+              const int idx[3] = {a, b, e};
+              Vec3 p = Vec3::Zero();
+              for (int i = 0; i < w.dimensions; ++i)
+                p[i] = c.center[i] + c.radius * (2 * (idx[i] + 0.5) / n - 1);
+              if ((p - c.center).squaredNorm() > c.radius * c.radius) continue;
+              ++all;
+              bool inside = true;
+              for (int i = 0; i < w.dimensions; ++i)
+                inside = inside && p[i] >= w.arena.min[i] && p[i] <= w.arena.max[i];
+              in += inside;
+            }
+        const double free_measure = f * v * static_cast<double>(in) / static_cast<double>(all);
+        fmt::print(", effective density {:.4g} per {} free",
+                   static_cast<double>(c.count) / free_measure, unit);
+      }
     }
     fmt::print("\n");
   }

@@ -109,8 +109,14 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
   blind.hidden.swap(sense.hidden);
   const double keep = speed_;
   speed_ = world_.search.speed;
+  // Among obstacles the trial approaches only rewards whose straight line from here it has
+  // checked is free (and checks again before it comes here): the approach, a part of that
+  // line, is not tested a second time on a rounded copy of it.
+  const ObstacleQuery* obstacles = obstacles_;
+  obstacles_ = nullptr;
   const MoveResult m =
       move(s, offset / dist, dist - radius, field, blind, t_limit, Mode::Collect, traj);
+  obstacles_ = obstacles;
   speed_ = keep;
   sense.hidden.swap(blind.hidden);
   return m;
@@ -130,8 +136,10 @@ Hit KinematicAgent::sighting(const RewardField& field, const Vec3& p0, const Vec
     const Vec3 w = field.offset_to(p0, h.id);
     const double along = w.dot(d);
     const double half = std::sqrt(std::max(0.0, r * r - w.squaredNorm() + along * along));
-    const double u = first_visible(*obstacles_, p0, d, h.t, std::min(along + half, leg), p0 + w,
-                                   kSightTolerance, candidates_);
+    // The reward's own position as the line's end: the trial's checks of the same line
+    // (Mode B's picks, the approach) then ask exactly the same question.
+    const double u = first_visible(*obstacles_, p0, d, h.t, std::min(along + half, leg),
+                                   field.reward(h.id).position, kSightTolerance, candidates_);
     if (u < best.t || (u == best.t && std::isfinite(u) && h.id < best.id)) {
       best = h;
       best.t = u;

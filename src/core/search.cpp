@@ -73,13 +73,13 @@ FlightPlan SearchPolicy::next_flight(const Vec3& p, Rng& rng) {
         const double l = rng.exponential(s.step_length);
         return {draw_direction(p, rng), l};
       }
-      for (;;) {
+      for (int tries = 0;; ++tries) {
         Vec3 v = Vec3::Zero();
         for (int i = 0; i < world_.dimensions; ++i) v[i] = s.step_length * rng.normal();
         const double l = v.norm();
         if (!(l > 0)) continue;
         const Vec3 d = v / l;
-        if (stuck(p, d)) continue;
+        if (stuck(p, d) && tries < 100000) continue;  // bounded as draw_direction
         return {d, l};
       }
     }

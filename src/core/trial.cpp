@@ -193,6 +193,12 @@ class Trial {
   // Goes to reward id until it is within `radius` of it. False if the time ran out or the
   // vehicle failed (finished() or the status then says which).
   bool approach(RewardId id, double radius) {
+    // Mode B picks only visible rewards, and a detection is where one becomes visible:
+    // the line is free. Were it not, going on would pass through a wall silently.
+    if (obstacles_ && !obstacles_->visible(s_.p, field_.reward(id).position))
+      throw std::logic_error(fmt::format(
+          "levysim bug: the approach to reward {} at t = {} s is blocked by an obstacle", id,
+          s_.t));
     event(EventKind::Approach, id);
     const MoveResult m = agent_->approach(s_, field_.offset_to(s_.p, id), radius, field_, sense_,
                                           w_.stop.max_time, traj_);
@@ -263,8 +269,9 @@ class Trial {
   // the ones seen, and the line is the approach (a blocked reward is not picked).
   void keep_visible(std::vector<Sighting>& v) const {
     if (!obstacles_) return;
-    std::erase_if(v,
-                  [&](const Sighting& x) { return !obstacles_->visible(s_.p, s_.p + x.offset); });
+    std::erase_if(v, [&](const Sighting& x) {
+      return !obstacles_->visible(s_.p, field_.reward(x.id).position);
+    });
   }
 
   bool hidden(RewardId id) const {

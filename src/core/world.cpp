@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "levysim/core/agent.hpp"
 #include "levysim/core/rewards.hpp"
@@ -98,10 +100,9 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
       c.finite(key + ".yaw_deg", o.yaw);
     } else {
       c.positive(key + ".radius", o.radius);
-      if (w.dimensions == 3) {
-        c.positive(key + ".height", o.height);
-        c.finite(key + ".base", o.base);
-      }
+      // Ignored in 2D, but written back to summary.json: a number there too.
+      c.positive(key + ".height", o.height);
+      if (w.dimensions == 3) c.finite(key + ".base", o.base);
     }
     if (c.count() != before) {
       shapes_ok = false;
@@ -111,14 +112,41 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
     // Partly outside is fine (the walls cut it); wholly outside is a mistake.
     const Vec3 h = half_extent(o);
     const Vec3 mid = box ? o.center : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2);
-    for (int i = 0; i < w.dimensions; ++i)
+    bool out = false;
+    for (int i = 0; i < w.dimensions && !out; ++i)
       if (mid[i] + h[i] < w.arena.min[i] || mid[i] - h[i] > w.arena.max[i]) {
         c.fail(key + ".center",
                fmt::format("lies wholly outside the arena (axis {}: it spans [{}, {}], the arena "
                            "[{}, {}])",
                            "xyz"[i], mid[i] - h[i], mid[i] + h[i], w.arena.min[i], w.arena.max[i]));
-        break;
+        out = true;
       }
+    if (out) continue;
+    // Its bounding box meets the arena; the shape itself may still miss it beyond a
+    // corner: a disc farther from the arena's rectangle than its radius, a turned box
+    // separated from it along one of its own axes.
+    const double ax0 = w.arena.min.x(), ax1 = w.arena.max.x(), ay0 = w.arena.min.y(),
+                 ay1 = w.arena.max.y();
+    bool misses = false;
+    if (!box) {
+      const double dx = std::max({ax0 - o.center.x(), 0.0, o.center.x() - ax1}),
+                   dy = std::max({ay0 - o.center.y(), 0.0, o.center.y() - ay1});
+      misses = std::hypot(dx, dy) > o.radius;
+    } else {
+      const double cs = std::cos(o.yaw), sn = std::sin(o.yaw);
+      for (const auto& [ux, uy, half] :
+           {std::tuple{cs, sn, o.size.x() / 2}, std::tuple{-sn, cs, o.size.y() / 2}}) {
+        const double mine = o.center.x() * ux + o.center.y() * uy;
+        double lo = kInf, hi = -kInf;
+        for (double x : {ax0, ax1})
+          for (double y : {ay0, ay1}) {
+            lo = std::min(lo, x * ux + y * uy);
+            hi = std::max(hi, x * ux + y * uy);
+          }
+        misses = misses || mine + half < lo || mine - half > hi;
+      }
+    }
+    if (misses) c.fail(key + ".center", "lies wholly outside the arena (beyond a corner)");
   }
   if (w.arena.boundary == Boundary::Periodic)
     c.fail("arena.boundary", "periodic is not supported with obstacles yet (truncate or reflect)");
@@ -150,13 +178,15 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
     if (cl.count <= 0 || !(cl.radius > 0) || !std::isfinite(cl.radius) ||
         !inside_arena(w, cl.center) || cluster_acceptance(w, cl) < 1e-4)
       continue;  // reported above
-    // Bounded effort: fewer than 8 of 8192 draws free (about 0.1%) is refused.
-    const double f = cluster_free_fraction(w, cl, *q);
-    if (f < 8.0 / 8192)
+    // Bounded effort: fewer than about 0.1% of the draws kept (inside the arena, then
+    // outside obstacles: 8 of 8192) is refused, so placing never runs out of budget.
+    const double f = cluster_free_fraction(w, cl, *q), keep = f * cluster_acceptance(w, cl);
+    if (f < 8.0 / 8192 || keep < 1e-3)
       c.fail(fmt::format("rewards.clusters[{}]", i),
-             fmt::format("lies almost wholly inside obstacles ({:.2g}% of its draws are free): its "
-                         "{} rewards cannot be placed outside them",
-                         100 * f, cl.count));
+             fmt::format("lies almost wholly inside obstacles ({:.2g}% of its draws in the arena "
+                         "are free, {:.2g}% of all its draws kept): its {} rewards cannot be "
+                         "placed outside them",
+                         100 * f, 100 * keep, cl.count));
   }
   if (w.poisson_count() > 0) {
     // The same bound for the Poisson field, over the arena.

@@ -62,8 +62,31 @@ struct Span {
   double enter, exit;
   Vec3 normal;
 };
+// m: a start this close to a surface counts as on it (a hit's position, rounded, can lie a
+// hair inside).
+constexpr double kOnSurface = 1e-9;
+
+// True when a segment from p (local) along d starts on (or a hair inside) a face of the
+// obstacle and leaves through that face's plane, or runs along it: the obstacle lies
+// behind that plane (it is convex), so the segment never enters it.
+bool leaves_from_surface(const Obstacle& o, const Vec3& p, const Vec3& d) {
+  constexpr double e = kOnSurface;
+  if (o.kind == Obstacle::Kind::Box) {
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(p[k]) > o.size[k] / 2 + e) return false;  // not on it
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(p[k]) >= o.size[k] / 2 - e && std::copysign(1.0, p[k]) * d[k] >= 0) return true;
+    return false;
+  }
+  const double rho = std::hypot(p.x(), p.y()), h = o.height / 2;
+  if (rho > o.radius + e || std::abs(p.z()) > h + e) return false;
+  if (rho >= o.radius - e && p.x() * d.x() + p.y() * d.y() >= 0) return true;
+  return std::abs(p.z()) >= h - e && std::copysign(1.0, p.z()) * d.z() >= 0;
+}
+
 std::optional<Span> line_span(const Obstacle& o, const Vec3& a, const Vec3& b) {
   const Vec3 p = to_local(o, a), d = to_local(o, b) - p;
+  if (leaves_from_surface(o, p, d)) return std::nullopt;
   constexpr double inf = std::numeric_limits<double>::infinity();
   double enter = -inf, exit = inf;
   int axis = -1;
