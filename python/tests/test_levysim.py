@@ -112,7 +112,7 @@ def test_validate_gives_the_derived_quantities(cli, worlds):
 
 @pytest.mark.parametrize("name,seed", [("paper_two_clusters", 3), ("viswanathan_nondestructive", 5),
                                        ("paper_four_clusters_3d", 2),
-                                       ("quadrotor_two_clusters", 1)])
+                                       ("quadrotor_two_clusters", 1), ("urban_blocks", 2)])
 def test_run_equals_the_cli_byte_for_byte(cli, worlds, tmp_path, name, seed):
     sets = {"stop.max_time": 400.0} if name.startswith("quadrotor") else {"stop.max_flights": 400}
     w = levysim.load_world(worlds / f"{name}.yaml", sets)
@@ -123,6 +123,9 @@ def test_run_equals_the_cli_byte_for_byte(cli, worlds, tmp_path, name, seed):
     for log in LOGS:
         assert (tmp_path / "py" / f"{log}.csv").read_bytes() == \
             (tmp_path / "cli" / f"{log}.csv").read_bytes(), log
+    if name == "urban_blocks":  # among obstacles: flights cut by buildings, in the category
+        assert (r.flights["end"] == "obstacle").sum() > 10
+        assert len(r.summary["world"]["obstacles"]) == 256
     on_disk = json.loads((tmp_path / "cli" / "summary.json").read_text())
     assert without_timing(r.summary) == without_timing(on_disk)
     assert r.summary == json.loads((tmp_path / "py" / "summary.json").read_text())
