@@ -218,6 +218,59 @@ TEST_F(RenderTest, PerspectiveViewIsDepthCorrect) {
       << "the near (collected) reward hides the far one";
 }
 
+TEST_F(RenderTest, ObstaclesAreDrawnWhereTheyStand) {
+  // Top view: a box and a disc filled in the obstacle colour at their places, and named in
+  // the legend.
+  RunData run = tiny_run();
+  run.world = load_world_text(R"(name: walls
+arena: {min: [0, 0], max: [100, 100]}
+start: [10, 50]
+obstacles:
+  - {box: {center: [50, 80], size: [10, 10], yaw_deg: 30}}
+  - {cylinder: {center: [50, 20], radius: 4}}
+search: {detection_radius: 5}
+)",
+                              "walls");
+  const Figure f = renderer_->top_figure(run, renderer_->run_figure());
+  const auto legend = texts_of(f, "legend");
+  EXPECT_NE(std::find(legend.begin(), legend.end(), "obstacles"), legend.end());
+  const Image img = renderer_->top_view(run);
+  const double k = 300 / 72.0, m = f.clip_box.width() / 100.0;
+  auto px = [&](double x, double y) {
+    return img.at(static_cast<int>((f.clip_box.x0 + x * m) * k),
+                  static_cast<int>((f.clip_box.y1 - y * m) * k));
+  };
+  const Rgba slate{120, 126, 140};
+  EXPECT_TRUE(near_color(px(50, 80), slate, 3)) << "inside the box";
+  EXPECT_TRUE(near_color(px(53, 83), slate, 3)) << "inside the turned box's corner region";
+  EXPECT_TRUE(near_color(px(50, 20), slate, 3)) << "inside the disc";
+  EXPECT_TRUE(near_color(px(53.7, 26.3), {247, 247, 247}, 3)) << "outside the disc";
+  // 3D: a box between the camera and a reward hides it, drawn as a shaded face (its +x
+  // face: 0.55 + 0.45 * (n . light) of the obstacle colour).
+  RunData r3 = tiny_run();
+  r3.world = load_world_text(R"(name: hidden
+dimensions: 3
+start: [0, 90, 90]
+obstacles:
+  - {box: {center: [25, 0, 0], size: [10, 10, 10]}}
+search: {detection_radius: 5}
+)",
+                             "hidden");
+  r3.trajectory.clear();
+  r3.rewards = {{{-50, 0, 0}, -1}};
+  r3.collected_time = {1.0};
+  RenderOptions o;
+  o.camera.azimuth_deg = 0;
+  o.camera.elevation_deg = 0;
+  Renderer r(o);
+  const Image v = r.perspective_view(r3);
+  const double lit = 0.55 + 0.45 * Vec3(0.35, 0.25, 0.9).normalized().x();
+  const Rgba face{static_cast<std::uint8_t>(std::lround(120 * lit)),
+                  static_cast<std::uint8_t>(std::lround(126 * lit)),
+                  static_cast<std::uint8_t>(std::lround(140 * lit)), 255};
+  EXPECT_TRUE(near_color(v.at(800, 600), face, 4)) << "the box's face, in front of the reward";
+}
+
 TEST_F(RenderTest, ThePerspectiveLegendListsOnlyWhatItDraws) {
   // The 3D view draws no cluster outlines, so neither its legend: no pixel anywhere in a
   // cluster's colour (the old legend had a ring of cluster 0's orange).

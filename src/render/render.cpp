@@ -16,6 +16,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <tuple>
 
 namespace levysim {
 namespace {
@@ -252,6 +253,9 @@ std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, Color
   for (std::size_t i = 0; i < r.rewards.size(); ++i) (collected_by_end(r, i) ? got : left) = true;
   if (left) items.push_back({LegendItem::Dot, pal.remaining, "reward left"});
   if (got) items.push_back({LegendItem::Dot, pal.collected, "reward collected"});
+  if (!r.world.obstacles.empty())
+    items.push_back({LegendItem::Square, pal.obstacle,
+                     r.world.obstacles.size() == 1 ? "obstacle" : "obstacles"});
   items.push_back({LegendItem::Dot, pal.start, "start"});
   if (!r.trajectory.empty()) items.push_back({LegendItem::Square, pal.end, "end"});
   return items;
@@ -387,6 +391,56 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   }
   lines.draw(GL_LINES);
   lines.clear();
+
+  // Obstacles: shaded solids in 3D (each face lit by its normal against a fixed light
+  // from above, so faces read apart without GL lighting), footprints on the plane in 2D.
+  if (!r.world.obstacles.empty()) {
+    Batch solid;
+    const Vec3 light = Vec3(0.35, 0.25, 0.9).normalized();
+    auto shade = [&](const Vec3& n) {
+      const double k = is3d ? 0.55 + 0.45 * std::max(0.0, n.dot(light)) : 1.0;
+      auto ch = [&](std::uint8_t v) { return static_cast<std::uint8_t>(std::lround(v * k)); };
+      return Rgba{ch(pal.obstacle.r), ch(pal.obstacle.g), ch(pal.obstacle.b), 255};
+    };
+    auto quad = [&](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, const Vec3& n) {
+      const Rgba col = shade(n);
+      for (const Vec3* p : {&a, &b, &c, &a, &c, &d}) solid.add(p->x(), p->y(), p->z(), col);
+    };
+    for (const auto& o : r.world.obstacles) {
+      if (o.kind == Obstacle::Kind::Box) {
+        const double cs = std::cos(o.yaw), sn = std::sin(o.yaw);
+        const Vec3 ux(cs, sn, 0), uy(-sn, cs, 0), uz(0, 0, 1);
+        const Vec3 hx = ux * (o.size.x() / 2), hy = uy * (o.size.y() / 2),
+                   hz = uz * (is3d ? o.size.z() / 2 : 0.0);
+        const Vec3 c = is3d ? o.center : Vec3(o.center.x(), o.center.y(), 0);
+        if (!is3d) {
+          quad(c - hx - hy, c + hx - hy, c + hx + hy, c - hx + hy, uz);
+          continue;
+        }
+        // The six faces, each as (centre offset, two half edges, outward normal).
+        for (const auto& [f, e1, e2] : {std::tuple{hz, hx, hy}, std::tuple{Vec3(-hz), hy, hx},
+                                        std::tuple{hx, hy, hz}, std::tuple{Vec3(-hx), hz, hy},
+                                        std::tuple{hy, hz, hx}, std::tuple{Vec3(-hy), hx, hz}}) {
+          const Vec3 m = c + f;
+          quad(m - e1 - e2, m + e1 - e2, m + e1 + e2, m - e1 + e2, f.normalized());
+        }
+      } else {
+        constexpr int n = 32;
+        const double z0 = is3d ? o.base : 0.0, z1 = is3d ? o.base + o.height : 0.0;
+        for (int k = 0; k < n; ++k) {
+          const double a0 = 2 * std::numbers::pi * k / n, a1 = 2 * std::numbers::pi * (k + 1) / n;
+          const Vec3 d0(std::cos(a0), std::sin(a0), 0), d1(std::cos(a1), std::sin(a1), 0);
+          const Vec3 c0(o.center.x(), o.center.y(), z0), c1(o.center.x(), o.center.y(), z1);
+          const Vec3 p0 = c0 + o.radius * d0, p1 = c0 + o.radius * d1;
+          if (is3d) quad(p0, p1, p1 + (c1 - c0), p0 + (c1 - c0), (d0 + d1).normalized());
+          const Rgba top = shade(Vec3::UnitZ());
+          for (const Vec3& p : {c1, Vec3(c1 + o.radius * d0), Vec3(c1 + o.radius * d1)})
+            solid.add(p.x(), p.y(), p.z(), top);
+        }
+      }
+    }
+    solid.draw(GL_TRIANGLES);
+  }
 
   for (std::size_t i = 0; i < r.rewards.size(); ++i) {
     const auto& p = r.rewards[i].position;
