@@ -271,6 +271,26 @@ search: {detection_radius: 5}
   EXPECT_TRUE(near_color(v.at(800, 600), face, 4)) << "the box's face, in front of the reward";
 }
 
+TEST_F(RenderTest, TwoRenderersInOneProcessNeverReturnEachOthersFrames) {
+  // Renderer a draws a frame; renderer b (its own GL context) draws at another size; a
+  // draws a different run at its first size. a's image must be that run's, as a fresh
+  // renderer draws it: it was once a's previous frame (stale), with the new run's texts.
+  RunData other = tiny_run();
+  other.trajectory = {{0, {10, 80, 0}, Mode::Forage}, {40, {90, 80, 0}, Mode::Forage}};
+  Renderer a{RenderOptions{}};
+  const Image first = a.top_view(tiny_run());
+  {
+    RenderOptions o;
+    o.width = 800, o.height = 600;
+    Renderer b(o);
+    b.perspective_view(tiny_run());
+  }
+  const Image again = a.top_view(other);
+  const Image fresh = Renderer(RenderOptions{}).top_view(other);
+  EXPECT_NE(again.rgba, first.rgba);
+  EXPECT_EQ(again.rgba, fresh.rgba);
+}
+
 TEST_F(RenderTest, ThePerspectiveLegendListsOnlyWhatItDraws) {
   // The 3D view draws no cluster outlines, so neither its legend: no pixel anywhere in a
   // cluster's colour (the old legend had a ring of cluster 0's orange).

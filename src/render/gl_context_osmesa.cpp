@@ -45,6 +45,12 @@ class OsMesaContext final : public GlContext {
       release_fbo();
       w_ = w, h_ = h, wanted_ = samples;
       make_fbo();
+    } else if (OSMesaGetCurrentContext() != ctx_) {
+      // Another renderer's context was made current since (two Renderers in one process,
+      // or one per thread): without this, this frame would be drawn into that context and
+      // this one's buffer, still holding its previous frame, read back as the image.
+      if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, w_, h_))
+        throw RenderError("OSMesaMakeCurrent failed");
     }
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
     glViewport(0, 0, w, h);
