@@ -185,11 +185,13 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     // Obstacles cut the leg where it first runs into one (core/obstacles.hpp).
     bool at_obstacle = false;
     Vec3 normal = Vec3::Zero();
+    int hit_obstacle = -1;
     if (obstacles_ && leg > 0) {
       if (const auto h = obstacles_->first_hit(s.p, s.p + leg * d)) {
         leg = h->fraction * leg;
         at_obstacle = true;
         normal = h->normal;
+        hit_obstacle = h->obstacle;
       }
     }
     if (sense.radius > 0) {
@@ -245,6 +247,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       zero_pieces = leg > 0 ? 0 : zero_pieces + 1;
       if (arena.boundary == Boundary::Truncate || zero_pieces > 16) {
         res.end = LegEnd::Obstacle;
+        res.obstacle = hit_obstacle;
         return res;
       }
       d -= 2 * d.dot(normal) * normal;

@@ -159,7 +159,7 @@ class Trial {
       ++r_.finite_flights;
     }
     rec.end = m.end;
-    policy_.set_at_obstacle(m.end == LegEnd::Obstacle);
+    policy_.set_at_obstacle(m.end == LegEnd::Obstacle ? m.obstacle : -1);
     if (opt_.full_logs) r_.flights_log.push_back(rec);
     if (m.end == LegEnd::Failed) {
       fail();

@@ -168,6 +168,7 @@ struct ObstacleWorld::Impl {
   // one per call (in a thread-safe Bullet build), which cost more than the walk itself.
   mutable btAlignedObjectArray<const btDbvtNode*> ray_stack;
   mutable std::vector<const btDbvtNode*> box_stack;
+  std::vector<std::vector<int>> near;  // per obstacle: itself and those within 1e-6 m
 
   // Every obstacle whose bounding box meets [lo, hi], by index, to `leaf` (in no order).
   template <class F>
@@ -230,6 +231,14 @@ ObstacleWorld::ObstacleWorld(const std::vector<Obstacle>& obstacles)
   // Added one by one, the tree is lopsided: rebuild it top-down once (the obstacles never
   // move).
   m.broadphase.optimize();
+  m.near.resize(m.objects.size());
+  for (std::size_t i = 0; i < m.objects.size(); ++i) {
+    btVector3 lo, hi;
+    m.objects[i]->getCollisionShape()->getAabb(m.objects[i]->getWorldTransform(), lo, hi);
+    const btVector3 e(1e-6, 1e-6, 1e-6);
+    m.walk_box(lo - e, hi + e, [&](int j) { m.near[i].push_back(j); });
+    std::sort(m.near[i].begin(), m.near[i].end());
+  }
 }
 
 ObstacleWorld::~ObstacleWorld() = default;
@@ -314,6 +323,16 @@ int ObstacleWorld::inside(const Vec3& p) const {
 }  // namespace levysim
 
 namespace levysim {
+
+std::optional<ObstacleHit> ObstacleWorld::first_hit_near(int k, const Vec3& a,
+                                                         const Vec3& b) const {
+  std::optional<ObstacleHit> best;
+  for (int i : impl_->near.at(static_cast<std::size_t>(k)))
+    if (const auto e = block_one(impl_->obstacles[static_cast<std::size_t>(i)], a, b))
+      if (!best || e->first < best->fraction)  // indices ascend: ties keep the lower
+        best = ObstacleHit{e->first, a + e->first * (b - a), e->second, i};
+  return best;
+}
 
 bool ObstacleWorld::blocks(int k, const Vec3& a, const Vec3& b) const {
   return block_one(impl_->obstacles.at(static_cast<std::size_t>(k)), a, b).has_value();

@@ -67,6 +67,7 @@ struct MoveResult {
   Hit hit;                           ///< the detection, with end == Detection
   Vec3 displacement = Vec3::Zero();  ///< true ground displacement, m (unwrapped)
   Vec3 believed = Vec3::Zero();      ///< displacement in the searcher's own frame, m
+  int obstacle = -1;                 ///< with end == Obstacle: the obstacle it stopped at
 };
 
 /// Distance from p along the unit vector d to the arena boundary (+inf if d never

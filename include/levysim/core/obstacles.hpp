@@ -64,6 +64,10 @@ class ObstacleQuery {
   virtual ~ObstacleQuery() = default;
   /// The first obstacle blocking the segment from a to b, or none; ties by lower index.
   virtual std::optional<ObstacleHit> first_hit(const Vec3& a, const Vec3& b) const = 0;
+  /// first_hit among obstacle k and the obstacles whose bounding boxes lie within 1e-6 m of
+  /// its own: the same answer as first_hit for a segment shorter than 1e-6 m that starts
+  /// on k's surface (no other obstacle can reach it), without walking the tree.
+  virtual std::optional<ObstacleHit> first_hit_near(int k, const Vec3& a, const Vec3& b) const = 0;
   /// Whether obstacle k alone blocks the segment from a to b.
   virtual bool blocks(int k, const Vec3& a, const Vec3& b) const = 0;
   /// The obstacles whose bounding boxes meet the box [lo, hi], in index order.

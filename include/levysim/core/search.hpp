@@ -37,11 +37,12 @@ class SearchPolicy {
   /// The world's obstacles (null: none): on truncate walls, a direction that runs into
   /// one at once is drawn again too.
   void set_obstacles(const ObstacleQuery* obstacles) { obstacles_ = obstacles; }
-  /// Whether the last flight ended on an obstacle's surface (LegEnd::Obstacle): only then
-  /// can a direction run into one at once, so only then is it checked. (A flight ending on
-  /// a surface otherwise, by a detection exactly there, is measure zero; its next flight
-  /// would end at once, `obstacle`, and the one after it is checked.)
-  void set_at_obstacle(bool at) { at_obstacle_ = at; }
+  /// The obstacle the last flight ended on (MoveResult::obstacle; -1: none): only then
+  /// can a direction run into one at once, so only then is it checked, against that
+  /// obstacle and its neighbours (first_hit_near). (A flight ending on a surface
+  /// otherwise, by a detection exactly there, is measure zero; its next flight would end
+  /// at once, `obstacle`, and the one after it is checked.)
+  void set_at_obstacle(int obstacle) { at_obstacle_ = obstacle; }
 
  private:
   Vec3 draw_direction(const Vec3& p, Rng& rng) const;
@@ -49,7 +50,7 @@ class SearchPolicy {
   // obstacle.
   bool stuck(const Vec3& p, const Vec3& d) const;
   const ObstacleQuery* obstacles_ = nullptr;
-  bool at_obstacle_ = false;
+  int at_obstacle_ = -1;
 
   const World& world_;
   std::optional<PowerLaw> levy_;

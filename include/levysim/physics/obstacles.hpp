@@ -28,6 +28,7 @@ class ObstacleWorld final : public ObstacleQuery {
   ObstacleWorld& operator=(const ObstacleWorld&) = delete;
 
   std::optional<ObstacleHit> first_hit(const Vec3& a, const Vec3& b) const override;
+  std::optional<ObstacleHit> first_hit_near(int k, const Vec3& a, const Vec3& b) const override;
   bool blocks(int k, const Vec3& a, const Vec3& b) const override;
   void overlapping(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const override;
   int inside(const Vec3& p) const override;
