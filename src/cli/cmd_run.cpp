@@ -169,25 +169,8 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
       const double f = cluster_free_fraction(w, c, *obstacles, kDraws);
       fmt::print("; free share of its draws {}", share(f));
       if (c.distribution == ClusterShape::Uniform) {
-        // Over the free part of the disc (ball) within the arena: the disc's share inside
-        // the arena on a 64-point-per-axis lattice, times the free share.
-        const int n = 64;
-        long in = 0, all = 0;
-        for (int a = 0; a < n; ++a)
-          for (int b = 0; b < n; ++b)
-            for (int e = 0; e < (w.dimensions == 3 ? n : 1); ++e) {
-              const int idx[3] = {a, b, e};
-              Vec3 p = Vec3::Zero();
-              for (int i = 0; i < w.dimensions; ++i)
-                p[i] = c.center[i] + c.radius * (2 * (idx[i] + 0.5) / n - 1);
-              if ((p - c.center).squaredNorm() > c.radius * c.radius) continue;
-              ++all;
-              bool inside = true;
-              for (int i = 0; i < w.dimensions; ++i)
-                inside = inside && p[i] >= w.arena.min[i] && p[i] <= w.arena.max[i];
-              in += inside;
-            }
-        const double free_measure = f * v * static_cast<double>(in) / static_cast<double>(all);
+        // Over the free part of the disc (ball) within the arena.
+        const double free_measure = f * v * disc_arena_share(w, c);
         fmt::print(", effective density {:.4g} per {} free",
                    static_cast<double>(c.count) / free_measure, unit);
       }
@@ -195,14 +178,7 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
     fmt::print("\n");
   }
   if (obstacles) {
-    Rng rng(0x0b57ac1e5ull, Stream::Rewards);
-    int free = 0;
-    for (int i = 0; i < kDraws; ++i) {
-      Vec3 p = Vec3::Zero();
-      for (int j = 0; j < w.dimensions; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
-      free += obstacles->inside(p) < 0;
-    }
-    const double f = static_cast<double>(free) / kDraws;
+    const double f = arena_free_fraction(w, *obstacles, kDraws);
     std::size_t boxes = 0;
     for (const auto& o : w.obstacles) boxes += o.kind == Obstacle::Kind::Box;
     fmt::print(

@@ -63,6 +63,26 @@ void overlap_box(const World& w, const ClusterDef& c, Vec3& lo, Vec3& hi) {
   }
 }
 
+// The share of an n^dims lattice of cell centres in the box [lo, hi] for which `keep` holds.
+template <class Keep>
+double lattice_share(const Vec3& lo, const Vec3& hi, int dims, int n, Keep&& keep) {
+  long in = 0, all = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int k = 0; k < (dims == 3 ? n : 1); ++k) {
+        const int idx[3] = {a, b, k};
+        Vec3 p = Vec3::Zero();
+        for (int i = 0; i < dims; ++i) p[i] = lo[i] + (hi[i] - lo[i]) * (idx[i] + 0.5) / n;
+        in += keep(p);
+        ++all;
+      }
+  return static_cast<double>(in) / static_cast<double>(all);
+}
+
+// validate()'s and `levysim validate`'s free shares draw from this fixed stream: the same
+// answer for every seed and every run.
+constexpr std::uint64_t kFreeShareSeed = 0x0b57ac1e5ull;
+
 double normal_cdf(double x) {
   return 0.5 * std::erfc(-x / std::sqrt(2.0));
 }
@@ -83,18 +103,34 @@ double cluster_acceptance(const World& w, const ClusterDef& c) {
   // The share of the overlap box inside the disc, on a 32^dims lattice of cell centres.
   Vec3 lo, hi;
   overlap_box(w, c, lo, hi);
-  const int n = 32;
-  long in = 0, all = 0;
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b)
-      for (int k = 0; k < (w.dimensions == 3 ? n : 1); ++k) {
-        const int idx[3] = {a, b, k};
-        Vec3 p = Vec3::Zero();
-        for (int i = 0; i < w.dimensions; ++i) p[i] = lo[i] + (hi[i] - lo[i]) * (idx[i] + 0.5) / n;
-        in += (p - c.center).squaredNorm() <= c.radius * c.radius;
-        ++all;
-      }
-  return static_cast<double>(in) / static_cast<double>(all);
+  return lattice_share(lo, hi, w.dimensions, 32, [&](const Vec3& p) {
+    return (p - c.center).squaredNorm() <= c.radius * c.radius;
+  });
+}
+
+double disc_arena_share(const World& w, const ClusterDef& c) {
+  // Over the disc's (ball's) bounding box: the share of the cells in the disc that are in
+  // the arena too.
+  const Vec3 lo = c.center - Vec3::Constant(c.radius), hi = c.center + Vec3::Constant(c.radius);
+  auto in_disc = [&](const Vec3& p) { return (p - c.center).squaredNorm() <= c.radius * c.radius; };
+  auto in_both = [&](const Vec3& p) {
+    for (int i = 0; i < w.dimensions; ++i)
+      if (p[i] < w.arena.min[i] || p[i] > w.arena.max[i]) return false;
+    return in_disc(p);
+  };
+  return lattice_share(lo, hi, w.dimensions, 64, in_both) /
+         lattice_share(lo, hi, w.dimensions, 64, in_disc);
+}
+
+double arena_free_fraction(const World& w, const ObstacleQuery& obstacles, int samples) {
+  Rng rng(kFreeShareSeed, Stream::Rewards);
+  int free = 0;
+  for (int i = 0; i < samples; ++i) {
+    Vec3 p = Vec3::Zero();
+    for (int j = 0; j < w.dimensions; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
+    free += obstacles.inside(p) < 0;
+  }
+  return static_cast<double>(free) / samples;
 }
 
 namespace {
@@ -146,8 +182,7 @@ Vec3 draw_in_cluster(const World& w, const ClusterDef& c, Rng& rng, Spend&& spen
 
 double cluster_free_fraction(const World& w, const ClusterDef& c, const ObstacleQuery& obstacles,
                              int samples) {
-  // A fixed stream: validate() gives the same answer for every seed and every run.
-  Rng rng(0x0b57ac1e5ull, Stream::Rewards);
+  Rng rng(kFreeShareSeed, Stream::Rewards);
   int free = 0;
   for (int i = 0; i < samples; ++i) free += obstacles.inside(draw_in_cluster(w, c, rng, [] {})) < 0;
   return static_cast<double>(free) / samples;

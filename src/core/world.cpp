@@ -190,14 +190,7 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
   }
   if (w.poisson_count() > 0) {
     // The same bound for the Poisson field, over the arena.
-    Rng rng(0x0b57ac1e5ull, Stream::Rewards);
-    int free = 0;
-    for (int i = 0; i < 8192; ++i) {
-      Vec3 p = Vec3::Zero();
-      for (int j = 0; j < w.dimensions; ++j) p[j] = rng.uniform(w.arena.min[j], w.arena.max[j]);
-      free += q->inside(p) < 0;
-    }
-    if (free < 8)
+    if (arena_free_fraction(w, *q) < 8.0 / 8192)
       c.fail(
           "rewards.poisson.density",
           "the obstacles fill almost the whole arena: its rewards cannot be placed outside them");

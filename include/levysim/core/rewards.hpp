@@ -41,6 +41,14 @@ std::vector<Reward> place_rewards(const World& world, std::uint64_t seed);
 double cluster_free_fraction(const World& world, const ClusterDef& c,
                              const ObstacleQuery& obstacles, int samples = 8192);
 
+/// The share of the arena outside every obstacle, from `samples` uniform draws of the same
+/// fixed stream.
+double arena_free_fraction(const World& world, const ObstacleQuery& obstacles, int samples = 8192);
+
+/// The share of a cluster's disc (2D) or ball (3D) of `radius` that lies inside the arena,
+/// on a lattice of 64 cells per axis.
+double disc_arena_share(const World& world, const ClusterDef& c);
+
 /// The expected fraction of draws that place_rewards keeps for cluster `c` (1 on a
 /// periodic arena); for Gaussian clusters drawn axis by axis, the smallest axis's.
 double cluster_acceptance(const World& world, const ClusterDef& c);
