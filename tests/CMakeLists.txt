@@ -20,6 +20,7 @@ add_executable(levysim_tests
   output_test.cpp
   physics_test.cpp
   obstacles_test.cpp
+  obstacle_flight_test.cpp
   render_test.cpp
   rewards_test.cpp
   search_test.cpp

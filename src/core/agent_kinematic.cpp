@@ -122,16 +122,21 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
   return m;
 }
 
-Hit KinematicAgent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double leg,
-                             double r) {
-  if (!obstacles_ || !world_.search.line_of_sight) return field.first_entry(p0, d, leg, r, hidden_);
+Hit Agent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double leg, double r,
+                    const std::vector<Hidden>& hidden, bool line_of_sight,
+                    const std::vector<RewardId>* among) {
+  auto entry = [&](double length, const std::vector<Hidden>& h) {
+    return among ? field.first_entry_among(*among, p0, d, length, r, h)
+                 : field.first_entry(p0, d, length, r, h);
+  };
+  if (!obstacles_ || !line_of_sight) return entry(leg, hidden);
   // Rewards in the order the leg enters their balls; each is seen from the first moment of
   // its chord that has a free line to it. A reward entered later than the best moment so
   // far cannot beat it.
-  skip_.assign(hidden_.begin(), hidden_.end());
+  skip_.assign(hidden.begin(), hidden.end());
   Hit best;
   for (;;) {
-    const Hit h = field.first_entry(p0, d, std::min(leg, best.t), r, skip_);
+    const Hit h = entry(std::min(leg, best.t), skip_);
     if (!h || h.t > best.t) break;
     const Vec3 w = field.offset_to(p0, h.id);
     const double along = w.dot(d);
@@ -139,7 +144,7 @@ Hit KinematicAgent::sighting(const RewardField& field, const Vec3& p0, const Vec
     // The reward's own position as the line's end: the trial's checks of the same line
     // (Mode B's picks, the approach) then ask exactly the same question.
     const double u = first_visible(*obstacles_, p0, d, h.t, std::min(along + half, leg),
-                                   field.reward(h.id).position, kSightTolerance, candidates_);
+                                   field.reward(h.id).position, kSightTolerance, sight_candidates_);
     if (u < best.t || (u == best.t && std::isfinite(u) && h.id < best.id)) {
       best = h;
       best.t = u;
@@ -147,6 +152,12 @@ Hit KinematicAgent::sighting(const RewardField& field, const Vec3& p0, const Vec
     skip_.push_back({h.id, kInf});  // this reward is done with
   }
   return best;
+}
+
+bool Agent::blocked_at_once(int k, const Vec3& p, const Vec3& d) const {
+  if (!obstacles_ || k < 0) return false;
+  const auto h = obstacles_->first_hit_near(k, p, p + 1e-6 * d);
+  return h && !(h->fraction * 1e-6 > 1e-9);
 }
 
 MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const RewardField& field,
@@ -195,7 +206,8 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       }
     }
     if (sense.radius > 0) {
-      const Hit hit = sighting(field, s.p, d, leg, sense.radius);
+      const Hit hit =
+          sighting(field, s.p, d, leg, sense.radius, hidden_, world_.search.line_of_sight);
       if (hit) {
         // Rewards left beyond r_o before the detection are released too: the next leg
         // starts from the detection (or from Mode B), perhaps back inside their ball.

@@ -45,9 +45,7 @@ SearchPolicy::SearchPolicy(const World& w) : world_(w) {
 bool SearchPolicy::stuck(const Vec3& p, const Vec3& d) const {
   if (world_.arena.boundary != Boundary::Truncate) return false;
   if (!(distance_to_boundary(world_, p, d) > 1e-9)) return true;
-  if (!obstacles_ || at_obstacle_ < 0) return false;
-  const auto h = obstacles_->first_hit_near(at_obstacle_, p, p + 1e-6 * d);
-  return h && !(h->fraction * 1e-6 > 1e-9);
+  return blocked_ && at_obstacle_ >= 0 && blocked_(at_obstacle_, p, d);
 }
 
 Vec3 SearchPolicy::draw_direction(const Vec3& p, Rng& rng) const {

@@ -36,7 +36,9 @@ class Trial {
     agent_ = make_agent(w, seed);
     if (obstacles_) {
       agent_->set_obstacles(obstacles_.get());
-      policy_.set_obstacles(obstacles_.get());
+      policy_.set_blocked([a = agent_.get()](int k, const Vec3& p, const Vec3& d) {
+        return a->blocked_at_once(k, p, d);
+      });
     }
     if (opt.full_logs) agent_->set_vehicle_log(&r_.vehicle_log);
     agent_->set_cancel(opt.cancel);

@@ -150,8 +150,6 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
   }
   if (w.arena.boundary == Boundary::Periodic)
     c.fail("arena.boundary", "periodic is not supported with obstacles yet (truncate or reflect)");
-  if (w.agent.type != AgentType::Kinematic)
-    c.fail("agent.type", "the quadrotor does not fly among obstacles yet (use kinematic)");
   if (w.search.policy == Policy::Lawnmower)
     c.fail("search.policy",
            "lawnmower is not supported with obstacles (its lanes would run into them)");
@@ -168,8 +166,21 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
   }
   if (!shapes_ok || !arena_ok) return;
   const auto q = make_obstacle_query(w);
-  if (const int k = q->inside(w.start); k >= 0)
+  if (const int k = q->inside(w.start); k >= 0) {
     c.fail("start", fmt::format("lies inside obstacles[{}]", k));
+  } else if (w.agent.type == AgentType::Quadrotor) {
+    // The vehicle's body must not start in contact (a start "inside" for it).
+    const double r = w.agent.vehicle.collision_radius;
+    std::vector<int> near;
+    q->overlapping(w.start - Vec3::Constant(r), w.start + Vec3::Constant(r), near);
+    for (int k : near)
+      if ((w.start - closest_point((*q)[static_cast<std::size_t>(k)], w.start)).norm() < r) {
+        c.fail("start", fmt::format("is within the vehicle's collision_radius ({} m) of "
+                                    "obstacles[{}]: its body would start inside it",
+                                    r, k));
+        break;
+      }
+  }
   for (std::size_t i = 0; i < w.rewards.points.size(); ++i)
     if (const int k = q->inside(w.rewards.points[i]); k >= 0)
       c.fail(fmt::format("rewards.points[{}]", i), fmt::format("lies inside obstacles[{}]", k));
@@ -391,6 +402,8 @@ std::vector<Problem> validate(World& w) {
       c.fail("agent.log_rate",
              fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
     if (a.physics_rate > 100000) c.fail("agent.physics_rate", "must be at most 100000 Hz");
+    if (!(a.obstacle_margin >= 0) || !std::isfinite(a.obstacle_margin))
+      c.fail("agent.obstacle_margin", "must be a finite number of metres >= 0");
     const auto& v = a.vehicle;
     c.positive("agent.vehicle.mass", v.mass);
     c.positive("agent.vehicle.arm", v.arm);

@@ -45,7 +45,8 @@ const std::map<std::string, std::vector<std::string>>& schema() {
         "drift", "line_of_sight"}},
       {"agent",
        {"type", "vehicle", "gains", "physics_rate", "control_rate", "log_rate", "acceleration",
-        "yaw", "crash_speed", "lost_tilt_deg", "lost_rate", "lost_distance", "battery"}},
+        "yaw", "crash_speed", "obstacle_margin", "lost_tilt_deg", "lost_rate", "lost_distance",
+        "battery"}},
       {"agent.battery",
        {"name", "capacity_mah", "cells", "soc", "ocv", "resistance", "cutoff", "efficiency",
         "avionics_power", "initial_charge"}},
@@ -575,6 +576,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     if (auto n = a["acceleration"]) ag.acceleration = r.number(n, "agent.acceleration");
     if (auto n = a["yaw"]) ag.yaw = r.choice(n, "agent.yaw", {YawMode::Hold, YawMode::Along});
     if (auto n = a["crash_speed"]) ag.crash_speed = r.number(n, "agent.crash_speed");
+    if (auto n = a["obstacle_margin"]) ag.obstacle_margin = r.number(n, "agent.obstacle_margin");
     if (auto n = a["lost_tilt_deg"]) ag.lost_tilt = radians(r.number(n, "agent.lost_tilt_deg"));
     if (auto n = a["lost_rate"]) ag.lost_rate = r.number(n, "agent.lost_rate");
     if (auto n = a["lost_distance"]) ag.lost_distance = r.number(n, "agent.lost_distance");
@@ -1086,6 +1088,7 @@ nlohmann::ordered_json world_to_json(const World& w) {
       if (k == "rewards") placed["obstacles"] = obstacles;
     }
     placed["search"]["line_of_sight"] = s.line_of_sight;
+    placed["agent"]["obstacle_margin"] = w.agent.obstacle_margin;
     return placed;
   }
   return out;

@@ -18,6 +18,16 @@ QuadrotorConfig config_of(const World& w, std::uint64_t seed) {
   c.physics_rate = w.agent.physics_rate;
   c.control_rate = w.agent.control_rate;
   if (std::isfinite(w.arena.ground_z)) c.ground_z = w.arena.ground_z;
+  // The bodies it can hit. A 2D world's footprints become walls from 1 km below the flight
+  // altitude to 1 km above it: the vehicle cannot fly over or under them.
+  c.obstacles = obstacle_solids(w);
+  if (w.dimensions == 2)
+    for (auto& o : c.obstacles) {
+      o.center.z() = w.arena.altitude;
+      o.size.z() = 2000;
+      o.base = w.arena.altitude - 1000;
+      o.height = 2000;
+    }
   return c;
 }
 
@@ -154,6 +164,12 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
     return fail(FailureKind::Crashed,
                 fmt::format("hit the ground descending at {:.2f} m/s", sim_.descent_before_step()));
   }
+  // Touching an obstacle is judged the same way, on the speed into its surface.
+  if (const auto hit = sim_.obstacle_impact(); hit && hit->speed > a.crash_speed) {
+    const std::size_t k = static_cast<std::size_t>(hit->obstacle);
+    return fail(FailureKind::Crashed,
+                fmt::format("hit {} at {:.2f} m/s", world_.obstacles.at(k).name, hit->speed));
+  }
   // An empty battery ends the search where it is: the energy budget is spent. Checked
   // last, so a vehicle that crashes or loses control on the same step says so.
   if (sim_.battery_depleted()) return fail(FailureKind::BatteryDepleted, sim_.battery()->why());
@@ -229,12 +245,31 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
   };
   double remaining = length;
   const double r_o2 = sense.restart_distance * sense.restart_distance;
+  int zero_legs = 0;
   for (;;) {
     // Walls are sensed, like rewards, relative to the vehicle: the leg to a wall is
     // measured from the true position whatever navigation believes.
     unsigned axes = 0;
     const double to_wall = distance_to_boundary(world_, s.p, d, &axes);
-    const double L = std::min(remaining, to_wall);
+    double L = std::min(remaining, to_wall);
+    // So are obstacles (range sensing): the leg stops where the body would come within
+    // obstacle_margin of one.
+    std::optional<ClearanceHit> cut;
+    if (obstacles_) {
+      cut = clearance_cut(*obstacles_, s.p, d, L, clearance(), kClearanceTolerance, near_);
+      if (cut) L = cut->t;
+    }
+    if (cut && !(L > 0)) {
+      // Nowhere to go along d: truncate ends the flight here; reflect turns on the normal
+      // (a vehicle wedged where obstacles meet stops after 16 turns in place).
+      if (world_.arena.boundary == Boundary::Truncate || ++zero_legs > 16) {
+        res.obstacle = cut->obstacle;
+        return finish(LegEnd::Obstacle);
+      }
+      d -= 2 * d.dot(cut->normal) * cut->normal;
+      d.normalize();
+      continue;
+    }
     // Sensing on every physics step's true segment. The rewards within r_d + 1 m of the
     // planned leg are gathered once; while the vehicle stays within 1 m of that segment
     // (checked every step) they are the only ones its step can reach, so testing them is
@@ -267,7 +302,13 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
           hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
           return false;
         });
-      const Hit hit = cached && near_leg(a) && near_leg(b)
+      // Among obstacles, with line of sight: the first moment on the step a reward is both
+      // within r_d and visible (Agent::sighting, as for the idealized searcher).
+      const bool among = cached && near_leg(a) && near_leg(b);
+      const Hit hit = obstacles_ && world_.search.line_of_sight
+                          ? sighting(field, a, u, len, sense.radius, hidden_, true,
+                                     among ? &candidates_ : nullptr)
+                      : among
                           ? field.first_entry_among(candidates_, a, u, len, sense.radius, hidden_)
                           : field.first_entry(a, u, len, sense.radius, hidden_);
       if (hit) res.hit = hit, step_hit_ = hit.id;
@@ -314,6 +355,17 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       case LegOutcome::Done:
         break;
     }
+    if (cut) {
+      remaining -= L;
+      zero_legs = 0;
+      if (world_.arena.boundary == Boundary::Truncate) {
+        res.obstacle = cut->obstacle;
+        return finish(LegEnd::Obstacle);
+      }
+      d -= 2 * d.dot(cut->normal) * cut->normal;
+      d.normalize();
+      continue;
+    }
     const bool at_wall = to_wall < remaining;
     remaining -= L;
     if (!at_wall) return finish(LegEnd::Completed);
@@ -321,6 +373,13 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     for (int i = 0; i < world_.dimensions; ++i)
       if (axes & (1u << i)) d[i] = -d[i];
   }
+}
+
+bool QuadrotorAgent::blocked_at_once(int, const Vec3& p, const Vec3& d) const {
+  // Any obstacle the vehicle keeps clear of, not only the one it stopped at: it may stand
+  // near several.
+  return obstacles_ &&
+         clearance_cut(*obstacles_, p, d, 0.0, clearance(), kClearanceTolerance, near_);
 }
 
 MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double radius,

@@ -27,9 +27,29 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btRigidBody> ground;
   std::vector<std::unique_ptr<btSphereShape>> shapes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
+  std::vector<std::unique_ptr<btCollisionShape>> obstacle_shapes;
+  std::vector<std::unique_ptr<btRigidBody>> obstacles;
+
+  // f(other body, normal out of the other body towards b) for each of b's contact points
+  // this step.
+  template <class F>
+  void contacts_of(const btRigidBody* b, F&& f) const {
+    for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+      const btPersistentManifold* pm = dispatcher.getManifoldByIndexInternal(m);
+      if (pm->getBody0() != b && pm->getBody1() != b) continue;
+      const bool first = pm->getBody0() == b;
+      const btCollisionObject* other = first ? pm->getBody1() : pm->getBody0();
+      for (int c = 0; c < pm->getNumContacts(); ++c) {
+        const btManifoldPoint& cp = pm->getContactPoint(c);
+        // Bullet's normal is on body 1, pointing towards body 0.
+        if (cp.getDistance() <= 1e-3) f(other, first ? cp.m_normalWorldOnB : -cp.m_normalWorldOnB);
+      }
+    }
+  }
 
   ~Impl() {
     for (auto& b : bodies) world.removeRigidBody(b.get());
+    for (auto& b : obstacles) world.removeRigidBody(b.get());
     if (ground) world.removeRigidBody(ground.get());
   }
 };
@@ -41,6 +61,7 @@ PhysicsWorld::PhysicsWorld(double gravity, std::optional<double> ground_z)
     impl_->ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), *ground_z);
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, impl_->ground_shape.get());
     impl_->ground = std::make_unique<btRigidBody>(info);
+    impl_->ground->setUserIndex(-2);
     impl_->world.addRigidBody(impl_->ground.get());
   }
 }
@@ -94,15 +115,51 @@ BodyState PhysicsWorld::state(int i) const {
 
 bool PhysicsWorld::touching_ground(int i) const {
   if (!impl_->ground) return false;
-  const btRigidBody* b = impl_->bodies[static_cast<std::size_t>(i)].get();
-  auto& d = impl_->dispatcher;
-  for (int m = 0; m < d.getNumManifolds(); ++m) {
-    const btPersistentManifold* pm = d.getManifoldByIndexInternal(m);
-    if ((pm->getBody0() == b || pm->getBody1() == b) && pm->getNumContacts() > 0)
-      for (int c = 0; c < pm->getNumContacts(); ++c)
-        if (pm->getContactPoint(c).getDistance() <= 1e-3) return true;
+  bool touching = false;
+  impl_->contacts_of(impl_->bodies[static_cast<std::size_t>(i)].get(),
+                     [&](const btCollisionObject* other, const btVector3&) {
+                       touching = touching || other == impl_->ground.get();
+                     });
+  return touching;
+}
+
+void PhysicsWorld::add_obstacles(const std::vector<Obstacle>& solids) {
+  // Static bodies never move: their bounding boxes are computed once, when added, not on
+  // every step (Bullet's default updates every object's).
+  impl_->world.setForceUpdateAllAabbs(false);
+  for (const Obstacle& o : solids) {
+    std::unique_ptr<btCollisionShape> shape;
+    if (o.kind == Obstacle::Kind::Box)
+      shape = std::make_unique<btBoxShape>(bt(o.size / 2));
+    else
+      shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
+    btTransform tf;
+    tf.setIdentity();
+    tf.setOrigin(bt(o.kind == Obstacle::Kind::Box
+                        ? o.center
+                        : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
+    if (o.kind == Obstacle::Kind::Box) tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
+    info.m_startWorldTransform = tf;
+    info.m_friction = 0.5;
+    info.m_restitution = 0;
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(static_cast<int>(impl_->obstacles.size()));
+    impl_->world.addRigidBody(body.get());
+    impl_->obstacle_shapes.push_back(std::move(shape));
+    impl_->obstacles.push_back(std::move(body));
   }
-  return false;
+}
+
+std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {
+  std::optional<Contact> best;
+  impl_->contacts_of(impl_->bodies[static_cast<std::size_t>(i)].get(),
+                     [&](const btCollisionObject* other, const btVector3& n) {
+                       const int k = other->getUserIndex();
+                       if (k >= 0 && other->isStaticObject() && (!best || k < best->obstacle))
+                         best = Contact{k, eig(n).normalized()};
+                     });
+  return best;
 }
 
 }  // namespace levysim

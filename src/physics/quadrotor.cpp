@@ -14,6 +14,7 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
       motor_rng_(c.seed, Stream::Motors) {
   state_.p_W = p;
   body_ = physics_.add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
+  if (!c.obstacles.empty()) physics_.add_obstacles(c.obstacles);
   w_ = w_model_ = Vec4::Constant(c.vehicle.hover_speed(c.gravity));
   motor_factor_ = motor_factor(dt_, c.vehicle);
   // Rotor drag linearised at hover, per unit mass (1/s): the controller's feed-forward.
@@ -35,6 +36,13 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
     motor_decay_ = 1 - motor_factor_;
     motor_kick_ = c.vehicle.motor_noise * std::sqrt(1 - motor_decay_ * motor_decay_);
   }
+}
+
+std::optional<QuadrotorSim::ObstacleImpact> QuadrotorSim::obstacle_impact() const {
+  if (cfg_.obstacles.empty()) return std::nullopt;
+  const auto c = physics_.contact(body_);
+  if (!c) return std::nullopt;
+  return ObstacleImpact{c->obstacle, std::max(0.0, -v_before_.dot(c->normal))};
 }
 
 double QuadrotorSim::attitude_error() const {
@@ -98,6 +106,7 @@ void QuadrotorSim::advance(const Vec4& w_cmd, const Vec3& wind_W) {
   }
   physics_.apply(body_, force_W, torque_B);
   descent_before_ = -state_.v_W.z();
+  v_before_ = state_.v_W;
   physics_.step(dt_);
   const double shaft = rotor_power(w_, v);
   energy_ += shaft * dt_;

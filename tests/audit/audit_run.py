@@ -1956,8 +1956,8 @@ def check_clusters(a):
 
 def check_obstacle_world(a):
     """Obstacles (model 2a): the world is one levysim accepts with obstacles (not
-    periodic, line of sight on, no obstacle wholly outside the arena, no quadrotor,
-    lawnmower or collect: path); the start and
+    periodic, line of sight on, no obstacle wholly outside the arena, no lawnmower or
+    collect: path; this audit checks the idealized searcher's folders); the start and
     every reward (rewards.csv) lie outside every obstacle (closed sets: a point deeper
     inside than POS is reported; on a surface is within tolerance)."""
     if a.obs is None:
@@ -1969,7 +1969,9 @@ def check_obstacle_world(a):
     if not a.los:
         a.bad("summary.json", "world.search.line_of_sight", "false with obstacles (refused by the model)")
     agent = (a.summary["world"].get("agent") or {}).get("type", "kinematic")
-    for key, val, refused in (("agent.type", agent, "quadrotor"), ("search.policy", a.policy, "lawnmower"),
+    if agent != "kinematic":
+        a.bad("summary.json", "world.agent.type", f"{agent}: this audit checks the idealized searcher only")
+    for key, val, refused in (("search.policy", a.policy, "lawnmower"),
                               ("search.collect", a.collect, "path")):
         a.count()
         if val == refused:

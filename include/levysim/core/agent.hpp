@@ -22,6 +22,10 @@
 
 namespace levysim {
 
+/// m: along a flight, a detection behind obstacles comes at most this far after the first
+/// moment the reward is both within r_d and visible.
+inline constexpr double kSightTolerance = 1e-9;
+
 enum class Mode { Forage, Collect };
 const char* to_string(Mode m);
 
@@ -200,6 +204,12 @@ class Agent {
   /// free.
   void set_obstacles(const ObstacleQuery* obstacles) { obstacles_ = obstacles; }
 
+  /// True when a flight from p along the unit vector d would end at once at obstacle k,
+  /// where the last move stopped (MoveResult::obstacle): under truncate the policy draws
+  /// such a direction again. The idealized searcher: d runs into the surface it stands on
+  /// (within 1e-9 m). A flown vehicle: d takes it closer to an obstacle it keeps clear of.
+  virtual bool blocked_at_once(int k, const Vec3& p, const Vec3& d) const;
+
   /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
   /// within moves too: one flight can wrap or reflect for a very long time.
   void set_cancel(const std::atomic<bool>* cancel) { cancel_ = cancel; }
@@ -219,12 +229,22 @@ class Agent {
   void pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& d, double length,
                      double t0, double dist0, double speed, RewardId except = kNone);
   bool picking_up() const { return pickup_radius_ > 0; }
+  /// The first detection along the segment p0 + u d, u in [0, length] (d a unit vector):
+  /// the first reward entering radius r (RewardField::first_entry, `hidden` not before
+  /// their `until`), or, with obstacles and line of sight, the first moment one is both
+  /// within r and visible (first_visible, to kSightTolerance).
+  /// `among`, when given, holds every reward the segment can reach (first_entry_among).
+  Hit sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double length, double r,
+               const std::vector<Hidden>& hidden, bool line_of_sight,
+               const std::vector<RewardId>* among = nullptr);
 
  private:
   std::function<bool()> log_check_;
   double pickup_radius_ = 0;
   std::function<void(const Pickup&)> pickup_;
   std::vector<std::pair<double, RewardId>> order_;
+  std::vector<Hidden> skip_;  // sighting's scratch
+  std::vector<int> sight_candidates_;
 };
 
 /// Makes the agent for a validated world; `seed` is the trial's (an agent's own random

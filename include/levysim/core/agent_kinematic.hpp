@@ -12,10 +12,6 @@
 
 namespace levysim {
 
-/// m: along a flight, a detection behind obstacles comes at most this far after the first
-/// moment the reward is both within r_d and visible.
-inline constexpr double kSightTolerance = 1e-9;
-
 class KinematicAgent final : public Agent {
  public:
   /// `seed` is the trial's: the drift (search.drift_velocity, search.drift_noise) draws
@@ -42,18 +38,11 @@ class KinematicAgent final : public Agent {
                       std::vector<TrajectoryPoint>* trajectory) override;
 
  private:
-  // The first detection along the leg p0 + u d, u in [0, leg]: the first reward entering
-  // radius r (first_entry), or with obstacles the first moment one is both within r and
-  // visible (first_visible, to kSightTolerance).
-  Hit sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double leg, double r);
-
   const World& world_;
   double speed_;
   bool drift_;
   Rng drift_rng_;
   std::vector<Hidden> hidden_;  // scratch, reused across moves
-  std::vector<Hidden> skip_;    // sighting's scratch
-  std::vector<int> candidates_;
 };
 
 }  // namespace levysim

@@ -105,4 +105,32 @@ std::vector<Obstacle> obstacle_solids(const World& world);
 double first_visible(const ObstacleQuery& obstacles, const Vec3& p0, const Vec3& d, double lo,
                      double hi, const Vec3& target, double tolerance, std::vector<int>& scratch);
 
+/// The point of obstacle o (closed) nearest to p, m; p itself when p is inside.
+Vec3 closest_point(const Obstacle& o, const Vec3& p);
+
+/// m: a vehicle that stopped at its clearance stands within this of it (a flown stop
+/// misses its reference by centimetres): see clearance_cut.
+inline constexpr double kClearanceSlack = 0.1;
+
+/// Where a leg must stop to keep clearance (the quadrotor's range sensing, agent.
+/// obstacle_margin): along p + t d, t in [0, length] (d a unit vector), the first t at which
+/// the point comes closer than `clearance` m to an obstacle, or none when it keeps clear.
+/// - An obstacle the leg starts within clearance + kClearanceSlack of stops it at t = 0 when
+///   the leg heads closer to it (the distance decreases at the start), and never otherwise:
+///   the distance to a convex set along a line is convex, so if it does not decrease at the
+///   start it never does.
+/// - Otherwise the crossing is found by golden-section search for the distance's minimum
+///   and bisection to `tolerance` m before it: the t returned keeps the clearance (rounded
+///   down), and no point more than `tolerance` before it breaks it.
+/// `normal` is the unit vector from the obstacle's nearest point to the stop point; ties go
+/// to the lower index.
+struct ClearanceHit {
+  double t;     ///< m along the leg
+  Vec3 normal;  ///< unit, away from the obstacle
+  int obstacle;
+};
+std::optional<ClearanceHit> clearance_cut(const ObstacleQuery& obstacles, const Vec3& p,
+                                          const Vec3& d, double length, double clearance,
+                                          double tolerance, std::vector<int>& scratch);
+
 }  // namespace levysim

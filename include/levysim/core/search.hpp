@@ -4,6 +4,7 @@
 /// straight flight; the trial (trial.hpp) flies it and runs Mode B (collect) on a
 /// detection. Policy parameters live in the World; the policy object holds only state.
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -34,14 +35,16 @@ class SearchPolicy {
   /// A detection interrupted the current flight at p: the lawnmower resumes from there.
   void interrupted(const Vec3& p);
 
-  /// The world's obstacles (null: none): on truncate walls, a direction that runs into
-  /// one at once is drawn again too.
-  void set_obstacles(const ObstacleQuery* obstacles) { obstacles_ = obstacles; }
+  /// Among obstacles: blocked(k, p, d) tells whether a flight from p along d would end at
+  /// once at obstacle k (Agent::blocked_at_once); under truncate such a direction is drawn
+  /// again.
+  void set_blocked(std::function<bool(int, const Vec3&, const Vec3&)> blocked) {
+    blocked_ = std::move(blocked);
+  }
   /// The obstacle the last flight ended on (MoveResult::obstacle; -1: none): only then
-  /// can a direction run into one at once, so only then is it checked, against that
-  /// obstacle and its neighbours (first_hit_near). (A flight ending on a surface
-  /// otherwise, by a detection exactly there, is measure zero; its next flight would end
-  /// at once, `obstacle`, and the one after it is checked.)
+  /// can a direction run into one at once, so only then is it checked. (A flight ending on
+  /// a surface otherwise, by a detection exactly there, is measure zero; its next flight
+  /// would end at once, `obstacle`, and the one after it is checked.)
   void set_at_obstacle(int obstacle) { at_obstacle_ = obstacle; }
 
  private:
@@ -49,7 +52,7 @@ class SearchPolicy {
   // A flight from p along d would end at once (within 1e-9 m) at a truncate wall or an
   // obstacle.
   bool stuck(const Vec3& p, const Vec3& d) const;
-  const ObstacleQuery* obstacles_ = nullptr;
+  std::function<bool(int, const Vec3&, const Vec3&)> blocked_;
   int at_obstacle_ = -1;
 
   const World& world_;

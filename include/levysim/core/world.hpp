@@ -101,7 +101,10 @@ struct AgentDef {
   double log_rate = 50;        ///< Hz: trajectory.csv rows
   double acceleration = 2.0;   ///< m/s^2: reference acceleration at leg start and stop
   YawMode yaw = YawMode::Hold;
-  double crash_speed = 1.0;  ///< m/s: touching the ground faster is a crash
+  double crash_speed = 1.0;  ///< m/s: touching the ground or an obstacle faster is a crash
+  /// m: among obstacles, legs stop where the vehicle's body (vehicle.collision_radius) would
+  /// come within this of an obstacle (range sensing; core/obstacles.hpp clearance_cut).
+  double obstacle_margin = 0.5;
   double lost_tilt =
       80 * std::numbers::pi / 180;  ///< rad (80 degrees exactly): more is lost control
   double lost_rate = 35;            ///< rad/s: spinning faster is lost control

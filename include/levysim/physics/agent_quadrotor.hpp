@@ -33,6 +33,15 @@ class QuadrotorAgent final : public Agent {
                       Sensing& sense, double t_limit,
                       std::vector<TrajectoryPoint>* trajectory) override;
   Failure failure() const override { return failure_; }
+  /// True when d takes the vehicle closer to an obstacle it is within its clearance of.
+  bool blocked_at_once(int k, const Vec3& p, const Vec3& d) const override;
+  /// m: how close the vehicle's centre comes to an obstacle on a leg:
+  /// vehicle.collision_radius + agent.obstacle_margin.
+  double clearance() const {
+    return world_.agent.vehicle.collision_radius + world_.agent.obstacle_margin;
+  }
+  /// m: the clearance cut's accuracy along a leg (clearance_cut's bisection).
+  static constexpr double kClearanceTolerance = 1e-6;
 
   void set_vehicle_log(std::vector<VehicleSample>* log) override { samples_ = log; }
   /// Logs the start row: where the vehicle is (at arena.altitude in 2D worlds).
@@ -68,6 +77,7 @@ class QuadrotorAgent final : public Agent {
   const RewardField* field_ = nullptr;  // the trial's, for pick-ups on every step
   RewardId step_hit_ = kNone;           // the reward detected on the current step, if any
   std::vector<RewardId> candidates_;    // rewards near the current leg
+  mutable std::vector<int> near_;       // clearance_cut's scratch
   std::optional<WindField> wind_;
   BodyState nav_;             // the believed state (position, velocity)
   Vec3 bias_ = Vec3::Zero();  // odometry velocity bias, m/s

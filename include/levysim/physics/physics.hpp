@@ -20,9 +20,11 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Geometry>
 
+#include "levysim/core/obstacles.hpp"
 #include "levysim/core/types.hpp"
 #include "levysim/vehicle/body.hpp"
 
@@ -50,6 +52,17 @@ class PhysicsWorld {
   BodyState state(int body) const;
   /// True when the body touched the ground plane during the last step.
   bool touching_ground(int body) const;
+
+  /// Adds static obstacles (boxes and upright cylinders, core/obstacles.hpp) that bodies
+  /// collide with; obstacle i is reported as i by contact().
+  void add_obstacles(const std::vector<Obstacle>& solids);
+  struct Contact {
+    int obstacle;  ///< its index in add_obstacles' list
+    Vec3 normal;   ///< unit, world axes, out of the obstacle towards the body
+  };
+  /// The obstacle the body touched during the last step (the lowest index when several),
+  /// or none.
+  std::optional<Contact> contact(int body) const;
 
  private:
   struct Impl;

@@ -28,6 +28,8 @@ struct QuadrotorConfig {
   /// The trial's seed: the IMU (Stream::Imu) and the rotor-speed noise (Stream::Motors)
   /// draw from its streams.
   std::uint64_t seed = 0;
+  /// Static obstacles the body collides with (solids: 2D footprints already extruded).
+  std::vector<Obstacle> obstacles;
 };
 
 class QuadrotorSim {
@@ -71,6 +73,14 @@ class QuadrotorSim {
   /// contact step removes that component, so after a touch the state no longer shows it:
   /// an impact is judged by this.
   double descent_before_step() const { return descent_before_; }
+  /// The obstacle the body touched during the last step (lowest index), with the speed it
+  /// had into that obstacle's surface just before the step (m/s, along the contact normal:
+  /// Bullet's contact step removes it from the state, as for the ground).
+  struct ObstacleImpact {
+    int obstacle;
+    double speed;
+  };
+  std::optional<ObstacleImpact> obstacle_impact() const;
   const QuadrotorConfig& config() const { return cfg_; }
 
  private:
@@ -88,6 +98,7 @@ class QuadrotorSim {
   Vec4 w_;
   double energy_ = 0;
   double descent_before_ = 0;
+  Vec3 v_before_ = Vec3::Zero();  // m/s, the velocity before the last step
   bool diverged_ = false;
   double motor_factor_ = 1;
   Vec3 drag_ff_ = Vec3::Zero();
