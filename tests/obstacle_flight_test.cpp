@@ -211,6 +211,11 @@ TEST(QuadrotorAmongObstacles, UrbanFlightsKeepTheirMarginInBothBoundaryRules) {
     if (std::string(boundary) == "truncate") {
       EXPECT_GT(at_obstacle, 3u);
     }
+    // Every direction is checked against the obstacles the vehicle stands near (after an
+    // approach too): no flight of length zero.
+    for (const auto& f : r.flights_log)
+      EXPECT_FALSE(f.end == LegEnd::Obstacle && f.executed_length == 0)
+          << boundary << ": flight " << f.index << " at t = " << f.t_start;
     // The body never touched a building: the rows keep more than collision_radius, and
     // about obstacle_margin (0.5 m) less the tracking error.
     const double c = min_clearance(w, r);
@@ -242,6 +247,32 @@ stop: {max_time: 30}
   EXPECT_TRUE(obs.visible(det->p, r.rewards[0].position));
   EXPECT_NEAR(det->p.y(), 3, 0.02);
   EXPECT_EQ(r.rewards_collected, 1);
+}
+
+TEST(QuadrotorAmongObstacles, AnApproachGrazingATrunkIsFlownSlowly) {
+  // The line from the start to the reward at (10, 0) passes 3 cm from a trunk (its side at
+  // y = 0.03), nearer than the body's radius (6 cm): the approach is flown at half
+  // crash_speed (0.5 m/s), so touching the trunk on the way is no crash.
+  const World w = world_of(R"(rewards: {points: [[10, 0]]}
+obstacles:
+  - {cylinder: {center: [5, 0.5], radius: 0.47}}
+search: {detection_radius: 12}
+agent: {type: quadrotor}
+stop: {max_time: 60}
+)");
+  const TrialResult r = run_trial(w, 1);
+  EXPECT_EQ(r.rewards_collected, 1) << to_string(r.status) << " " << r.failure;
+  ASSERT_EQ(r.vehicle_log.size(), r.trajectory.size());
+  double v_max = 0;
+  std::size_t collect_rows = 0;
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    if (r.trajectory[i].mode == Mode::Collect) {
+      ++collect_rows;
+      v_max = std::max(v_max, r.vehicle_log[i].v_W.norm());
+    }
+  EXPECT_GT(collect_rows, 500u);  // 9.5 m at 0.5 m/s, 50 rows a second
+  EXPECT_LT(v_max, 0.8);          // the start from hover overshoots 0.5 a little
+  EXPECT_GT(v_max, 0.45);
 }
 
 TEST(QuadrotorAmongObstacles, TouchingAnObstacleTooFastIsACrashThatNamesIt) {

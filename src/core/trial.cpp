@@ -39,6 +39,7 @@ class Trial {
       policy_.set_blocked([a = agent_.get()](int k, const Vec3& p, const Vec3& d) {
         return a->blocked_at_once(k, p, d);
       });
+      if (agent_->keeps_clearance()) policy_.set_at_obstacle(0);
     }
     if (opt.full_logs) agent_->set_vehicle_log(&r_.vehicle_log);
     agent_->set_cancel(opt.cancel);
@@ -161,7 +162,10 @@ class Trial {
       ++r_.finite_flights;
     }
     rec.end = m.end;
-    policy_.set_at_obstacle(m.end == LegEnd::Obstacle ? m.obstacle : -1);
+    // (A vehicle keeping clearance: every direction is checked; its test ignores k.)
+    policy_.set_at_obstacle(m.end == LegEnd::Obstacle   ? m.obstacle
+                            : agent_->keeps_clearance() ? 0
+                                                        : -1);
     if (opt_.full_logs) r_.flights_log.push_back(rec);
     if (m.end == LegEnd::Failed) {
       fail();

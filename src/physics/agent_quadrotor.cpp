@@ -180,15 +180,15 @@ template <class Stop>
 QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d, double L,
                                                    double t_limit, Mode mode,
                                                    std::vector<TrajectoryPoint>* traj, Stop&& stop,
-                                                   bool truth) {
+                                                   bool truth, double cruise) {
   const bool believed = !truth && world_.navigation.source != NavSource::GroundTruth;
   const BodyState& b = believed ? nav_ : sim_.state();
   // Re-planned from where the vehicle is, keeping the speed it has along the leg; 2D legs
   // hold the flight altitude exactly.
   Vec3 p0 = b.p_W;
   if (world_.dimensions == 2) p0.z() = world_.arena.altitude;
-  const LegReference leg(p0, d, L, std::max(0.0, b.v_W.dot(d)), world_.search.speed,
-                         world_.agent.acceleration);
+  const LegReference leg(p0, d, L, std::max(0.0, b.v_W.dot(d)),
+                         cruise > 0 ? cruise : world_.search.speed, world_.agent.acceleration);
   if (world_.agent.yaw == YawMode::Along && std::hypot(d.x(), d.y()) > 0.1)
     yaw_ = std::atan2(d.y(), d.x());
   const double t0 = sim_.time();
@@ -401,18 +401,27 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
                     [&](RewardId id) { return field.offset_to(now, id).squaredNorm() > r_o2; });
     return (target - now).norm() <= radius;
   };
+  // The line to the reward is free, but the body may pass closer to an obstacle than its
+  // radius: such an approach is flown at half crash_speed, so a touch on the way is no crash
+  // (the body slides along the surface).
+  double cruise = world_.search.speed;
+  if (obstacles_ && offset.norm() > 0 &&
+      clearance_cut(*obstacles_, s.p, offset.normalized(), offset.norm(),
+                    world_.agent.vehicle.collision_radius + kApproachClearance, kClearanceTolerance,
+                    near_))
+    cruise = std::min(cruise, 0.5 * world_.agent.crash_speed);
   // Fly at the reward; if the leg ends with it still out of reach (tracking error),
   // plan again from where the vehicle is, for at most 5 s.
   while ((target - s.p).norm() > radius) {
     const Vec3 to = target - s.p;
     // Relative sensing: the reward's position relative to the vehicle does not drift.
     const LegOutcome out =
-        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached, true);
+        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached, true, cruise);
     res.executed = s.distance - start_distance;
     if (out == LegOutcome::Stopped) return res.end = LegEnd::Stopped, res;
     if (out == LegOutcome::Failed) return res.end = LegEnd::Failed, res;
     if (out == LegOutcome::Interrupted) break;
-    if (s.t - t_start > 5.0 + to.norm() / world_.search.speed) {
+    if (s.t - t_start > 5.0 + to.norm() / cruise) {
       fail(FailureKind::LostControl, "could not reach a reward within 5 s of its planned arrival");
       return res.end = LegEnd::Failed, res;
     }

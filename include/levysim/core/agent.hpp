@@ -209,6 +209,10 @@ class Agent {
   /// such a direction again. The idealized searcher: d runs into the surface it stands on
   /// (within 1e-9 m). A flown vehicle: d takes it closer to an obstacle it keeps clear of.
   virtual bool blocked_at_once(int k, const Vec3& p, const Vec3& d) const;
+  /// True when the agent may stand near an obstacle after any move, not only after one
+  /// that ended at it (a flown vehicle keeping clearance, after an approach or a flight
+  /// stopped close by): then every new direction is checked with blocked_at_once.
+  virtual bool keeps_clearance() const { return false; }
 
   /// Moves end early (LegEnd::Stopped, before t_limit) once `cancel` is raised, checked
   /// within moves too: one flight can wrap or reflect for a very long time.

@@ -35,6 +35,7 @@ class QuadrotorAgent final : public Agent {
   Failure failure() const override { return failure_; }
   /// True when d takes the vehicle closer to an obstacle it is within its clearance of.
   bool blocked_at_once(int k, const Vec3& p, const Vec3& d) const override;
+  bool keeps_clearance() const override { return obstacles_ != nullptr; }
   /// m: how close the vehicle's centre comes to an obstacle on a leg:
   /// vehicle.collision_radius + agent.obstacle_margin.
   double clearance() const {
@@ -42,6 +43,9 @@ class QuadrotorAgent final : public Agent {
   }
   /// m: the clearance cut's accuracy along a leg (clearance_cut's bisection).
   static constexpr double kClearanceTolerance = 1e-6;
+  /// m: a Mode B approach whose line passes closer than collision_radius plus this to an
+  /// obstacle is flown at half agent.crash_speed.
+  static constexpr double kApproachClearance = 0.1;
 
   void set_vehicle_log(std::vector<VehicleSample>* log) override { samples_ = log; }
   /// Logs the start row: where the vehicle is (at arena.altitude in 2D worlds).
@@ -58,7 +62,8 @@ class QuadrotorAgent final : public Agent {
   // what navigation believes.
   template <class Stop>
   LegOutcome fly_leg(AgentState& s, const Vec3& d, double L, double t_limit, Mode mode,
-                     std::vector<TrajectoryPoint>* traj, Stop&& stop, bool truth = false);
+                     std::vector<TrajectoryPoint>* traj, Stop&& stop, bool truth = false,
+                     double cruise = 0);  // m/s; 0: search.speed
   void update_navigation(const Vec3& wind_W);
   Vec3 believed_search_position() const { return search_position(nav_.p_W); }
   Vec3 search_position(const Vec3& p_W) const;
