@@ -21,6 +21,7 @@ add_executable(levysim_tests
   physics_test.cpp
   obstacles_test.cpp
   obstacle_flight_test.cpp
+  terrain_test.cpp
   render_test.cpp
   rewards_test.cpp
   search_test.cpp

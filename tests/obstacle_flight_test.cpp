@@ -160,6 +160,20 @@ TEST(ObstacleContacts, ABodyIsStoppedByABoxAndTheContactIsReported) {
   EXPECT_NEAR(step * 1e-3, 0.9 / 3, 2e-3);
   EXPECT_LT(world.state(b).v_W.x(), 1.0) << "the contact removed the speed into the face";
   EXPECT_LE(world.state(b).p_W.x(), 0.9 + 0.01);
+  // A second body sent at the cylinder (obstacle 1, its side at y = 4.5) is reported with
+  // that index and the side's normal.
+  s.p_W = Vec3(0, 3, 0), s.v_W = Vec3(0, 2, 0);
+  PhysicsWorld w2(0.0);
+  w2.add_obstacles({box({2, 0, 0}, {2, 2, 2}), cylinder({0, 5, 0}, 0.5, -1, 2)});
+  const int b2 = w2.add_body(1.0, Vec3::Constant(0.01), 0.1, s);
+  std::optional<PhysicsWorld::Contact> c2;
+  for (int k = 0; k < 2000 && !c2; ++k) {
+    w2.step(1e-3);
+    c2 = w2.contact(b2);
+  }
+  ASSERT_TRUE(c2);
+  EXPECT_EQ(c2->obstacle, 1);
+  EXPECT_NEAR((c2->normal - Vec3(0, -1, 0)).norm(), 0, 1e-3);
 }
 
 TEST(ObstacleContacts, TheSimJudgesTheImpactSpeedBeforeTheContact) {

@@ -334,7 +334,7 @@ TEST(WorldIo, ObstacleRefusalsNameTheKey) {
   };
   const std::vector<Case> cases = {
       {"obstacles:\n  - {terrain: {file: h.csv}}\n", "w.yaml:2:15",
-       "obstacles[0].terrain: terrain is not supported yet"},
+       "obstacles[0].terrain: terrain needs a 3D world"},
       {"obstacles:\n  - {box: {center: [0, 0], size: [1, 1]}, cylinder: {center: [0, 0]}}\n",
        "w.yaml:2:", "obstacles[0]: must hold exactly one of box, cylinder or terrain"},
       {"obstacles:\n  - {box: {center: [30, 0], size: [0, 1]}}\n",

@@ -300,15 +300,16 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
         static_cast<double>(rc.visits) / static_cast<double>(rc.flights),
         static_cast<double>(ro.visits) / static_cast<double>(ro.flights));
   }
-  // The quadrotor in the town: 600 s of flight (the same world and sets, the vehicle
-  // flying every leg at 1 kHz), against the same flight without the buildings.
-  {
+  // The quadrotor in the town and over the hills (terrain): 600 s of flight (the same
+  // sets, the vehicle flying every leg at 1 kHz), against the same flight without them.
+  for (const char* name : {"urban_blocks", "hills"}) {
     World quad = load_world(
-        default_world_named("urban_blocks"),
+        default_world_named(name),
         {"search.foraging=non_destructive", "rewards.clusters=[]", "rewards.poisson.density=5e-4",
          "stop.when=max_time", "stop.max_time=600", "agent.type=quadrotor"});
     World open = quad;
     open.obstacles.clear();
+    open.terrain.reset();
     auto rtf = [&](const World& w, TrialResult& r) {
       double best = 1e300;
       for (int rep = 0; rep < repeats; ++rep) {
@@ -322,9 +323,9 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
     TrialResult ro, rc;
     const double q_open = rtf(open, ro), q_clut = rtf(quad, rc);
     fmt::print(
-        "  quadrotor in urban_blocks, {:.0f} s of flight at 1 kHz: real-time factor {:.0f}, "
+        "  quadrotor in {}, {:.0f} s of flight at 1 kHz: real-time factor {:.0f}, "
         "without obstacles {:.0f}; x{:.2f} slower (status {}, {} flights)\n",
-        rc.time, q_clut, q_open, q_open / q_clut, to_string(rc.status), rc.flights);
+        name, rc.time, q_clut, q_open, q_open / q_clut, to_string(rc.status), rc.flights);
   }
   return 0;
 }

@@ -182,9 +182,12 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& sets) 
     std::size_t boxes = 0;
     for (const auto& o : w.obstacles) boxes += o.kind == Obstacle::Kind::Box;
     fmt::print(
-        "  obstacles: {} ({} boxes, {} cylinders), line of sight {}; free {} {:.6g} {} "
+        "  obstacles: {} ({} boxes, {} cylinders{}), line of sight {}; free {} {:.6g} {} "
         "(share {}), mean density over it {:.4g}\n",
         w.obstacles.size(), boxes, w.obstacles.size() - boxes,
+        w.terrain ? fmt::format(", terrain {} x {} heights every {} m", w.terrain->nx,
+                                w.terrain->ny, w.terrain->cell)
+                  : std::string(),
         w.search.line_of_sight ? "on" : "off", w.dimensions == 2 ? "area" : "volume", f * measure,
         unit, share(f), static_cast<double>(w.total_rewards()) / (f * measure));
   }

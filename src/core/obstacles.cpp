@@ -35,11 +35,81 @@ std::vector<Obstacle> obstacle_solids(const World& w) {
       o.base = -1;
       o.height = 2;
     }
+  if (w.terrain) {
+    const auto& h = w.terrain->heights;
+    const double low = h.empty() ? 0.0 : *std::min_element(h.begin(), h.end());
+    for (auto& p : terrain_prisms(*w.terrain, std::min(w.arena.min.z(), low) - 1.0))
+      out.push_back(std::move(p));
+  }
   return out;
 }
 
+std::vector<Obstacle> terrain_prisms(const Terrain& t, double base) {
+  std::vector<Obstacle> out;
+  if (t.nx < 2 || t.ny < 2) return out;
+  out.reserve(2 * static_cast<std::size_t>(t.nx - 1) * static_cast<std::size_t>(t.ny - 1));
+  auto at = [&](int i, int j) {
+    return Vec3(t.origin.x() + i * t.cell, t.origin.y() + j * t.cell, t.height(i, j));
+  };
+  for (int j = 0; j + 1 < t.ny; ++j)
+    for (int i = 0; i + 1 < t.nx; ++i) {
+      Obstacle o;
+      o.kind = Obstacle::Kind::Prism;
+      o.base = base;
+      // The diagonal from (i, j) to (i + 1, j + 1); both triangles counter-clockwise.
+      o.corners = {at(i, j), at(i + 1, j), at(i + 1, j + 1)};
+      o.name = fmt::format("terrain cell ({}, {}) a", i, j);
+      out.push_back(o);
+      o.corners = {at(i, j), at(i + 1, j + 1), at(i, j + 1)};
+      o.name = fmt::format("terrain cell ({}, {}) b", i, j);
+      out.push_back(o);
+    }
+  return out;
+}
+
+std::array<Plane, 5> prism_planes(const Obstacle& o) {
+  const auto& c = o.corners;
+  std::array<Plane, 5> p;
+  Vec3 top = (c[1] - c[0]).cross(c[2] - c[0]).normalized();  // up: counter-clockwise
+  p[0] = {top, top.dot(c[0])};
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 a = c[k], b = c[(k + 1) % 3];
+    // Outward in the plane: the edge turned clockwise (the triangle lies to its left).
+    const Vec3 n = Vec3(b.y() - a.y(), -(b.x() - a.x()), 0).normalized();
+    p[1 + k] = {n, n.dot(a)};
+  }
+  p[4] = {Vec3(0, 0, -1), -o.base};
+  return p;
+}
+
+namespace {
+// The point of segment [a, b] nearest to p.
+Vec3 nearest_on_segment(const Vec3& a, const Vec3& b, const Vec3& p) {
+  const Vec3 d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return a + t * d;
+}
+// The point of a planar convex polygon (counter-clockwise about its normal n) nearest to p.
+template <std::size_t N>
+Vec3 nearest_on_polygon(const std::array<Vec3, N>& v, const Vec3& n, const Vec3& p) {
+  const Vec3 q = p - n.dot(p - v[0]) * n;
+  bool inside = true;
+  for (std::size_t k = 0; k < N; ++k)
+    inside = inside && (v[(k + 1) % N] - v[k]).cross(q - v[k]).dot(n) >= 0;
+  if (inside) return q;
+  Vec3 best = v[0];
+  double bd = kInf;
+  for (std::size_t k = 0; k < N; ++k) {
+    const Vec3 x = nearest_on_segment(v[k], v[(k + 1) % N], p);
+    if (const double d = (x - p).squaredNorm(); d < bd) bd = d, best = x;
+  }
+  return best;
+}
+}  // namespace
+
 std::unique_ptr<ObstacleQuery> make_obstacle_query(const World& w) {
-  if (w.obstacles.empty()) return nullptr;
+  if (!w.has_obstacles()) return nullptr;
   const ObstacleFactory f = factory().load();
   if (!f)
     throw std::invalid_argument(
@@ -79,6 +149,32 @@ double first_visible(const ObstacleQuery& obs, const Vec3& p0, const Vec3& d, do
 }
 
 Vec3 closest_point(const Obstacle& o, const Vec3& p) {
+  if (o.kind == Obstacle::Kind::Prism) {
+    const auto planes = prism_planes(o);
+    bool inside = true;
+    for (const auto& pl : planes) inside = inside && pl.n.dot(p) <= pl.c;
+    if (inside) return p;
+    // The nearest point of the surface: of its five faces, the nearest.
+    const auto& c = o.corners;
+    const Vec3 b0(c[0].x(), c[0].y(), o.base), b1(c[1].x(), c[1].y(), o.base),
+        b2(c[2].x(), c[2].y(), o.base);
+    const std::array<Vec3, 3> bottom{b0, b1, b2};
+    Vec3 best = nearest_on_polygon(c, planes[0].n, p);
+    auto offer = [&](const Vec3& x) {
+      if ((x - p).squaredNorm() < (best - p).squaredNorm()) best = x;
+    };
+    // The bottom seen from below is clockwise: its normal is -z.
+    offer(nearest_on_polygon(std::array<Vec3, 3>{b0, b2, b1}, planes[4].n, p));
+    for (int k = 0; k < 3; ++k) {
+      const int m = (k + 1) % 3;
+      offer(nearest_on_polygon(
+          std::array<Vec3, 4>{bottom[static_cast<std::size_t>(k)],
+                              bottom[static_cast<std::size_t>(m)], c[static_cast<std::size_t>(m)],
+                              c[static_cast<std::size_t>(k)]},
+          planes[static_cast<std::size_t>(1 + k)].n, p));
+    }
+    return best;
+  }
   if (o.kind == Obstacle::Kind::Cylinder) {
     const double h = o.height / 2, mid = o.base + h;
     Vec3 q(p.x() - o.center.x(), p.y() - o.center.y(), p.z() - mid);

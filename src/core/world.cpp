@@ -148,6 +148,23 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
     }
     if (misses) c.fail(key + ".center", "lies wholly outside the arena (beyond a corner)");
   }
+  if (const auto& t = w.terrain; t && arena_ok) {
+    // Its footprint must meet the arena, and it must not fill it to the ceiling.
+    const std::string key = fmt::format("obstacles[{}].terrain", w.obstacles.size());
+    const double x1 = t->origin.x() + (t->nx - 1) * t->cell,
+                 y1 = t->origin.y() + (t->ny - 1) * t->cell;
+    if (x1 < w.arena.min.x() || t->origin.x() > w.arena.max.x() || y1 < w.arena.min.y() ||
+        t->origin.y() > w.arena.max.y())
+      c.fail(key + ".origin",
+             fmt::format("the terrain's footprint [{}, {}] x [{}, {}] lies wholly outside the "
+                         "arena",
+                         t->origin.x(), x1, t->origin.y(), y1));
+    const double low = *std::min_element(t->heights.begin(), t->heights.end());
+    if (low >= w.arena.max.z())
+      c.fail(key, fmt::format("lies wholly above the arena's ceiling (z = {}): its lowest point "
+                              "is {} m",
+                              w.arena.max.z(), low));
+  }
   if (w.arena.boundary == Boundary::Periodic)
     c.fail("arena.boundary", "periodic is not supported with obstacles yet (truncate or reflect)");
   if (w.search.policy == Policy::Lawnmower)
@@ -167,7 +184,7 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
   if (!shapes_ok || !arena_ok) return;
   const auto q = make_obstacle_query(w);
   if (const int k = q->inside(w.start); k >= 0) {
-    c.fail("start", fmt::format("lies inside obstacles[{}]", k));
+    c.fail("start", fmt::format("lies inside {}", (*q)[static_cast<std::size_t>(k)].name));
   } else if (w.agent.type == AgentType::Quadrotor) {
     // The vehicle's body must not start in contact (a start "inside" for it).
     const double r = w.agent.vehicle.collision_radius;
@@ -176,14 +193,15 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
     for (int k : near)
       if ((w.start - closest_point((*q)[static_cast<std::size_t>(k)], w.start)).norm() < r) {
         c.fail("start", fmt::format("is within the vehicle's collision_radius ({} m) of "
-                                    "obstacles[{}]: its body would start inside it",
-                                    r, k));
+                                    "{}: its body would start inside it",
+                                    r, (*q)[static_cast<std::size_t>(k)].name));
         break;
       }
   }
   for (std::size_t i = 0; i < w.rewards.points.size(); ++i)
     if (const int k = q->inside(w.rewards.points[i]); k >= 0)
-      c.fail(fmt::format("rewards.points[{}]", i), fmt::format("lies inside obstacles[{}]", k));
+      c.fail(fmt::format("rewards.points[{}]", i),
+             fmt::format("lies inside {}", (*q)[static_cast<std::size_t>(k)].name));
   for (std::size_t i = 0; i < w.rewards.clusters.size(); ++i) {
     const auto& cl = w.rewards.clusters[i];
     if (cl.count <= 0 || !(cl.radius > 0) || !std::isfinite(cl.radius) ||
@@ -508,7 +526,7 @@ std::vector<Problem> validate(World& w) {
   if (w.search.collect != CollectRule::Picked && w.search.foraging == Foraging::NonDestructive)
     c.fail("search.collect",
            "applies to destructive foraging only (non-destructive visits take the picked reward)");
-  if (!w.obstacles.empty()) check_obstacles(w, c, arena_ok);
+  if (w.has_obstacles()) check_obstacles(w, c, arena_ok);
   // Last, so every other problem is reported too: a build without the physics layer
   // (LEVYSIM_PHYSICS=OFF) refuses quadrotor worlds here, before any work.
   if (!agent_available(w.agent.type))

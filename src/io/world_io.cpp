@@ -27,6 +27,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"obstacles[]", {"box", "cylinder", "terrain"}},
       {"obstacles[].box", {"center", "size", "yaw_deg"}},
       {"obstacles[].cylinder", {"center", "radius", "height", "base"}},
+      {"obstacles[].terrain", {"file", "heights", "cell", "origin"}},
       {"wind",
        {"mean", "mean_speed", "heading_deg", "turbulence", "sigma", "length_scale", "airspeed",
         "gusts", "sine"}},
@@ -391,6 +392,52 @@ VehicleParams read_vehicle(Reader& r, const YAML::Node& n, const std::string& ke
   return vehicle_fields(r, n, key, base);
 }
 
+// A terrain's heights file: rows of comma-separated numbers (m), row j at y = origin.y +
+// j cell; blank lines and lines starting with # are skipped. Errors name the file and line.
+template <class Fail>
+std::vector<std::vector<double>> read_heights(const std::string& path, const std::string& key,
+                                              Fail&& fail) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    fail(fmt::format("cannot open the heights file {}: no such file", path));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxWorldFileBytes * 4)
+    fail(fmt::format("the heights file {} is larger than {} MiB", path,
+                     (kMaxWorldFileBytes * 4) >> 20));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(fmt::format("cannot open the heights file {}", path));
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<double> row;
+    std::size_t pos = 0;
+    for (int col = 1;; ++col) {
+      const std::size_t end = std::min(line.find(',', pos), line.size());
+      std::string cell = line.substr(pos, end - pos);
+      const auto a = cell.find_first_not_of(" \t"), b = cell.find_last_not_of(" \t");
+      cell = a == std::string::npos ? "" : cell.substr(a, b - a + 1);
+      double v = 0;
+      const auto [p, e] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+      if (cell.empty() || e != std::errc() || p != cell.data() + cell.size() || !std::isfinite(v))
+        throw WorldError(fmt::format("{}:{}: {}: column {}: '{}' is not a finite number of metres",
+                                     path, n, key, col, clip(cell)));
+      row.push_back(v);
+      if (end >= line.size()) break;
+      pos = end + 1;
+    }
+    if (!rows.empty() && row.size() != rows[0].size())
+      throw WorldError(
+          fmt::format("{}:{}: {}: {} heights, the first row has {}: the grid must "
+                      "be rectangular",
+                      path, n, key, row.size(), rows[0].size()));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
 World read_world(const YAML::Node& root, Reader& r, const std::string& source_dir) {
   World w;
   r.check_map(root, "", "");
@@ -497,9 +544,63 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
           if (dims == 2) r.fail(ck + ".base", n, "applies to 3D worlds (2D sees footprints)");
           o.base = r.number(n, ck + ".base");
         }
+      } else if (auto t = item["terrain"]) {
+        const auto tk = key + ".terrain";
+        r.record(tk, t);
+        r.check_map(t, tk, "obstacles[].terrain");
+        if (dims != 3) r.fail(tk, t, "terrain needs a 3D world (dimensions: 3)");
+        if (k + 1 != ob.size()) r.fail(tk, t, "must be the last item of obstacles");
+        if (!t["cell"]) r.fail(tk + ".cell", t, "is required");
+        if (!t["origin"]) r.fail(tk + ".origin", t, "is required");
+        if (!t["file"] == !t["heights"])
+          r.fail(tk, t, "needs exactly one of file (a CSV of heights) or heights (rows)");
+        Terrain ter;
+        ter.cell = r.number(t["cell"], tk + ".cell");
+        if (!(ter.cell > 0) || !std::isfinite(ter.cell))
+          r.fail(tk + ".cell", t["cell"], "must be a finite number of metres > 0");
+        const Vec3 org = r.vector(t["origin"], tk + ".origin", 2);
+        ter.origin = Vec3(org.x(), org.y(), 0);
+        std::vector<std::vector<double>> rows;
+        if (auto f = t["file"]) {
+          const std::string name = r.text(f, tk + ".file");
+          const std::string path =
+              !name.empty() && name.front() == '/' ? name : source_dir + "/" + name;
+          ter.file = name;
+          rows = read_heights(path, tk + ".file",
+                              [&](const std::string& m) { r.fail(tk + ".file", f, m); });
+        } else {
+          const auto& h = t["heights"];
+          if (!h.IsSequence()) r.fail(tk + ".heights", h, "must be a list of rows of heights");
+          for (std::size_t j = 0; j < h.size(); ++j) {
+            const auto rk = fmt::format("{}.heights[{}]", tk, j);
+            if (!h[j].IsSequence()) r.fail(rk, h[j], "must be a list of heights (m)");
+            std::vector<double> row;
+            for (std::size_t i = 0; i < h[j].size(); ++i)
+              row.push_back(r.number(h[j][i], fmt::format("{}[{}]", rk, i)));
+            rows.push_back(std::move(row));
+          }
+        }
+        auto bad = [&](const std::string& m) { r.fail(tk, t, m); };
+        if (rows.size() < 2 || rows[0].size() < 2)
+          bad("needs at least 2 rows of at least 2 heights");
+        if (rows.size() * rows[0].size() > kMaxTerrainPoints)
+          bad(fmt::format("{} x {} heights: more than the {} a terrain may hold", rows[0].size(),
+                          rows.size(), kMaxTerrainPoints));
+        ter.nx = static_cast<int>(rows[0].size());
+        ter.ny = static_cast<int>(rows.size());
+        for (std::size_t j = 0; j < rows.size(); ++j) {
+          if (rows[j].size() != rows[0].size())
+            bad(fmt::format("row {} has {} heights, row 0 has {}: the grid must be rectangular", j,
+                            rows[j].size(), rows[0].size()));
+          for (double v : rows[j]) {
+            if (!std::isfinite(v)) bad(fmt::format("row {}: heights must be finite numbers", j));
+            ter.heights.push_back(v);
+          }
+        }
+        w.terrain = std::move(ter);
+        continue;
       } else {
-        r.fail(key + ".terrain", item["terrain"],
-               "terrain is not supported yet; give boxes and cylinders");
+        r.fail(key, item, "must hold exactly one of box, cylinder or terrain");
       }
       w.obstacles.push_back(std::move(o));
     }
@@ -1033,6 +1134,18 @@ nlohmann::ordered_json world_to_json(const World& w) {
       obstacles.push_back({{"cylinder", c}});
     }
   }
+  if (const auto& t = w.terrain) {
+    // Inline, so the run folder's world stands alone (its file is named beside it).
+    J rows = J::array();
+    for (int j = 0; j < t->ny; ++j) {
+      J row = J::array();
+      for (int i = 0; i < t->nx; ++i) row.push_back(t->height(i, j));
+      rows.push_back(std::move(row));
+    }
+    obstacles.push_back(
+        {{"terrain",
+          {{"origin", {t->origin.x(), t->origin.y()}}, {"cell", t->cell}, {"heights", rows}}}});
+  }
   const auto& s = w.search;
   J out{
       {"name", w.name},
@@ -1081,7 +1194,7 @@ nlohmann::ordered_json world_to_json(const World& w) {
   };
   // Only worlds with obstacles carry them, so every other world's JSON (summary.json, a
   // sweep's identity) stays as it was.
-  if (!w.obstacles.empty()) {
+  if (w.has_obstacles()) {
     J placed;
     for (auto& [k, v] : out.items()) {
       placed[k] = v;

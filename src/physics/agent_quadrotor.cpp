@@ -168,7 +168,7 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   if (const auto hit = sim_.obstacle_impact(); hit && hit->speed > a.crash_speed) {
     const std::size_t k = static_cast<std::size_t>(hit->obstacle);
     return fail(FailureKind::Crashed,
-                fmt::format("hit {} at {:.2f} m/s", world_.obstacles.at(k).name, hit->speed));
+                fmt::format("hit {} at {:.2f} m/s", (*obstacles_)[k].name, hit->speed));
   }
   // An empty battery ends the search where it is: the energy budget is spent. Checked
   // last, so a vehicle that crashes or loses control on the same step says so.

@@ -35,7 +35,14 @@ Vec3 to_world_dir(const Obstacle& o, const Vec3& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
 }
 
+bool inside_prism(const Obstacle& o, const Vec3& p) {
+  for (const auto& pl : prism_planes(o))
+    if (pl.n.dot(p) > pl.c) return false;
+  return true;
+}
+
 bool inside_one(const Obstacle& o, const Vec3& p) {
+  if (o.kind == Obstacle::Kind::Prism) return inside_prism(o, p);
   const Vec3 q = to_local(o, p);
   if (o.kind == Obstacle::Kind::Box)
     return std::abs(q.x()) <= o.size.x() / 2 && std::abs(q.y()) <= o.size.y() / 2 &&
@@ -84,7 +91,40 @@ bool leaves_from_surface(const Obstacle& o, const Vec3& p, const Vec3& d) {
   return std::abs(p.z()) >= h - e && std::copysign(1.0, p.z()) * d.z() >= 0;
 }
 
+// A prism (a convex polytope): the line a + t (b - a) against its planes (Cyrus-Beck),
+// with the same surface rule as a box's: a start on a face (within kOnSurface of its plane,
+// and of the solid) leaving through or along that plane is not blocked.
+std::optional<Span> prism_span(const Obstacle& o, const Vec3& a, const Vec3& b) {
+  const auto planes = prism_planes(o);
+  const Vec3 d = b - a;
+  if (d == Vec3::Zero()) return std::nullopt;
+  bool near = true;
+  for (const auto& pl : planes) near = near && pl.n.dot(a) <= pl.c + 1e-9;
+  if (near)
+    for (const auto& pl : planes)
+      if (pl.n.dot(a) >= pl.c - 1e-9 && pl.n.dot(d) >= 0) return std::nullopt;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double enter = -inf, exit = inf;
+  Vec3 n = Vec3::Zero();
+  for (const auto& pl : planes) {
+    const double num = pl.c - pl.n.dot(a), den = pl.n.dot(d);
+    if (den == 0) {
+      if (num < 0) return std::nullopt;  // parallel, outside this plane
+      continue;
+    }
+    const double t = num / den;
+    if (den < 0) {
+      if (t > enter) enter = t, n = pl.n;
+    } else {
+      exit = std::min(exit, t);
+    }
+  }
+  if (enter > exit || n == Vec3::Zero()) return std::nullopt;
+  return Span{enter, exit, n};
+}
+
 std::optional<Span> line_span(const Obstacle& o, const Vec3& a, const Vec3& b) {
+  if (o.kind == Obstacle::Kind::Prism) return prism_span(o, a, b);
   const Vec3 p = to_local(o, a), d = to_local(o, b) - p;
   if (leaves_from_surface(o, p, d)) return std::nullopt;
   constexpr double inf = std::numeric_limits<double>::infinity();
@@ -152,6 +192,43 @@ void check(const Obstacle& o) {
   if (o.kind == Obstacle::Kind::Cylinder && !(finite_pos(o.radius) && finite_pos(o.height)))
     throw std::invalid_argument(
         fmt::format("{}: a cylinder's radius and height must be > 0 m", o.name));
+  if (o.kind == Obstacle::Kind::Prism) {
+    const auto& c = o.corners;
+    if (!c[0].allFinite() || !c[1].allFinite() || !c[2].allFinite() ||
+        !((c[1] - c[0]).cross(c[2] - c[0]).z() > 0))
+      throw std::invalid_argument(fmt::format(
+          "{}: a terrain triangle must be finite and counter-clockwise seen from above", o.name));
+    for (const auto& v : c)
+      if (!(v.z() > o.base))
+        throw std::invalid_argument(fmt::format("{}: the terrain must lie above its base", o.name));
+  }
+}
+
+// A shape with the obstacle's bounding box, for Bullet's tree (the queries are exact).
+std::unique_ptr<btCollisionShape> tree_shape(const Obstacle& o, btTransform& tr) {
+  tr.setIdentity();
+  if (o.kind == Obstacle::Kind::Prism) {
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (const auto& v : o.corners) {
+      hull->addPoint(bt(v), false);
+      hull->addPoint(btVector3(v.x(), v.y(), o.base), false);
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(0);
+    return hull;
+  }
+  std::unique_ptr<btCollisionShape> shape;
+  if (o.kind == Obstacle::Kind::Box)
+    shape = std::make_unique<btBoxShape>(bt(o.size / 2));
+  else
+    shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
+  tr.setOrigin(bt(o.kind == Obstacle::Kind::Box
+                      ? o.center
+                      : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
+  if (o.kind == Obstacle::Kind::Box) tr.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
+  // No margin: Bullet's default 0.04 m would round a box's corners and grow its AABB.
+  shape->setMargin(0);
+  return shape;
 }
 
 }  // namespace
@@ -205,22 +282,10 @@ ObstacleWorld::ObstacleWorld(const std::vector<Obstacle>& obstacles)
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const Obstacle& o = obstacles[i];
     check(o);
-    std::unique_ptr<btCollisionShape> shape;
-    if (o.kind == Obstacle::Kind::Box)
-      shape = std::make_unique<btBoxShape>(bt(o.size / 2));
-    else
-      shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
-    const Vec3 origin = o.kind == Obstacle::Kind::Box
-                            ? o.center
-                            : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2);
-    // No margin: Bullet's default 0.04 m would round a box's corners and grow its AABB.
-    shape->setMargin(0);
+    btTransform tr;
+    std::unique_ptr<btCollisionShape> shape = tree_shape(o, tr);
     auto obj = std::make_unique<btCollisionObject>();
     obj->setCollisionShape(shape.get());
-    btTransform tr;
-    tr.setIdentity();
-    tr.setOrigin(bt(origin));
-    if (o.kind == Obstacle::Kind::Box) tr.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
     obj->setWorldTransform(tr);
     obj->setUserIndex(static_cast<int>(i));
     m.world.addCollisionObject(obj.get());

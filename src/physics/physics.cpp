@@ -8,6 +8,9 @@
 namespace levysim {
 namespace {
 
+// User indices of the obstacle tiles' bodies start here (the ground is -2, vehicles -1).
+constexpr int kObstacleTile = 1 << 20;
+
 btVector3 bt(const Vec3& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -28,10 +31,11 @@ struct PhysicsWorld::Impl {
   std::vector<std::unique_ptr<btSphereShape>> shapes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<std::unique_ptr<btCollisionShape>> obstacle_shapes;
-  std::vector<std::unique_ptr<btRigidBody>> obstacles;
+  std::vector<std::unique_ptr<btRigidBody>> obstacles;  // one per tile
+  std::vector<std::vector<int>> tiles;                  // per tile: its obstacles
 
-  // f(other body, normal out of the other body towards b) for each of b's contact points
-  // this step.
+  // f(other body, normal out of the other body towards b, the other's compound child or
+  // -1) for each of b's contact points this step.
   template <class F>
   void contacts_of(const btRigidBody* b, F&& f) const {
     for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
@@ -41,8 +45,11 @@ struct PhysicsWorld::Impl {
       const btCollisionObject* other = first ? pm->getBody1() : pm->getBody0();
       for (int c = 0; c < pm->getNumContacts(); ++c) {
         const btManifoldPoint& cp = pm->getContactPoint(c);
-        // Bullet's normal is on body 1, pointing towards body 0.
-        if (cp.getDistance() <= 1e-3) f(other, first ? cp.m_normalWorldOnB : -cp.m_normalWorldOnB);
+        // Bullet's normal is on body 1, pointing towards body 0; the other body's compound
+        // child is its index in the point.
+        if (cp.getDistance() <= 1e-3)
+          f(other, first ? cp.m_normalWorldOnB : -cp.m_normalWorldOnB,
+            first ? cp.m_index1 : cp.m_index0);
       }
     }
   }
@@ -117,47 +124,95 @@ bool PhysicsWorld::touching_ground(int i) const {
   if (!impl_->ground) return false;
   bool touching = false;
   impl_->contacts_of(impl_->bodies[static_cast<std::size_t>(i)].get(),
-                     [&](const btCollisionObject* other, const btVector3&) {
+                     [&](const btCollisionObject* other, const btVector3&, int) {
                        touching = touching || other == impl_->ground.get();
                      });
   return touching;
 }
 
 void PhysicsWorld::add_obstacles(const std::vector<Obstacle>& solids) {
-  // Static bodies never move: their bounding boxes are computed once, when added, not on
-  // every step (Bullet's default updates every object's).
+  // Static bodies holding compound shapes, one per tile of a grid over the obstacles
+  // (about 32 obstacles each). Bullet's dynamics world walks all its collision objects on
+  // every step (activation, bounding boxes, kinematic state), and a compound's collision
+  // walks all its children whenever the vehicle is inside its bounding box: thousands of
+  // terrain prisms as bodies, or as one compound, cost more than the vehicle. Child c of
+  // tile t is obstacle tiles[t][c] (contact() reads it back from the contact point).
+  if (solids.empty()) return;
+  // They never move: their bounding boxes are computed once, when added, not on every
+  // step (Bullet's default updates every object's).
   impl_->world.setForceUpdateAllAabbs(false);
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<btTransform> poses;
+  btVector3 lo(BT_LARGE_FLOAT, BT_LARGE_FLOAT, BT_LARGE_FLOAT), hi = -lo;
+  std::vector<btVector3> mids;
   for (const Obstacle& o : solids) {
     std::unique_ptr<btCollisionShape> shape;
-    if (o.kind == Obstacle::Kind::Box)
-      shape = std::make_unique<btBoxShape>(bt(o.size / 2));
-    else
-      shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
     btTransform tf;
     tf.setIdentity();
-    tf.setOrigin(bt(o.kind == Obstacle::Kind::Box
-                        ? o.center
-                        : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
-    if (o.kind == Obstacle::Kind::Box) tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
-    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
-    info.m_startWorldTransform = tf;
+    if (o.kind == Obstacle::Kind::Prism) {
+      // A terrain triangle's column: the convex hull of its six corners, in world axes.
+      auto hull = std::make_unique<btConvexHullShape>();
+      for (const auto& v : o.corners) {
+        hull->addPoint(bt(v), false);
+        hull->addPoint(btVector3(v.x(), v.y(), o.base), false);
+      }
+      hull->recalcLocalAabb();
+      shape = std::move(hull);
+    } else {
+      if (o.kind == Obstacle::Kind::Box)
+        shape = std::make_unique<btBoxShape>(bt(o.size / 2));
+      else
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
+      tf.setOrigin(bt(o.kind == Obstacle::Kind::Box
+                          ? o.center
+                          : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
+      if (o.kind == Obstacle::Kind::Box) tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
+    }
+    btVector3 a, b;
+    shape->getAabb(tf, a, b);
+    lo.setMin(a), hi.setMax(b);
+    mids.push_back((a + b) / 2);
+    shapes.push_back(std::move(shape));
+    poses.push_back(tf);
+  }
+  const int side = std::max(1, static_cast<int>(std::ceil(std::sqrt(solids.size() / 32.0))));
+  auto cell = [&](double v, double a, double b) {
+    return std::clamp(static_cast<int>((v - a) / std::max(b - a, 1e-9) * side), 0, side - 1);
+  };
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(side * side));
+  for (std::size_t k = 0; k < solids.size(); ++k)
+    members[static_cast<std::size_t>(cell(mids[k].x(), lo.x(), hi.x()) * side +
+                                     cell(mids[k].y(), lo.y(), hi.y()))]
+        .push_back(static_cast<int>(k));
+  for (auto& m : members) {
+    if (m.empty()) continue;
+    auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(m.size()));
+    for (int k : m)
+      compound->addChildShape(poses[static_cast<std::size_t>(k)],
+                              shapes[static_cast<std::size_t>(k)].get());
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, compound.get());
     info.m_friction = 0.5;
     info.m_restitution = 0;
     auto body = std::make_unique<btRigidBody>(info);
-    body->setUserIndex(static_cast<int>(impl_->obstacles.size()));
+    body->setUserIndex(kObstacleTile + static_cast<int>(impl_->tiles.size()));
     impl_->world.addRigidBody(body.get());
-    impl_->obstacle_shapes.push_back(std::move(shape));
+    impl_->obstacle_shapes.push_back(std::move(compound));
     impl_->obstacles.push_back(std::move(body));
+    impl_->tiles.push_back(std::move(m));
   }
+  for (auto& sh : shapes) impl_->obstacle_shapes.push_back(std::move(sh));
 }
 
 std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {
   std::optional<Contact> best;
   impl_->contacts_of(impl_->bodies[static_cast<std::size_t>(i)].get(),
-                     [&](const btCollisionObject* other, const btVector3& n) {
-                       const int k = other->getUserIndex();
-                       if (k >= 0 && other->isStaticObject() && (!best || k < best->obstacle))
-                         best = Contact{k, eig(n).normalized()};
+                     [&](const btCollisionObject* other, const btVector3& n, int child) {
+                       const int t = other->getUserIndex() - kObstacleTile;
+                       if (t < 0 || static_cast<std::size_t>(t) >= impl_->tiles.size()) return;
+                       const auto& m = impl_->tiles[static_cast<std::size_t>(t)];
+                       if (child < 0 || static_cast<std::size_t>(child) >= m.size()) return;
+                       const int k = m[static_cast<std::size_t>(child)];
+                       if (!best || k < best->obstacle) best = Contact{k, eig(n).normalized()};
                      });
   return best;
 }

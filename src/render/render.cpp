@@ -35,6 +35,17 @@ Palette palette(Theme t) {
   p.obstacle = t == Theme::Dark ? Rgba{78, 84, 98} : Rgba{120, 126, 140};
   return p;
 }
+// Terrain: a warm earth tone, lighter the higher (u in [0, 1] from the lowest height to
+// the highest), kept apart from the obstacles' slate and the paths' blue and vermillion.
+Rgba terrain_colour(const Palette& p, double u) {
+  const bool dark = p.background.r < 128;
+  const Rgba lo = dark ? Rgba{70, 62, 48} : Rgba{176, 160, 128},
+             hi = dark ? Rgba{140, 128, 100} : Rgba{226, 214, 186};
+  auto mix = [&](std::uint8_t a, std::uint8_t b) {
+    return static_cast<std::uint8_t>(std::lround(a + (b - a) * std::clamp(u, 0.0, 1.0)));
+  };
+  return {mix(lo.r, hi.r), mix(lo.g, hi.g), mix(lo.b, hi.b), 255};
+}
 Palette palette_colours(Theme t) {
   // A colour means one thing: blue the Lévy (mode A) path, vermillion the mode B path,
   // bluish green a collected reward, grey a remaining one; markers (start, end, the
@@ -256,6 +267,7 @@ std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, Color
   if (!r.world.obstacles.empty())
     items.push_back({LegendItem::Square, pal.obstacle,
                      r.world.obstacles.size() == 1 ? "obstacle" : "obstacles"});
+  if (r.world.terrain) items.push_back({LegendItem::Square, terrain_colour(pal, 0.5), "terrain"});
   items.push_back({LegendItem::Dot, pal.start, "start"});
   if (!r.trajectory.empty()) items.push_back({LegendItem::Square, pal.end, "end"});
   return items;
@@ -394,7 +406,7 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
 
   // Obstacles: shaded solids in 3D (each face lit by its normal against a fixed light
   // from above, so faces read apart without GL lighting), footprints on the plane in 2D.
-  if (!r.world.obstacles.empty()) {
+  if (r.world.has_obstacles()) {
     Batch solid;
     const Vec3 light = Vec3(0.35, 0.25, 0.9).normalized();
     auto shade = [&](const Vec3& n) {
@@ -437,6 +449,22 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
           for (const Vec3& p : {c1, Vec3(c1 + o.radius * d0), Vec3(c1 + o.radius * d1)})
             solid.add(p.x(), p.y(), p.z(), top);
         }
+      }
+    }
+    // Terrain: each triangle of the ground, lit by its normal, tinted by its height.
+    if (r.world.terrain) {
+      const auto prisms = terrain_prisms(*r.world.terrain, 0.0);
+      const auto [lo, hi] =
+          std::minmax_element(r.world.terrain->heights.begin(), r.world.terrain->heights.end());
+      for (const auto& o : prisms) {
+        const Vec3 n =
+            (o.corners[1] - o.corners[0]).cross(o.corners[2] - o.corners[0]).normalized();
+        const double mid = (o.corners[0].z() + o.corners[1].z() + o.corners[2].z()) / 3;
+        const Rgba base = terrain_colour(pal, *hi > *lo ? (mid - *lo) / (*hi - *lo) : 0.5);
+        const double k = 0.55 + 0.45 * std::max(0.0, n.dot(light));
+        auto ch = [&](std::uint8_t v) { return static_cast<std::uint8_t>(std::lround(v * k)); };
+        const Rgba col{ch(base.r), ch(base.g), ch(base.b), 255};
+        for (const auto& v : o.corners) solid.add(v.x(), v.y(), v.z(), col);
       }
     }
     solid.draw(GL_TRIANGLES);
@@ -1146,6 +1174,7 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
                      pal.obstacle,
                      fmt::format("obstacle{}", r.world.obstacles.size() == 1 ? "" : "s"),
                      {}});
+  if (r.world.terrain) items.push_back({Item::Square, terrain_colour(pal, 0.5), "terrain", {}});
   for (std::size_t k = 0; k < r.world.rewards.clusters.size(); ++k)
     items.push_back({Item::Ring,
                      cluster_color(k),
@@ -1289,8 +1318,21 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
       f.text({0.5 * tp, 1.5 * title_pt + 1.1 * sub_pt + 1.5 * sub_pt * static_cast<double>(i)},
              subs[i], sub_pt, pal.muted, Align::Left, false, "title");
   }
-  // Obstacles first, filled footprints under everything else: a box as its turned
-  // rectangle, a cylinder as its disc.
+  // Terrain first, each triangle's footprint tinted by its height; then obstacles, filled
+  // footprints under everything else: a box as its turned rectangle, a cylinder as its
+  // disc.
+  if (r.world.terrain) {
+    const auto [lo, hi] =
+        std::minmax_element(r.world.terrain->heights.begin(), r.world.terrain->heights.end());
+    for (const auto& o : terrain_prisms(*r.world.terrain, 0.0)) {
+      FigurePath q;
+      for (const auto& v : o.corners) q.points.push_back({X(v.x()), Y(v.y())});
+      const double mid = (o.corners[0].z() + o.corners[1].z() + o.corners[2].z()) / 3;
+      q.closed = true, q.clip = true;
+      q.fill = terrain_colour(pal, *hi > *lo ? (mid - *lo) / (*hi - *lo) : 0.5);
+      f.paths.push_back(q);
+    }
+  }
   for (const auto& o : r.world.obstacles) {
     if (o.kind == Obstacle::Kind::Cylinder) {
       FigureCircle c;

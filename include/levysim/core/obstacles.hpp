@@ -20,6 +20,7 @@
 /// The hit is where that run begins (0 when the segment starts inside or on the surface
 /// and goes in).
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,7 +33,8 @@ namespace levysim {
 struct World;
 
 struct Obstacle {
-  enum class Kind { Box, Cylinder } kind = Kind::Box;
+  /// Prism: one triangle of terrain (Terrain, below), a convex solid with vertical sides.
+  enum class Kind { Box, Cylinder, Prism } kind = Kind::Box;
   /// Box: its centre. Cylinder: x and y of its axis; z is unused (see base).
   Vec3 center = Vec3::Zero();  ///< m
   Vec3 size = Vec3::Ones();    ///< box: full extents along its own axes, m
@@ -40,8 +42,39 @@ struct Obstacle {
   double radius = 1;           ///< cylinder, m
   double base = 0;             ///< cylinder: z of its bottom, m
   double height = 1;           ///< cylinder, m
-  std::string name;            ///< how errors and failures name it ("obstacles[3]")
+  /// Prism: its top triangle's corners (m), counter-clockwise seen from above; the solid is
+  /// the column under that triangle from z = base up to its plane.
+  std::array<Vec3, 3> corners{};
+  std::string name;  ///< how errors and failures name it ("obstacles[3]")
 };
+
+/// A plane of a prism's surface: inside when n . x <= c (n a unit vector, outward).
+struct Plane {
+  Vec3 n;
+  double c;
+};
+/// A prism's five planes: its top, its three sides, its bottom.
+std::array<Plane, 5> prism_planes(const Obstacle& prism);
+
+/// Terrain (3D worlds only): heights on a regular grid, cell m apart from `origin`
+/// (x, y): height(i, j) is the ground's z (m) at x = origin.x + i cell,
+/// y = origin.y + j cell. Each cell is two triangles, split along the diagonal from (i, j)
+/// to (i + 1, j + 1); the ground between grid points is those triangles' planes (piecewise
+/// linear), and the solid is everything under it over the grid's footprint. It becomes
+/// 2 (nx - 1) (ny - 1) prisms (terrain_prisms), so every obstacle query holds for it.
+struct Terrain {
+  Vec3 origin = Vec3::Zero();   ///< m; x and y used
+  double cell = 1;              ///< m
+  int nx = 0, ny = 0;           ///< grid points along x and y (at least 2 each)
+  std::vector<double> heights;  ///< m, row by row: heights[j * nx + i]
+  std::string file;             ///< where it was read from (messages), or empty when inline
+  double height(int i, int j) const {
+    return heights[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+                   static_cast<std::size_t>(i)];
+  }
+};
+/// The terrain's prisms, down to z = base, named "terrain cell (i, j) a|b".
+std::vector<Obstacle> terrain_prisms(const Terrain& terrain, double base);
 
 /// Where a segment is first blocked.
 struct ObstacleHit {
@@ -94,6 +127,8 @@ std::unique_ptr<ObstacleQuery> make_obstacle_query(const World& world);
 
 /// The world's obstacles as solids: as written in 3D; in 2D extruded through z = 0 (a
 /// box's z size and a cylinder's base and height replaced so that |z| <= 1 is inside).
+/// The terrain's prisms follow the written obstacles, down to 1 m below the lower of the
+/// arena's floor and the lowest height.
 std::vector<Obstacle> obstacle_solids(const World& world);
 
 /// The first moment along the straight flight p0 + u d, u in [lo, hi] (d a unit vector),

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,10 @@ struct World {
   RewardsDef rewards;
   /// Static obstacles (core/obstacles.hpp), as written; none by default.
   std::vector<Obstacle> obstacles;
+  /// Terrain (3D only; the last item of `obstacles:` in a world file), or none.
+  std::optional<Terrain> terrain;
+  /// True when the world has boxes, cylinders or terrain.
+  bool has_obstacles() const { return !obstacles.empty() || terrain.has_value(); }
   SearchDef search;
   AgentDef agent;
   WindDef wind;

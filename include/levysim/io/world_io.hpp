@@ -27,6 +27,8 @@ inline constexpr std::size_t kMaxClusters = 10'000;
 inline constexpr std::size_t kMaxPoints = 100'000;
 inline constexpr std::size_t kMaxGusts = 10'000;
 inline constexpr std::size_t kMaxObstacles = 100'000;
+/// Grid points a terrain may hold (each cell is two triangles: 2 x 10^5 prisms at most).
+inline constexpr std::size_t kMaxTerrainPoints = 100'000;
 
 /// Loads, applies `overrides` (each `key.path=value`, value in YAML flow syntax, list
 /// items as `clusters[1]`), resolves defaults and validates. Throws WorldError.
