@@ -200,11 +200,12 @@ World world_of(const std::string& yaml, std::vector<std::string> sets = {}) {
   return load_world_text(yaml, "test.yaml", sets);
 }
 
-// Every trajectory row keeps the vehicle's body clear of every obstacle.
-double min_clearance(const World& w, const TrialResult& r) {
+// The least clearance of the trajectory rows flown in `mode` to any obstacle.
+double min_clearance(const World& w, const TrialResult& r, Mode mode) {
   const auto solids = obstacle_solids(w);
   double dmin = kInf;
   for (const auto& row : r.trajectory) {
+    if (row.mode != mode) continue;
     Vec3 p = row.p;
     if (w.dimensions == 2) p.z() = 0;
     for (const auto& o : solids) dmin = std::min(dmin, sampled_distance(o, p));
@@ -230,10 +231,11 @@ TEST(QuadrotorAmongObstacles, UrbanFlightsKeepTheirMarginInBothBoundaryRules) {
     for (const auto& f : r.flights_log)
       EXPECT_FALSE(f.end == LegEnd::Obstacle && f.executed_length == 0)
           << boundary << ": flight " << f.index << " at t = " << f.t_start;
-    // The body never touched a building: the rows keep more than collision_radius, and
-    // about obstacle_margin (0.5 m) less the tracking error.
-    const double c = min_clearance(w, r);
-    EXPECT_GT(c, w.agent.vehicle.collision_radius + 0.25) << boundary;
+    // The body never touched a building: Mode A's rows keep about obstacle_margin (0.5 m)
+    // less the tracking error; approaches (no margin) keep more than the body's radius.
+    const double r_b = w.agent.vehicle.collision_radius;
+    EXPECT_GT(min_clearance(w, r, Mode::Forage), r_b + 0.25) << boundary;
+    EXPECT_GT(min_clearance(w, r, Mode::Collect), r_b) << boundary;
     ASSERT_GT(r.trajectory.size(), 1000u);
   }
 }

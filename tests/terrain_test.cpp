@@ -143,6 +143,31 @@ TEST(Terrain, ClosestPointOfAPrismAgreesWithASampledSurface) {
   }
 }
 
+TEST(Terrain, ALegLevelWithFlatGroundIsNotCutAtTheSeams) {
+  // Flat ground (all heights 0), cells of 5 m: a vehicle 0.6 m up (clearance R = 0.56) next
+  // to a cell's diagonal, or 0.54 m up (within R), flies level across the seams: the
+  // distance to the ground never falls, so nothing cuts the leg (judged per prism, the
+  // neighbouring prism's distance falls at the start).
+  Terrain t;
+  t.origin = Vec3(0, 0, 0), t.cell = 5, t.nx = 9, t.ny = 9;
+  t.heights.assign(81, 0.0);
+  const ObstacleWorld obs(terrain_prisms(t, -1));
+  std::vector<int> scratch;
+  for (double z : {0.6, 0.54, 0.3})
+    for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(-1, 1, 0).normalized()}) {
+      const Vec3 p(12.5 + 0.03, 12.5, z);  // 3 cm from a diagonal
+      EXPECT_FALSE(clearance_cut(obs, p, d, 10, 0.56, 1e-9, scratch))
+          << "z " << z << " d " << d.transpose();
+    }
+  // Heading down is cut at once within the slack; from 2 m up, at 2 - 0.56 m of descent.
+  auto c = clearance_cut(obs, {12.53, 12.5, 0.6}, {0, 0, -1}, 10, 0.56, 1e-9, scratch);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->t, 0);
+  c = clearance_cut(obs, {12.53, 12.5, 2}, {0, 0, -1}, 10, 0.56, 1e-9, scratch);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->t, 2 - 0.56, 2e-9);
+}
+
 std::string write_heights(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "levysim_terrain_test";
   std::filesystem::create_directories(dir);
@@ -207,6 +232,10 @@ TEST(Terrain, BadTerrainIsRefusedWithTheFileLineAndKey) {
           "needs at least 2 rows of at least 2 heights");
   refused(with("{terrain: {file: h.csv, heights: [[1, 2], [1, 2]], cell: 1, origin: [0, 0]}}"),
           "needs exactly one of file");
+  refused(with("{terrain: {file: h.csv, cell: 10, origin: [.nan, 0]}}"),
+          "obstacles[0].terrain.origin: must be finite");
+  refused(with("{terrain: {heights: [[1, 2], [1, 1e9]], cell: 10, origin: [-10, -10]}}"),
+          "heights must be finite numbers of at most 1e6 m");
   refused(with("{terrain: {file: h.csv, cell: 1, origin: [50, 50]}}"),
           "lies wholly outside the arena");
   refused(head +

@@ -197,51 +197,70 @@ std::optional<ClearanceHit> clearance_cut(const ObstacleQuery& obs, const Vec3& 
   const double L = std::max(0.0, std::isfinite(length) ? length : 0.0);
   const Vec3 b = p + L * d, reach = Vec3::Constant(R + kClearanceSlack);
   obs.overlapping(p.cwiseMin(b) - reach, p.cwiseMax(b) + reach, candidates);
+  auto dist = [&](const Obstacle& o, double t) {
+    const Vec3 x = p + t * d;
+    return (x - closest_point(o, x)).norm();
+  };
+  auto away = [&](const Obstacle& o, double t) -> Vec3 {
+    const Vec3 x = p + t * d, w = x - closest_point(o, x);
+    const double n = w.norm();
+    return n > 0 ? Vec3(w / n) : Vec3(-d);
+  };
+  // Boxes and cylinders are judged one by one (each is convex). The terrain's prisms are
+  // judged together, on the distance to the ground D = min over them: they touch and form
+  // no convex set, and a leg level with flat ground passes from one prism's side to the
+  // next's without coming closer to the ground.
+  std::vector<double> f0(candidates.size());
+  double ground0 = kInf;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Obstacle& o = obs[static_cast<std::size_t>(candidates[c])];
+    f0[c] = dist(o, 0);
+    if (o.kind == Obstacle::Kind::Prism) ground0 = std::min(ground0, f0[c]);
+  }
   std::optional<ClearanceHit> best;
   auto offer = [&](double t, const Vec3& n, int k) {
     if (!best || t < best->t) best = ClearanceHit{t, n, k};  // indices ascend: ties keep the lower
   };
-  for (int k : candidates) {
-    const Obstacle& o = obs[static_cast<std::size_t>(k)];
-    auto dist = [&](double t) {
-      const Vec3 x = p + t * d;
-      return (x - closest_point(o, x)).norm();
-    };
-    auto away = [&](double t) -> Vec3 {
-      const Vec3 x = p + t * d, w = x - closest_point(o, x);
-      const double n = w.norm();
-      return n > 0 ? Vec3(w / n) : Vec3(-d);
-    };
-    const double f0 = dist(0);
-    if (f0 < R + kClearanceSlack) {
-      // Already close: only a leg that heads closer is stopped (inside: any leg).
-      const Vec3 n = away(0);
-      if (f0 == 0 || d.dot(n) < 0) offer(0, n, k);
-      continue;
-    }
-    if (L == 0 || (best && best->t == 0)) continue;
-    // The distance is convex along the leg: its minimum by golden section, then the first
-    // crossing of R before it (where it only falls) by bisection.
+  // At the start: within the clearance (or its slack) and heading closer stops the leg at
+  // once (inside: any leg); for the ground, heading closer to one of its nearest prisms.
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Obstacle& o = obs[static_cast<std::size_t>(candidates[c])];
+    const bool prism = o.kind == Obstacle::Kind::Prism;
+    if (!(f0[c] < R + kClearanceSlack) || (prism && f0[c] > ground0 + 1e-9)) continue;
+    const Vec3 n = away(o, 0);
+    if (f0[c] == 0 || d.dot(n) < 0) offer(0, n, candidates[c]);
+  }
+  if (best || L == 0) return best;
+  const double ground_level = std::min(R, ground0);
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Obstacle& o = obs[static_cast<std::size_t>(candidates[c])];
+    const bool prism = o.kind == Obstacle::Kind::Prism;
+    // Close at the start and not heading closer: never closer (convexity). A prism farther
+    // than the ground's nearest is cut where it falls below the ground's level.
+    if (prism ? f0[c] <= ground_level + 1e-9 : f0[c] < R + kClearanceSlack) continue;
+    const double T = prism && ground_level < R ? ground_level - 1e-9 : R;
+    // Convex along the leg: its minimum by golden section, then the first crossing of T
+    // before it (where it only falls) by bisection.
     const double g = (std::sqrt(5.0) - 1) / 2;
     double lo = 0, hi = best ? std::min(L, best->t) : L;
     double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double f1 = dist(x1), f2 = dist(x2);
+    double f1 = dist(o, x1), f2 = dist(o, x2);
     for (int i = 0; i < 200 && hi - lo > tolerance; ++i) {
       if (f1 <= f2)
-        hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = dist(x1);
+        hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = dist(o, x1);
       else
-        lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = dist(x2);
+        lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = dist(o, x2);
     }
     double t_min = f1 <= f2 ? x1 : x2;
-    if (dist(hi) < std::min(f1, f2)) t_min = hi;  // the minimum at the search's end
-    if (!(dist(t_min) < R)) continue;             // along the clearance, at R, is no cut
-    double a = 0, z = t_min;                      // dist(a) >= R > dist(z)
+    if (dist(o, hi) < std::min(f1, f2)) t_min = hi;  // the minimum at the search's end
+    if (!(dist(o, t_min) < T)) continue;             // along the level is no cut
+    double a = 0, z = t_min;                         // dist(a) >= T > dist(z)
     for (int i = 0; i < 200 && z - a > tolerance; ++i) {
       const double m = 0.5 * (a + z);
       if (m <= a || m >= z) break;
-      (dist(m) >= R ? a : z) = m;
+      (dist(o, m) >= T ? a : z) = m;
     }
-    offer(a, away(a), k);
+    offer(a, away(o, a), candidates[c]);
   }
   return best;
 }

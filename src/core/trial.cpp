@@ -223,6 +223,14 @@ class Trial {
   // Mode B, entered with `target` within r_d.
   void collect_from(RewardId target) {
     event(EventKind::ModeCollect, target);
+    // A flown vehicle detects on a physics step and stands at the step's end: if the line of
+    // sight closed within the rest of the step (a gap between obstacles narrower than a
+    // step), the reward is hidden again from here, and the search goes on.
+    if (obstacles_ && agent_->keeps_clearance() &&
+        !obstacles_->visible(s_.p, field_.reward(target).position)) {
+      event(EventKind::ModeForage, kNone);
+      return;
+    }
     if (!destructive_) {
       // Non-destructive (Viswanathan et al.): fly to the reward itself and visit it; it is
       // then blind to the searcher until the searcher is r_o away. Every visited reward

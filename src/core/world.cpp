@@ -148,7 +148,28 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
     }
     if (misses) c.fail(key + ".center", "lies wholly outside the arena (beyond a corner)");
   }
-  if (const auto& t = w.terrain; t && arena_ok) {
+  if (const auto& t = w.terrain) {
+    // A terrain built in code gets the reader's checks too.
+    const std::string key = fmt::format("obstacles[{}].terrain", w.obstacles.size());
+    const std::size_t before = c.count();
+    if (w.dimensions != 3) c.fail(key, "terrain needs a 3D world (dimensions: 3)");
+    if (t->nx < 2 || t->ny < 2 ||
+        t->heights.size() != static_cast<std::size_t>(t->nx) * static_cast<std::size_t>(t->ny))
+      c.fail(key,
+             fmt::format("needs at least 2 x 2 heights and nx x ny of them ({} x {}, {} given)",
+                         t->nx, t->ny, t->heights.size()));
+    if (!(t->cell >= 1e-3 && t->cell <= 1e6))
+      c.fail(key + ".cell", "must be a number of metres in [0.001, 1e6]");
+    if (!(std::abs(t->origin.x()) <= 1e9 && std::abs(t->origin.y()) <= 1e9))
+      c.fail(key + ".origin", "must be finite (at most 1e9 m)");
+    for (double h : t->heights)
+      if (!(std::abs(h) <= 1e6)) {
+        c.fail(key, "heights must be finite numbers of at most 1e6 m");
+        break;
+      }
+    if (c.count() != before) shapes_ok = false;
+  }
+  if (const auto& t = w.terrain; t && arena_ok && shapes_ok) {
     // Its footprint must meet the arena, and it must not fill it to the ceiling.
     const std::string key = fmt::format("obstacles[{}].terrain", w.obstacles.size());
     const double x1 = t->origin.x() + (t->nx - 1) * t->cell,
@@ -420,6 +441,7 @@ std::vector<Problem> validate(World& w) {
       c.fail("agent.log_rate",
              fmt::format("must not exceed agent.physics_rate ({} Hz)", a.physics_rate));
     if (a.physics_rate > 100000) c.fail("agent.physics_rate", "must be at most 100000 Hz");
+    c.positive("agent.crash_speed", a.crash_speed);
     if (!(a.obstacle_margin >= 0) || !std::isfinite(a.obstacle_margin))
       c.fail("agent.obstacle_margin", "must be a finite number of metres >= 0");
     const auto& v = a.vehicle;

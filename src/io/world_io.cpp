@@ -408,8 +408,10 @@ std::vector<std::vector<double>> read_heights(const std::string& path, const std
   if (!in) fail(fmt::format("cannot open the heights file {}", path));
   std::vector<std::vector<double>> rows;
   std::string line;
+  std::size_t points = 0;
   for (int n = 1; std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     std::vector<double> row;
@@ -433,6 +435,10 @@ std::vector<std::vector<double>> read_heights(const std::string& path, const std
           fmt::format("{}:{}: {}: {} heights, the first row has {}: the grid must "
                       "be rectangular",
                       path, n, key, row.size(), rows[0].size()));
+    points += row.size();
+    if (points > kMaxTerrainPoints)
+      throw WorldError(fmt::format("{}:{}: {}: more than the {} heights a terrain may hold", path,
+                                   n, key, kMaxTerrainPoints));
     rows.push_back(std::move(row));
   }
   return rows;
@@ -559,6 +565,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
         if (!(ter.cell > 0) || !std::isfinite(ter.cell))
           r.fail(tk + ".cell", t["cell"], "must be a finite number of metres > 0");
         const Vec3 org = r.vector(t["origin"], tk + ".origin", 2);
+        if (!org.allFinite()) r.fail(tk + ".origin", t["origin"], "must be finite");
         ter.origin = Vec3(org.x(), org.y(), 0);
         std::vector<std::vector<double>> rows;
         if (auto f = t["file"]) {
@@ -571,9 +578,15 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
         } else {
           const auto& h = t["heights"];
           if (!h.IsSequence()) r.fail(tk + ".heights", h, "must be a list of rows of heights");
+          r.at_most(h, tk + ".heights", kMaxTerrainPoints);
+          std::size_t points = 0;
           for (std::size_t j = 0; j < h.size(); ++j) {
             const auto rk = fmt::format("{}.heights[{}]", tk, j);
             if (!h[j].IsSequence()) r.fail(rk, h[j], "must be a list of heights (m)");
+            points += h[j].size();
+            if (points > kMaxTerrainPoints)
+              r.fail(rk, h[j],
+                     fmt::format("more than the {} heights a terrain may hold", kMaxTerrainPoints));
             std::vector<double> row;
             for (std::size_t i = 0; i < h[j].size(); ++i)
               row.push_back(r.number(h[j][i], fmt::format("{}[{}]", rk, i)));

@@ -167,8 +167,8 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   // Touching an obstacle is judged the same way, on the speed into its surface.
   if (const auto hit = sim_.obstacle_impact(); hit && hit->speed > a.crash_speed) {
     const std::size_t k = static_cast<std::size_t>(hit->obstacle);
-    return fail(FailureKind::Crashed,
-                fmt::format("hit {} at {:.2f} m/s", (*obstacles_)[k].name, hit->speed));
+    return fail(FailureKind::Crashed, fmt::format("hit {} at {:.2f} m/s",
+                                                  sim_.config().obstacles.at(k).name, hit->speed));
   }
   // An empty battery ends the search where it is: the energy budget is spent. Checked
   // last, so a vehicle that crashes or loses control on the same step says so.
@@ -187,7 +187,10 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
   // hold the flight altitude exactly.
   Vec3 p0 = b.p_W;
   if (world_.dimensions == 2) p0.z() = world_.arena.altitude;
-  const LegReference leg(p0, d, L, std::max(0.0, b.v_W.dot(d)),
+  // A careful leg (cruise given) starts its reference no faster than that: the vehicle
+  // brakes from where it is, instead of the reference easing down over a metre.
+  const double v_along = std::max(0.0, b.v_W.dot(d));
+  const LegReference leg(p0, d, L, cruise > 0 ? std::min(v_along, cruise) : v_along,
                          cruise > 0 ? cruise : world_.search.speed, world_.agent.acceleration);
   if (world_.agent.yaw == YawMode::Along && std::hypot(d.x(), d.y()) > 0.1)
     yaw_ = std::atan2(d.y(), d.x());
@@ -404,19 +407,20 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
   // The line to the reward is free, but the body may pass closer to an obstacle than its
   // radius: such an approach is flown at half crash_speed, so a touch on the way is no crash
   // (the body slides along the surface).
-  double cruise = world_.search.speed;
+  double careful = 0;  // m/s; 0: not careful, at search.speed
   if (obstacles_ && offset.norm() > 0 &&
       clearance_cut(*obstacles_, s.p, offset.normalized(), offset.norm(),
                     world_.agent.vehicle.collision_radius + kApproachClearance, kClearanceTolerance,
                     near_))
-    cruise = std::min(cruise, 0.5 * world_.agent.crash_speed);
+    careful = std::min(world_.search.speed, 0.5 * world_.agent.crash_speed);
+  const double cruise = careful > 0 ? careful : world_.search.speed;
   // Fly at the reward; if the leg ends with it still out of reach (tracking error),
   // plan again from where the vehicle is, for at most 5 s.
   while ((target - s.p).norm() > radius) {
     const Vec3 to = target - s.p;
     // Relative sensing: the reward's position relative to the vehicle does not drift.
-    const LegOutcome out =
-        fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj, reached, true, cruise);
+    const LegOutcome out = fly_leg(s, to.normalized(), to.norm(), t_limit, Mode::Collect, traj,
+                                   reached, true, careful);
     res.executed = s.distance - start_distance;
     if (out == LegOutcome::Stopped) return res.end = LegEnd::Stopped, res;
     if (out == LegOutcome::Failed) return res.end = LegEnd::Failed, res;

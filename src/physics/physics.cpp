@@ -157,6 +157,9 @@ void PhysicsWorld::add_obstacles(const std::vector<Obstacle>& solids) {
         hull->addPoint(btVector3(v.x(), v.y(), o.base), false);
       }
       hull->recalcLocalAabb();
+      // A hull's margin lies outside its points (a box's and a cylinder's inside): none,
+      // so the ground is where the prisms say.
+      hull->setMargin(0);
       shape = std::move(hull);
     } else {
       if (o.kind == Obstacle::Kind::Box)
@@ -203,17 +206,24 @@ void PhysicsWorld::add_obstacles(const std::vector<Obstacle>& solids) {
   for (auto& sh : shapes) impl_->obstacle_shapes.push_back(std::move(sh));
 }
 
-std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {
-  std::optional<Contact> best;
+void PhysicsWorld::contacts(int i, std::vector<Contact>& out) const {
+  out.clear();
   impl_->contacts_of(impl_->bodies[static_cast<std::size_t>(i)].get(),
                      [&](const btCollisionObject* other, const btVector3& n, int child) {
                        const int t = other->getUserIndex() - kObstacleTile;
                        if (t < 0 || static_cast<std::size_t>(t) >= impl_->tiles.size()) return;
                        const auto& m = impl_->tiles[static_cast<std::size_t>(t)];
                        if (child < 0 || static_cast<std::size_t>(child) >= m.size()) return;
-                       const int k = m[static_cast<std::size_t>(child)];
-                       if (!best || k < best->obstacle) best = Contact{k, eig(n).normalized()};
+                       out.push_back({m[static_cast<std::size_t>(child)], eig(n).normalized()});
                      });
+}
+
+std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {
+  std::vector<Contact> all;
+  contacts(i, all);
+  std::optional<Contact> best;
+  for (const auto& c : all)
+    if (!best || c.obstacle < best->obstacle) best = c;
   return best;
 }
 

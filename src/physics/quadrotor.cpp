@@ -40,9 +40,17 @@ QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
 
 std::optional<QuadrotorSim::ObstacleImpact> QuadrotorSim::obstacle_impact() const {
   if (cfg_.obstacles.empty()) return std::nullopt;
-  const auto c = physics_.contact(body_);
-  if (!c) return std::nullopt;
-  return ObstacleImpact{c->obstacle, std::max(0.0, -v_before_.dot(c->normal))};
+  // The fastest impact among every contact point (a corner, a seam of the terrain, a stale
+  // point of a sliding contact): ties go to the lower index.
+  std::vector<PhysicsWorld::Contact> all;
+  physics_.contacts(body_, all);
+  std::optional<ObstacleImpact> best;
+  for (const auto& c : all) {
+    const double v = std::max(0.0, -v_before_.dot(c.normal));
+    if (!best || v > best->speed || (v == best->speed && c.obstacle < best->obstacle))
+      best = ObstacleImpact{c.obstacle, v};
+  }
+  return best;
 }
 
 double QuadrotorSim::attitude_error() const {

@@ -101,6 +101,41 @@ dense AABB test.
   direction always leads away from it.
 * cluster_found also needs one of the cluster's rewards within r_d in sight (the
   model registers clusters where rewards are seen: detections and look-agains).
+
+Terrain (model 2a, "Terrain")
+-----------------------------
+The last item of world.obstacles may be `{terrain: {origin, cell, heights}}` (3D only;
+heights[j][i] at x0 + i cell, y0 + j cell). The solid is the union of 2 (nx-1) (ny-1)
+convex prisms, triangle a = (i,j),(i+1,j),(i+1,j+1) and b = (i,j),(i+1,j+1),(i,j+1) of
+cell (i, j), each down to 1 m below min(arena floor, lowest height); each prism is an
+obstacle under every rule above. levysim's files carry no obstacle index, so messages
+name prisms as the model does, `terrain cell (i, j) a|b` (internally prism k =
+2 (j (nx-1) + i) + (0 a, 1 b), after the boxes and cylinders). Geometry (class Terrain):
+* Runs: a segment is split at its crossings of the grid lines X = k, Y = k and the
+  diagonals X - Y = k (grid units); none of these crosses a triangle, so each piece lies
+  over one prism and its run through it is the part below that triangle's plane (and
+  above the bottom): exact, no candidate search over the 3200 prisms of a 41 x 41 grid.
+  Segments above the highest grid point under their xy box are skipped (a 2D sparse
+  table of maxima). The face rule of the model is applied (a segment starting within
+  GRAZE of a face plane of its first prism and leaving through or along it is not
+  blocked by that prism).
+* Points: signed distances to a prism are exact (inside, the largest face-plane
+  distance; outside, the nearest face or edge); candidates are the cells within the
+  tolerance. "Inside the terrain" (rewards, the start, trajectory rows) is reported
+  when a lower bound of the depth exceeds the tolerance: min(vertical depth / sqrt(1 +
+  G^2), xy distance to the footprint's edge, height above the bottom), G the steepest
+  slope (the ground is G-Lipschitz). A point on the footprint's edge below the ground
+  height lies on a prism's vertical side (surface, where flights end and reflect); a
+  point on the shared vertical side of two prisms under the ground is inside, and such
+  a prism is no surface contact (Obstacles.contacts).
+* Reflections on a top face are checked on its normal (-dh/dx, -dh/dy, 1)/norm, on a
+  footprint side on the horizontal normal; on a cell's edge or diagonal (two prisms) the
+  vertex is skipped like a box's edge.
+* World: terrain last, footprint meeting the arena, not wholly above the ceiling.
+* Measured on hills.yaml and a ridged terrain (7 runs): ends on the ground within
+  3e-14 m of the surface, trajectory segments run <= 2.5e-14 m through a prism, mirror
+  errors <= 1.6e-14; lines of sight at approaches run up to 9.4e-10 m through a ridge's
+  prism (below kGrazeLength: visible for the model).
 """
 
 import csv
@@ -216,11 +251,22 @@ class Obstacles:
     def __init__(self, specs, D, lo, hi, cell, where):
         self.D = D
         kind, cen, half, yaw = [], [], [], []
+        self.terrain = None
+        self.terrain_pos = []          # positions of terrain items in world.obstacles
+        tspec = None
         for i, o in enumerate(specs):
             w = f"{where}: world.obstacles[{i}]"
             if not isinstance(o, dict) or len(o) != 1:
-                raise Malformed(f"{w}: expected one of box / cylinder")
+                raise Malformed(f"{w}: expected one of box / cylinder / terrain")
             (k, p), = o.items()
+            if k == "terrain":
+                if D != 3:
+                    raise Malformed(f"{w}: terrain in a 2D world (refused by the model)")
+                if tspec is not None:
+                    raise Malformed(f"{w}: a second terrain (auditor limitation: one terrain)")
+                self.terrain_pos.append(i)
+                tspec = (p, w)
+                continue
             try:
                 if k == "box":
                     c = [float(v) for v in p["center"]]
@@ -252,7 +298,10 @@ class Obstacles:
                     raise Malformed(f"{w}: unknown obstacle kind {k!r}")
             except (KeyError, TypeError, ValueError) as e:
                 raise Malformed(f"{w}: bad obstacle {o!r}: {e}")
-        self.n = len(kind)
+        self.n = len(kind)             # boxes and cylinders; terrain prisms follow
+        if tspec is not None:
+            self.terrain = Terrain(tspec[0], lo, hi, self.n, tspec[1])
+        self.ntot = self.n + (self.terrain.n if self.terrain is not None else 0)
         self.kind = np.array(kind, int)
         self.c = np.array(cen, float).reshape(-1, D)
         self.h = np.array(half, float).reshape(-1, D)
@@ -418,6 +467,8 @@ class Obstacles:
     def normal(self, x, j, tol):
         """Outward unit normal of obstacle j at surface point x, or None on an edge
         or corner (two faces within tol)."""
+        if j >= self.n:
+            return self.terrain.normal(x, j - self.n, tol)
         l = self._local(x[None, :], np.array([j]))[0]
         h = self.h[j]
         if self.kind[j] == 0:
@@ -446,10 +497,42 @@ class Obstacles:
         return n
 
     # ------------------------------------------------------------------ queries
+    def name(self, j):
+        """An obstacle's name in messages: `obstacle j` (boxes and cylinders, index in
+        world.obstacles) or `terrain cell (i, j) a|b` (the model's name for a prism)."""
+        j = int(j)
+        if j >= self.n and self.terrain is not None:
+            return self.terrain.name(j - self.n)
+        return f"obstacle {j}"
+
+    def worst(self, A, B):
+        """Per segment A->B (m,D): (longest run through one obstacle, that obstacle's
+        index or -1)."""
+        A = np.asarray(A, float).reshape(-1, self.D)
+        B = np.asarray(B, float).reshape(-1, self.D)
+        m = len(A)
+        out, arg = np.zeros(m), np.full(m, -1, int)
+        if self.n:
+            mn, mx = np.minimum(A, B), np.maximum(A, B)
+            I, J = self._pairs(mn, mx)
+            if len(I):
+                r = self.runs(A[I], B[I], J)
+                o = np.lexsort((r, I))
+                last = np.r_[I[o][1:] != I[o][:-1], True]
+                sel = o[last]
+                out[I[sel]], arg[I[sel]] = r[sel], np.where(r[sel] > 0, J[sel], -1)
+        if self.terrain is not None:
+            rt, kt = self.terrain.maxrun(A, B, want=True)
+            t = rt > out
+            out[t], arg[t] = rt[t], np.where(kt[t] >= 0, kt[t] + self.n, -1)
+        return out, arg
+
     def maxrun(self, A, B):
         """Per segment A->B (m,D): its longest run through one obstacle (m)."""
         m = len(A)
         out = np.zeros(m)
+        if m and self.terrain is not None:
+            out = self.terrain.maxrun(A, B)
         if m == 0 or self.n == 0:
             return out
         mn, mx = np.minimum(A, B), np.maximum(A, B)
@@ -463,20 +546,422 @@ class Obstacles:
             out[i[st]] = np.maximum(out[i[st]], v)
         return out
 
-    def near(self, X, tol):
+    def near(self, X, tol, terrain=True):
         """(point, obstacle, signed distance) for every obstacle whose AABB comes
-        within tol of a point X (m,D)."""
+        within tol of a point X (m,D) (terrain prisms: footprint and z range within
+        tol; terrain=False: boxes and cylinders only)."""
         I, J = self._pairs(X - tol, X + tol)
-        return I, J, self.sd(X[I], J)
+        s = self.sd(X[I], J)
+        if terrain and self.terrain is not None:
+            It, Kt, st = self.terrain.near(X, tol)
+            I, J, s = np.concatenate([I, It]), np.concatenate([J, Kt + self.n]), np.concatenate([s, st])
+        return I, J, s
 
-    def min_sd(self, X, tol=0.0):
+    def min_sd(self, X, tol=0.0, terrain=True):
         """Per point: the smallest signed distance to an obstacle whose AABB lies
         within tol (inf if none)."""
         out = np.full(len(X), np.inf)
-        I, J, s = self.near(X, tol)
+        I, J, s = self.near(X, tol, terrain)
         if len(I):
             np.minimum.at(out, I, s)
         return out
+
+    def contacts(self, v, tol):
+        """Obstacles whose surface passes within tol of point v (D,). A terrain prism
+        counts only where v is not surely inside the terrain (deeper than tol): the
+        prisms' shared vertical sides are no surface of the terrain."""
+        I, J, s = self.near(v[None, :], tol)
+        on = J[np.abs(s) <= tol]
+        if self.terrain is not None and np.any(on >= self.n):
+            lb = float(self.terrain.inside(v[None, :])[0][0])
+            if lb > tol:
+                on = on[on < self.n]
+        return np.unique(on)
+
+
+# ----------------------------------------------------------------------------- terrain
+# Terrain (model 2a, "Terrain"): heights H[j, i] at (x0 + i c, y0 + j c) (row j is y,
+# column i is x). Each cell (i, j) is two triangles, a = (i, j), (i+1, j), (i+1, j+1) and
+# b = (i, j), (i+1, j+1), (i, j+1) (split along the diagonal (i, j)-(i+1, j+1)); each
+# triangle's column down to zb = min(arena floor, lowest height) - 1 m is a convex prism
+# and an obstacle of its own. In grid coordinates X = (x - x0) / c, Y = (y - y0) / c the
+# triangles are bounded by the three line families X = k, Y = k and X - Y = k (integer
+# k), none of which crosses a triangle's interior: a straight segment split at its
+# crossings of those lines is a chain of pieces each over one triangle, and its run
+# through that triangle's prism is the part of the piece below the triangle's plane (and
+# above zb), exact (linear on the piece). A point's height above the ground is exact
+# the same way (the cell and triangle under it, the plane's height there); whether it
+# lies inside the solid also asks how far it is from the footprint's vertical sides.
+TERRAIN_SIDES = ("a", "b")
+
+
+class Terrain:
+    """The terrain of a 3D world as the union of its 2 (nx-1) (ny-1) prisms; prism k =
+    2 (j (nx-1) + i) + (0 for a, 1 for b), obstacle index base + k (after the boxes and
+    cylinders; levysim's files carry no obstacle index, messages name the cell)."""
+
+    def __init__(self, spec, lo, hi, base, where):
+        try:
+            self.x0, self.y0 = (float(v) for v in spec["origin"][:2])
+            self.c = float(spec["cell"])
+            rows = spec["heights"]
+        except (KeyError, TypeError, ValueError) as e:
+            raise Malformed(f"{where}: bad terrain {list(spec) if isinstance(spec, dict) else spec!r}: {e}")
+        if not (self.c > 0 and math.isfinite(self.c)):
+            raise Malformed(f"{where}: terrain cell must be > 0, got {self.c}")
+        if (not isinstance(rows, list) or len(rows) < 2 or not all(isinstance(r, list) for r in rows)
+                or len({len(r) for r in rows}) != 1 or len(rows[0]) < 2):
+            raise Malformed(f"{where}: terrain heights must be a rectangular grid of at least 2 x 2")
+        try:
+            H = np.array(rows, float)
+        except (TypeError, ValueError) as e:
+            raise Malformed(f"{where}: terrain heights: {e}")
+        if not np.all(np.isfinite(H)):
+            raise Malformed(f"{where}: terrain heights must be finite")
+        self.H = H
+        self.ny, self.nx = H.shape
+        self.base = int(base)
+        self.n = 2 * (self.nx - 1) * (self.ny - 1)
+        self.zb = min(float(lo[2]), float(H.min())) - 1.0
+        self.hmax = float(H.max())
+        self.scale = float(max(np.max(np.abs(lo)), np.max(np.abs(hi)), abs(self.x0), abs(self.y0),
+                               abs(self.x0) + self.c * (self.nx - 1), abs(self.y0) + self.c * (self.ny - 1)))
+        # per triangle: z = P0 + PU u + PV v with u = X - i, v = Y - j (grid units)
+        h00, h10, h01, h11 = H[:-1, :-1], H[:-1, 1:], H[1:, :-1], H[1:, 1:]
+        self.P0 = np.stack([h00, h00], -1).ravel()
+        self.PU = np.stack([h10 - h00, h11 - h01], -1).ravel()
+        self.PV = np.stack([h11 - h10, h01 - h00], -1).ravel()
+        # top of each prism (max vertex height), for candidate pruning
+        self.top = np.stack([np.maximum(np.maximum(h00, h10), h11),
+                             np.maximum(np.maximum(h00, h01), h11)], -1).ravel()
+        self.fp_lo = np.array([self.x0, self.y0])
+        self.fp_hi = self.fp_lo + self.c * np.array([self.nx - 1, self.ny - 1])
+        # the ground is Lipschitz with the steepest face's slope G: a point at vertical
+        # depth d under it is at least d / sqrt(1 + G^2) from the top surface
+        self.lip = 1.0 / math.sqrt(1.0 + float(np.max((self.PU / self.c) ** 2 + (self.PV / self.c) ** 2)))
+        # 2D sparse table of the heights' maxima over 2^a x 2^b blocks of grid points
+        # (range maxima in O(1): a segment above the highest point under its xy box misses
+        # the ground, which interpolates those points); skipped for huge grids
+        La, Lb = self.nx.bit_length(), self.ny.bit_length()
+        self.rmq = None
+        if La * Lb * self.nx * self.ny <= 4_000_000:
+            R = np.full((La, Lb, self.ny, self.nx), -np.inf)
+            R[0, 0] = H
+            for a in range(La):
+                if a:
+                    w = 1 << (a - 1)
+                    R[a, 0, :, :self.nx - w] = np.maximum(R[a - 1, 0, :, :self.nx - w], R[a - 1, 0, :, w:])
+                for b in range(1, Lb):
+                    w = 1 << (b - 1)
+                    R[a, b, :self.ny - w, :] = np.maximum(R[a, b - 1, :self.ny - w, :], R[a, b - 1, w:, :])
+            self.rmq = R
+
+    # ------------------------------------------------------------------ naming
+    def cell_of(self, k):
+        k = int(k)
+        q, t = divmod(k, 2)
+        j, i = divmod(q, self.nx - 1)
+        return i, j, t
+
+    def name(self, k):
+        i, j, t = self.cell_of(k)
+        return f"terrain cell ({i}, {j}) {TERRAIN_SIDES[t]}"
+
+    # ------------------------------------------------------------------ points
+    def locate(self, x, y):
+        """Grid cell, triangle and local (u, v) under points (x, y); inside: within the
+        footprint (closed)."""
+        X = (np.asarray(x, float) - self.x0) / self.c
+        Y = (np.asarray(y, float) - self.y0) / self.c
+        inside = (X >= 0) & (X <= self.nx - 1) & (Y >= 0) & (Y <= self.ny - 1)
+        i = np.clip(np.floor(X), 0, self.nx - 2).astype(int)
+        j = np.clip(np.floor(Y), 0, self.ny - 2).astype(int)
+        u, v = X - i, Y - j
+        t = (v > u).astype(int)
+        k = 2 * (j * (self.nx - 1) + i) + t
+        return k, u, v, inside
+
+    def ground(self, X):
+        """Per point X (m,3): (ground height under it, -inf outside the footprint;
+        prism index k under it, -1 outside)."""
+        X = np.asarray(X, float).reshape(-1, 3)
+        k, u, v, inside = self.locate(X[:, 0], X[:, 1])
+        h = self.P0[k] + self.PU[k] * u + self.PV[k] * v
+        return np.where(inside, h, -np.inf), np.where(inside, k, -1)
+
+    def depth(self, X):
+        """Per point: how far below the ground surface it lies, vertically (> 0 inside
+        the solid; -inf outside the footprint or below zb), and the prism under it."""
+        X = np.asarray(X, float).reshape(-1, 3)
+        h, k = self.ground(X)
+        d = h - X[:, 2]
+        return np.where((k >= 0) & (X[:, 2] >= self.zb), d, -np.inf), k
+
+    def inside(self, X):
+        """Per point: (a lower bound on its distance to the terrain's surface when it
+        lies inside the solid, <= 0 otherwise; its vertical depth under the ground;
+        the prism under it). The surface is the ground (bound: vertical depth x
+        1/sqrt(1+G^2)), the footprint's vertical sides (the xy distance to the footprint's
+        edge) and the bottom."""
+        X = np.asarray(X, float).reshape(-1, 3)
+        d, k = self.depth(X)
+        edge = np.minimum((X[:, :2] - self.fp_lo).min(1), (self.fp_hi - X[:, :2]).min(1))
+        lb = np.minimum(np.minimum(d * self.lip, edge), X[:, 2] - self.zb)
+        return np.where(np.isfinite(d), lb, -np.inf), d, k
+
+    def _planes(self, k):
+        """Prisms k (P,): outward unit normals N (P,5,3) and offsets O (P,5) (inside:
+        N.x <= O; faces top, bottom, 3 sides) and the 9 edges E0, E1 (P,9,3)."""
+        k = np.asarray(k, int)
+        q, t = np.divmod(k, 2)
+        j, i = np.divmod(q, self.nx - 1)
+        # triangle vertices in grid coordinates, counter-clockwise
+        gi = np.stack([i, i + 1, i + 1], 1)
+        gj = np.stack([j, j, j + 1], 1)
+        bi = np.stack([i, i + 1, i], 1)
+        bj = np.stack([j, j + 1, j + 1], 1)
+        gi = np.where(t[:, None] == 1, bi, gi)
+        gj = np.where(t[:, None] == 1, bj, gj)
+        V = np.stack([self.x0 + self.c * gi, self.y0 + self.c * gj, self.H[gj, gi]], 2)     # (P,3,3) top
+        Bt = V.copy()
+        Bt[:, :, 2] = self.zb
+        P = len(k)
+        N = np.zeros((P, 5, 3))
+        O = np.zeros((P, 5))
+        nt = np.cross(V[:, 1] - V[:, 0], V[:, 2] - V[:, 0])
+        nt /= np.linalg.norm(nt, axis=1)[:, None]
+        N[:, 0] = nt
+        O[:, 0] = (nt * V[:, 0]).sum(1)
+        N[:, 1, 2] = -1.0
+        O[:, 1] = -self.zb
+        for e in range(3):
+            a, b = V[:, e, :2], V[:, (e + 1) % 3, :2]
+            d = b - a
+            ne = np.stack([d[:, 1], -d[:, 0]], 1)
+            ne /= np.linalg.norm(ne, axis=1)[:, None]
+            N[:, 2 + e, :2] = ne
+            O[:, 2 + e] = (ne * a).sum(1)
+        idx = [(0, 1), (1, 2), (2, 0)]
+        E0 = np.concatenate([np.stack([V[:, a] for a, _ in idx], 1), np.stack([Bt[:, a] for a, _ in idx], 1), Bt], 1)
+        E1 = np.concatenate([np.stack([V[:, b] for _, b in idx], 1), np.stack([Bt[:, b] for _, b in idx], 1), V], 1)
+        return N, O, E0, E1
+
+    def sd(self, X, k):
+        """Exact signed distance of points X (P,3) to prisms k (P,) (negative inside):
+        inside, the largest face-plane distance (convex polytope); outside, the nearest
+        of the faces whose plane the point projects into and of the 9 edges."""
+        X = np.asarray(X, float).reshape(-1, 3)
+        if len(k) == 0:
+            return np.zeros(0)
+        N, O, E0, E1 = self._planes(k)
+        s = np.einsum("pfd,pd->pf", N, X) - O                       # (P,5)
+        Y = X[:, None, :] - s[:, :, None] * N                       # projections on each face plane
+        g = np.einsum("pgd,pfd->pfg", N, Y) - O[:, None, :]         # (P,f,g)
+        g[:, np.arange(5), np.arange(5)] = -np.inf
+        dface = np.where(np.all(g <= 0, axis=2), np.abs(s), np.inf).min(1)
+        e = E1 - E0
+        ee = np.maximum((e * e).sum(2), 1e-300)
+        w = X[:, None, :] - E0
+        tt = np.clip((w * e).sum(2) / ee, 0.0, 1.0)
+        r = w - tt[:, :, None] * e
+        dedge = np.sqrt((r * r).sum(2)).min(1)
+        smax = s.max(1)
+        return np.where(smax <= 0, smax, np.minimum(dface, dedge))
+
+    def candidates(self, X, tol):
+        """(point, prism) pairs whose footprint comes within tol of point X (m,3) in xy
+        and whose z range [zb, highest vertex] within tol of its z."""
+        X = np.asarray(X, float).reshape(-1, 3)
+        m = len(X)
+        if m == 0:
+            return np.zeros(0, int), np.zeros(0, int)
+        gx = (X[:, 0] - self.x0) / self.c
+        gy = (X[:, 1] - self.y0) / self.c
+        r = tol / self.c
+        i0 = np.floor(gx - r).astype(int)
+        i1 = np.floor(gx + r).astype(int)
+        j0 = np.floor(gy - r).astype(int)
+        j1 = np.floor(gy + r).astype(int)
+        # a point exactly on the far edge of the footprint belongs to the last cell
+        i0 = np.where(gx - r == self.nx - 1, self.nx - 2, i0)
+        j0 = np.where(gy - r == self.ny - 1, self.ny - 2, j0)
+        nw = int(max(1, np.max(i1 - i0) + 1))
+        nh = int(max(1, np.max(j1 - j0) + 1))
+        I, K = [], []
+        for di in range(nw):
+            for dj in range(nh):
+                ii, jj = i0 + di, j0 + dj
+                ok = (ii <= i1) & (jj <= j1) & (ii >= 0) & (ii <= self.nx - 2) & (jj >= 0) & (jj <= self.ny - 2)
+                for t in (0, 1):
+                    kk = 2 * (jj * (self.nx - 1) + ii) + t
+                    o2 = ok.copy()
+                    o2[ok] &= (X[ok, 2] <= self.top[kk[ok]] + tol) & (X[ok, 2] >= self.zb - tol)
+                    w = np.nonzero(o2)[0]
+                    I.append(w)
+                    K.append(kk[w])
+        I, K = np.concatenate(I), np.concatenate(K)
+        o = np.argsort(I, kind="stable")
+        return I[o], K[o]
+
+    def near(self, X, tol):
+        """(point, prism, signed distance) for prisms whose footprint and z range come
+        within tol of X: the distance is exact, so |sd| <= tol is "on the surface"."""
+        I, K = self.candidates(X, tol)
+        return I, K, self.sd(np.asarray(X, float).reshape(-1, 3)[I], K)
+
+    def normal(self, x, k, tol):
+        """Outward unit normal of prism k at its surface point x, or None on an edge (two
+        faces within tol)."""
+        N, O, _, _ = self._planes(np.array([k]))
+        s = N[0] @ np.asarray(x, float) - O[0]
+        near = np.nonzero(np.abs(s) <= tol)[0]
+        if len(near) != 1 or np.sum(s > -tol) != 1:
+            return None
+        return N[0, near[0]].copy()
+
+    # ------------------------------------------------------------------ segments
+    def maxrun(self, A, B, want=False):
+        """Per segment A->B (m,3): its longest run (m) through one prism, and with want
+        the prism (-1 for none). Split at the crossings of X = k, Y = k, X - Y = k; each
+        piece lies over one triangle; the run is the part below its plane and above zb.
+        The model's face rule: a piece that starts at the segment's start within GRAZE
+        of its prism's top face and does not head below it is not blocked by it."""
+        A = np.asarray(A, float).reshape(-1, 3)
+        B = np.asarray(B, float).reshape(-1, 3)
+        m = len(A)
+        out = np.zeros(m)
+        arg = np.full(m, -1, int)
+        if m == 0:
+            return (out, arg) if want else out
+        # reject: wholly above the highest vertex, or the xy box off the footprint
+        keep = ((np.minimum(A[:, 2], B[:, 2]) <= self.hmax) & (np.maximum(A[:, 2], B[:, 2]) >= self.zb)
+                & np.all(np.minimum(A[:, :2], B[:, :2]) <= self.fp_hi, axis=1)
+                & np.all(np.maximum(A[:, :2], B[:, :2]) >= self.fp_lo, axis=1))
+        idx = np.nonzero(keep)[0]
+        if len(idx) and self.rmq is not None:
+            idx = idx[np.minimum(A[idx, 2], B[idx, 2]) <= self._hmax_under(A[idx], B[idx])]
+        STEP = 100_000
+        for c0 in range(0, len(idx), STEP):
+            s = idx[c0:c0 + STEP]
+            r, k = self._runs(A[s], B[s])
+            out[s], arg[s] = r, k
+        return (out, arg) if want else out
+
+    def _hmax_under(self, A, B):
+        """Per segment: the highest grid point of the cells under its xy bounding box."""
+        g0 = (np.minimum(A[:, :2], B[:, :2]) - self.fp_lo) / self.c
+        g1 = (np.maximum(A[:, :2], B[:, :2]) - self.fp_lo) / self.c
+        top = np.array([self.nx - 1, self.ny - 1])
+        i0 = np.clip(np.floor(g0), 0, top).astype(int)
+        i1 = np.clip(np.ceil(g1), 0, top).astype(int)
+        n = i1 - i0 + 1
+        a = np.floor(np.log2(n)).astype(int)
+        a = np.where((1 << (a + 1)) <= n, a + 1, np.where((1 << a) > n, a - 1, a))   # exact floor(log2)
+        R = self.rmq
+        ax, ay = a[:, 0], a[:, 1]
+        x1, y1 = i1[:, 0] - (1 << ax) + 1, i1[:, 1] - (1 << ay) + 1
+        x0, y0 = i0[:, 0], i0[:, 1]
+        return np.maximum(np.maximum(R[ax, ay, y0, x0], R[ax, ay, y1, x0]),
+                          np.maximum(R[ax, ay, y0, x1], R[ax, ay, y1, x1]))
+
+    def _pieces(self, A, B):
+        """Split segments A->B (m,3) over the footprint at the grid lines and diagonals:
+        (segment, t_a, t_b, prism, gap(t) = z minus the prism's top plane, zA, dz, L),
+        pieces of positive length in segment and parameter order."""
+        m = len(A)
+        c = self.c
+        XA, YA = (A[:, 0] - self.x0) / c, (A[:, 1] - self.y0) / c
+        dX, dY = (B[:, 0] - A[:, 0]) / c, (B[:, 1] - A[:, 1]) / c
+        zA, dz = A[:, 2], B[:, 2] - A[:, 2]
+        L = np.sqrt(((B - A) ** 2).sum(1))
+        # clip to the footprint: X in [0, nx-1], Y in [0, ny-1]
+        t0, t1 = np.zeros(m), np.ones(m)
+        for F, dF, top in ((XA, dX, self.nx - 1), (YA, dY, self.ny - 1)):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s1, s2 = (0 - F) / dF, (top - F) / dF
+            par = dF == 0
+            ins = (F >= 0) & (F <= top)
+            lo = np.where(par, np.where(ins, -np.inf, np.inf), np.minimum(s1, s2))
+            hi = np.where(par, np.where(ins, np.inf, -np.inf), np.maximum(s1, s2))
+            t0, t1 = np.maximum(t0, lo), np.minimum(t1, hi)
+        ok = t1 >= t0
+        seg = [np.nonzero(ok)[0]] * 2
+        tts = [t0[ok], t1[ok]]
+        for F, dF in ((XA, dX), (YA, dY), (XA - YA, dX - dY)):
+            Fa, Fb = F + t0 * dF, F + t1 * dF
+            kmin = np.floor(np.minimum(Fa, Fb)) + 1
+            kmax = np.ceil(np.maximum(Fa, Fb)) - 1
+            n = np.where(ok & (dF != 0), np.maximum(kmax - kmin + 1, 0), 0).astype(int)
+            tot = int(n.sum())
+            if tot == 0:
+                continue
+            rep = np.repeat(np.arange(m), n)
+            off = np.arange(tot) - np.repeat(np.cumsum(n) - n, n)
+            kk = kmin[rep] + off
+            tt = np.clip((kk - F[rep]) / dF[rep], t0[rep], t1[rep])
+            seg.append(rep)
+            tts.append(tt)
+        seg = np.concatenate(seg)
+        tt = np.concatenate(tts)
+        o = np.lexsort((tt, seg))
+        seg, tt = seg[o], tt[o]
+        same = seg[1:] == seg[:-1]
+        ps, ta, tb = seg[:-1][same], tt[:-1][same], tt[1:][same]
+        pos = tb > ta
+        ps, ta, tb = ps[pos], ta[pos], tb[pos]
+        tm = 0.5 * (ta + tb)
+        k, _, _, _ = self.locate(self.x0 + c * (XA[ps] + tm * dX[ps]), self.y0 + c * (YA[ps] + tm * dY[ps]))
+        j, i = np.divmod(k // 2, self.nx - 1)
+
+        def gap(t):       # z of the segment minus the plane of the piece's triangle
+            uu = XA[ps] + t * dX[ps] - i
+            vv = YA[ps] + t * dY[ps] - j
+            return zA[ps] + t * dz[ps] - (self.P0[k] + self.PU[k] * uu + self.PV[k] * vv)
+
+        return ps, ta, tb, k, gap, zA, dz, L
+
+    def min_gap(self, A, B):
+        """Per segment: its lowest height above the ground surface (vertical; negative
+        below it; inf off the footprint): the gap is linear on each piece."""
+        A = np.asarray(A, float).reshape(-1, 3)
+        B = np.asarray(B, float).reshape(-1, 3)
+        out = np.full(len(A), np.inf)
+        for c0 in range(0, len(A), 100_000):
+            sl = slice(c0, c0 + 100_000)
+            ps, ta, tb, k, gap, zA, dz, L = self._pieces(A[sl], B[sl])
+            if len(ps):
+                np.minimum.at(out[sl], ps, np.minimum(gap(ta), gap(tb)))
+        return out
+
+    def _runs(self, A, B):
+        m = len(A)
+        ps, ta, tb, k, gap, zA, dz, L = self._pieces(A, B)
+        lo, hi = ta.copy(), tb.copy()
+        for f0, f1 in ((gap(ta), gap(tb)), (self.zb - (zA[ps] + ta * dz[ps]), self.zb - (zA[ps] + tb * dz[ps]))):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tc = ta + (tb - ta) * f0 / (f0 - f1)
+            both_out = (f0 > 0) & (f1 > 0)
+            lo = np.where(both_out, np.inf, np.where((f0 > 0) & (f1 <= 0), np.maximum(lo, tc), lo))
+            hi = np.where(both_out, -np.inf, np.where((f0 <= 0) & (f1 > 0), np.minimum(hi, tc), hi))
+        run = np.maximum(hi - lo, 0.0) * L[ps]
+        # the model's face rule at the segment's start: a segment starting within GRAZE
+        # of a face plane of the prism under its first piece and leaving through that
+        # plane or along it is not blocked by that prism (convex, behind the plane)
+        f = np.nonzero((ta == 0.0) & (run > 0))[0]
+        if len(f):
+            N, O, _, _ = self._planes(k[f])
+            s = np.einsum("pfd,pd->pf", N, A[ps[f]]) - O
+            dn = np.einsum("pfd,pd->pf", N, B[ps[f]] - A[ps[f]])
+            run[f[np.any((np.abs(s) <= GRAZE) & (dn >= 0), axis=1)]] = 0.0
+        out = np.zeros(m)
+        arg = np.full(m, -1, int)
+        if len(ps):
+            o = np.lexsort((run, ps))
+            last = np.r_[ps[o][1:] != ps[o][:-1], True]
+            sel = o[last]
+            out[ps[sel]] = run[sel]
+            arg[ps[sel]] = np.where(run[sel] > 0, k[sel], -1)
+        return out, arg
 
 
 # ----------------------------------------------------------------------------- auditor
@@ -1189,7 +1674,7 @@ def check_detect_events(a):
             run = float(a.sight_run(x[None, :], a.Q[r][None, :])[0])
             if a.los and run > OBS_TOL:
                 a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} from {_fmt(x.tolist())}: hidden, the line of "
-                                          f"sight runs {_fmt(run)} m through an obstacle")
+                                          f"sight runs {_fmt(run)} m through {_blocker(a, x, a.Q[r])}")
         elif abs(d - a.rd) > t_d:
             a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} != r_d = {_fmt(a.rd)}")
         v = a.vertex_of_event(k, "forage")
@@ -1327,7 +1812,7 @@ def check_approach_targets(a):
             run = float(a.sight_run(s[None, :], a.Q[q_i][None, :])[0])
             if run > OBS_TOL:
                 a.bad("events.csv", where, f"approach target {q_i} picked from {_fmt(s.tolist())} is hidden: the line of "
-                                          f"sight (the approach) runs {_fmt(run)} m through an obstacle")
+                                          f"sight (the approach) runs {_fmt(run)} m through {_blocker(a, s, a.Q[q_i])}")
         # Look-again uniformity statistics (DF only; the first approach after a detect
         # has no choice: it targets the detected reward).
         if not a.ndf and k not in after_detect:
@@ -1640,10 +2125,15 @@ def _contacts(a, v):
     (booleans per axis, like check_flight_continuity's) within POS."""
     on = np.zeros(0, int)
     if a.obs is not None:
-        I, J, sdv = a.obs.near(v[None, :], OBS_TOL)
-        on = np.unique(J[np.abs(sdv) <= OBS_TOL])
+        on = a.obs.contacts(v, OBS_TOL)
     wall = (np.abs(v - a.lo) <= a.POS) | (np.abs(v - a.hi) <= a.POS)
     return on, wall
+
+
+def _blocker(a, x, q):
+    """Name of the obstacle the segment x -> q runs through longest."""
+    r, j = a.obs.worst(np.asarray(x, float)[None, :], np.asarray(q, float)[None, :])
+    return a.obs.name(j[0]) if j[0] >= 0 else "an obstacle"
 
 
 def _flight_dir_at_end(a, t0, t1):
@@ -1701,7 +2191,7 @@ def _check_obstacle_end(a, i, t1, where):
         nsurf = len(on) + int(wall.sum())
         if len(on) and nsurf < 2:
             a.bad("flights.csv", where, f"flight {i}: end=obstacle (wedged) at {_fmt(pe.tolist())} on a single surface "
-                                        f"(obstacle {int(on[0])}): one convex surface cannot wedge a reflecting searcher")
+                                        f"({a.obs.name(on[0])}): one convex surface cannot wedge a reflecting searcher")
 
 
 def check_flight_continuity(a):
@@ -1755,10 +2245,10 @@ def check_flight_continuity(a):
                 nbad += 1
                 if nbad <= 20:
                     if a.boundary == "truncate":
-                        msg = (f"truncate: flight {f} changes direction at obstacle {int(on[0])}'s surface at t = "
+                        msg = (f"truncate: flight {f} changes direction at {a.obs.name(on[0])}'s surface at t = "
                                f"{_fmt(tj)} ({u1.tolist()} -> {u2.tolist()}): it should end there")
                     else:
-                        msg = (f"flight {f}: direction {u2.tolist()} after the reflection on obstacle {int(on[0])} at "
+                        msg = (f"flight {f}: direction {u2.tolist()} after the reflection on {a.obs.name(on[0])} at "
                                f"t = {_fmt(tj)} should be {exp.tolist()} (mirror on the normal {n.tolist()})")
                     a.bad("trajectory.csv", f"line {j2 + 3}", msg)
             continue
@@ -1978,16 +2468,44 @@ def check_obstacle_world(a):
             a.bad("summary.json", f"world.{key}", f"{refused} with obstacles (refused by the model)")
     for j in np.nonzero(~o.inside_arena)[0][:20]:
         a.bad("summary.json", f"world.obstacles[{j}]", "lies wholly outside the arena (refused by the model)")
-    s0 = float(o.min_sd(a.start[None, :])[0])
+    s0 = float(o.min_sd(a.start[None, :], terrain=False)[0])
     if s0 < -a.POS:
         a.bad("summary.json", "world.start", f"start {a.start.tolist()} is {_fmt(-s0)} m inside an obstacle")
     a.count(a.N)
-    sd = o.min_sd(a.Q)
+    sd = o.min_sd(a.Q, terrain=False)
     for r in np.nonzero(sd < -a.POS)[0][:20]:
-        I, J, s = o.near(a.Q[r][None, :], 0.0)
+        I, J, s = o.near(a.Q[r][None, :], 0.0, terrain=False)
         j = int(J[np.argmin(s)])
         a.bad("rewards.csv", f"line {r + 2}", f"reward {r} at {a.Q[r].tolist()} lies inside obstacle {j} "
                                              f"({_fmt(float(-sd[r]))} m deep)")
+    te = o.terrain
+    if te is None:
+        return
+    # Terrain: the last item of obstacles, its footprint meets the arena, not wholly
+    # above the ceiling; the start and every reward above the ground (vertical depth,
+    # the prism under it; at the footprint's edge its vertical side is surface: a point
+    # is reported when surely deeper than the tolerance, Terrain.inside)
+    a.count(4)
+    nob = len(a.summary["world"]["obstacles"])
+    if o.terrain_pos != [nob - 1]:
+        a.bad("summary.json", f"world.obstacles[{o.terrain_pos[0]}]", f"terrain is not the last of the {nob} obstacles")
+    if np.any(te.fp_hi <= a.lo[:2]) or np.any(te.fp_lo >= a.hi[:2]):
+        a.bad("summary.json", "world.obstacles.terrain", f"footprint {te.fp_lo.tolist()}..{te.fp_hi.tolist()} misses the "
+                                                        f"arena (refused by the model)")
+    if float(te.H.min()) >= a.hi[2]:
+        a.bad("summary.json", "world.obstacles.terrain", f"lies wholly above the ceiling z = {_fmt(float(a.hi[2]))} "
+                                                        f"(refused by the model)")
+    lb, dep, k = te.inside(a.start[None, :])
+    if lb[0] > a.POS:
+        a.bad("summary.json", "world.start", f"start {a.start.tolist()} is {_fmt(float(dep[0]))} m below the ground "
+                                            f"({te.name(k[0])})")
+    lb, dep, k = te.inside(a.Q)
+    bad = np.nonzero(lb > a.POS)[0]
+    for r in bad[:20]:
+        a.bad("rewards.csv", f"line {r + 2}", f"reward {r} at {a.Q[r].tolist()} lies {_fmt(float(dep[r]))} m below the "
+                                             f"ground ({te.name(k[r])})")
+    if len(bad) > 20:
+        a.bad("rewards.csv", "rewards", f"... {len(bad)} rewards below the ground in all")
 
 
 def check_obstacle_segments(a):
@@ -1998,18 +2516,26 @@ def check_obstacle_segments(a):
         return
     j = np.nonzero(a.seglen > 0)[0]
     a.count(len(j))
-    run = a.obs.maxrun(a.P[j], a.P[j + 1])
+    run, arg = a.obs.worst(a.P[j], a.P[j + 1])
     bad = np.nonzero(run > OBS_TOL)[0]
     for b in bad[:50]:
         k = j[b]
-        A_, B_ = a.P[k][None, :], a.P[k + 1][None, :]
-        I, J = a.obs._pairs(np.minimum(A_, B_), np.maximum(A_, B_))
-        rr = a.obs.runs(np.repeat(A_, len(J), 0), np.repeat(B_, len(J), 0), J)
         a.bad("trajectory.csv", f"lines {k + 2}-{k + 3}",
               f"{a.segmode[k]} segment t = {_fmt(a.T[k])}..{_fmt(a.T[k + 1])} runs {_fmt(float(run[b]))} m through "
-              f"obstacle {int(J[np.argmax(rr)])}")
+              f"{a.obs.name(arg[b])}")
     if len(bad) > 50:
         a.bad("trajectory.csv", "segments", f"... {len(bad)} segments run through obstacles in all")
+    te = a.obs.terrain
+    if te is not None:
+        # every row on or above the ground (surely deeper than OBS_TOL: Terrain.inside)
+        a.count(len(a.P))
+        lb, dep, k = te.inside(a.P)
+        badv = np.nonzero(lb > OBS_TOL)[0]
+        for v in badv[:50]:
+            a.bad("trajectory.csv", f"line {v + 2}", f"{a.mode[v]} vertex at t = {_fmt(a.T[v])}, {_fmt(a.P[v].tolist())}, "
+                                                   f"lies {_fmt(float(dep[v]))} m below the ground ({te.name(k[v])})")
+        if len(badv) > 50:
+            a.bad("trajectory.csv", "vertices", f"... {len(badv)} vertices below the ground in all")
 
 
 def check_obstacle_sight(a):

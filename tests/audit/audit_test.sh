@@ -4,7 +4,8 @@
 # Generates levysim run folders over a matrix of worlds (foraging x boundary x
 # dimension, every search.collect value, brownian and ballistic policies, several
 # seeds; worlds with obstacles: the town grid, the forest, a 3D world of turned boxes
-# and cylinders, a cluttered one of overlapping obstacles), audits them all with the
+# and cylinders, a cluttered one of overlapping obstacles; worlds with terrain: the
+# hills and a ridged terrain under a box and a cylinder), audits them all with the
 # independent brute-force auditor audit_run.py,
 # then proves the auditor can fail: copies of real run folders with one injected
 # fault each must each be reported (non-zero exit and a new violation of the expected
@@ -12,7 +13,8 @@
 # Exit status: 0 when every real folder is clean and every injected fault is caught.
 # Set AUDIT_VIOLATIONS_OUT=FILE to keep the full list of violations on real folders.
 # Runs in ~27 s on 2 cores (generation ~1.5 s, audit ~11 s in 2 processes, faults ~15 s;
-# the obstacle runs and faults add ~12 s).
+# the obstacle runs and faults add ~12 s; the terrain runs and faults add ~10 s: 7 runs,
+# 7 faults).
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -194,6 +196,57 @@ run ob_clutter_bounce_s3  "$TMP/clutter.yaml" --set rewards.poisson.density=0.00
 run ob_clutter_ndf_reflect_s1  "$TMP/clutter.yaml" --set stop.max_time=1500 --seed 1
 run ob_clutter_df_truncate_s2  "$TMP/clutter.yaml" --set stop.max_time=1500 --set search.foraging=destructive \
     --set arena.boundary=truncate --seed 2
+
+# --- Worlds with terrain (model 2a, "Terrain"; 3D, truncate and reflect) -------------
+# A ridged terrain smaller than the arena (its footprint's vertical sides are faces a
+# flight can end or reflect on), under a box and a cylinder (the prisms' indices come
+# after theirs), with a peak through the ceiling and a hollow below the floor; ridges
+# 13-15 m high every 16 m hide the valleys from each other; written inline (heights:).
+"$PY" - > "$TMP/ridges.yaml" <<'EOF'
+import math
+nx, ny = 16, 18            # 4 m cells from (-30, -35): the footprint is [-30, 30] x [-35, 33]
+rows = []
+for j in range(ny):
+    r = []
+    for i in range(nx):
+        h = 1.0 + 0.8 * math.sin(0.7 * i + 0.3 * j) + 0.5 * math.cos(0.45 * j)
+        if i % 4 == 2:
+            h = 13.0 + 2.0 * math.sin(0.5 * j)       # a ridge along y
+        if (i, j) in ((10, 8), (10, 9)):
+            h = 24.0                                 # through the ceiling (z = 20)
+        if (i, j) in ((5, 12), (6, 12), (5, 13)):
+            h = -2.5                                 # below the floor (z = 0)
+        r.append(round(h, 3))
+    rows.append(r)
+print(f"""name: ridges
+seed: 1
+dimensions: 3
+arena: {{min: [-40, -40, 0], max: [40, 40, 20], boundary: truncate}}
+start: [-36, 0, 10]
+rewards:
+  clusters:
+    - {{center: [8, 10, 4], radius: 8, count: 40}}
+    - {{center: [-20, -20, 3], radius: 6, count: 40}}
+  poisson: {{density: 0.002}}
+obstacles:
+  - {{box: {{center: [-36, -30, 5], size: [4, 6, 10], yaw_deg: 20}}}}
+  - {{cylinder: {{center: [34, 30], radius: 2, height: 12}}}}
+  - {{terrain: {{origin: [-30, -35], cell: 4, heights: {rows}}}}}
+search: {{policy: levy, mu: 1.8, detection_radius: 12, collect_radius: 0.3, foraging: destructive, speed: 2.0}}
+agent: {{type: kinematic}}
+stop: {{max_time: 3000, when: max_time}}""")
+EOF
+# Low ceiling (16 m, just over the ridges) and r_d = 20 m: rewards come into sight over
+# the ridges inside their balls.
+RLOW=("$TMP/ridges.yaml" --set search.detection_radius=20 --set 'arena.max=[40,40,16]' --set 'start=[-36,0,8]')
+run te_hills_s1          hills.yaml --seed 1
+run te_hills_reflect_s2  hills.yaml --set arena.boundary=reflect --seed 2
+run te_hills_ndf_s3      hills.yaml --set search.foraging=non_destructive --set stop.max_time=3000 --seed 3
+run te_ridges_s1         "$TMP/ridges.yaml" --seed 1
+run te_ridges_reflect_s2 "$TMP/ridges.yaml" --set arena.boundary=reflect --seed 2
+run te_ridges_low_s3     "${RLOW[@]}" --seed 3
+run te_ridges_ndf_s4     "$TMP/ridges.yaml" --set search.foraging=non_destructive --set search.restart_distance=15 \
+    --set search.detection_radius=6 --seed 4
 GEN=$(date +%s.%N)
 
 # --- Audit every real folder (two processes: the test may use 2 cores) ---------------
@@ -269,6 +322,12 @@ inject_fail=0
     --set search.collect_radius=1.5 --set 'start=[-96,30]' --seed 3 --out "$FAULTS/base_ob_arrival" --force -q
 "$BIN" run "$W/${UBP[0]}" "${UBP[@]:1}" --set stop.max_time=2000 --seed 2 --out "$FAULTS/base_ob_urbanp" --force -q
 "$BIN" run "$TMP/obstacles_3d.yaml" --set stop.max_time=800 --seed 1 --out "$FAULTS/base_ob_3d" --force -q
+# terrain bases: copies of audited terrain runs (the hills in truncate, reflect and NDF,
+# the latter leaving rewards untouched; the low ridges, rewards coming into sight over a
+# ridge)
+for b in hills:te_hills_s1 reflect:te_hills_reflect_s2 ndf:te_hills_ndf_s3 ridges:te_ridges_low_s3; do
+    cp -r "$RUNS/${b#*:}" "$FAULTS/base_te_${b%%:*}"
+done
 cat > "$TMP/inject.py" <<'EOF'
 """Fault injectors for audit_test.sh: python3 inject.py FOLDER 'call(d)'."""
 import csv, json, math, os, sys
@@ -651,6 +710,194 @@ def hide_arrival_collect(d):
     _add_cylinder(d, [(e[k] + q[k]) / 2 for k in range(2)], 0.2 * math.dist(e, q))
 
 
+# --- terrain (model 2a, Terrain) --------------------------------------------------------
+
+def _terrain(d):
+    """(x0, y0, cell, heights) of the world's terrain (the last obstacle)."""
+    t = _world(d)["obstacles"][-1]["terrain"]
+    return t["origin"][0], t["origin"][1], t["cell"], t["heights"]
+
+
+def _ground(d, x, y):
+    """Ground height at (x, y) (None off the footprint) and the cell's local (u, v): the
+    triangles (i, j), (i+1, j), (i+1, j+1) (v <= u) and (i, j), (i+1, j+1), (i, j+1)."""
+    x0, y0, c, H = _terrain(d)
+    X, Y = (x - x0) / c, (y - y0) / c
+    nx, ny = len(H[0]), len(H)
+    if not (0 <= X <= nx - 1 and 0 <= Y <= ny - 1):
+        return None, None
+    i, j = min(int(X), nx - 2), min(int(Y), ny - 2)
+    u, v = X - i, Y - j
+    h00, h10, h01, h11 = H[j][i], H[j][i + 1], H[j + 1][i], H[j + 1][i + 1]
+    if v <= u:
+        h = h00 + (h10 - h00) * u + (h11 - h10) * v
+    else:
+        h = h00 + (h11 - h01) * u + (h01 - h00) * v
+    return h, (u, v)
+
+
+def _under_ground(d, a, b, n=4000):
+    """Sampled points of segment a -> b below the ground: [(x, y) ...]."""
+    out = []
+    for s in range(1, n):
+        p = [a[m] + s / n * (b[m] - a[m]) for m in range(3)]
+        h, _ = _ground(d, p[0], p[1])
+        if h is not None and p[2] < h - 1e-6:
+            out.append(p)
+    return out
+
+
+def vertex_under_ground(d, depth=0.5):
+    """Move one interior forage vertex (not an event point) `depth` m straight below the
+    ground, where that stays above the arena's floor."""
+    zmin = _world(d)["arena"]["min"][2]
+    tr = rd(d, "trajectory.csv")
+    evp = {tuple(r[4:7]) for r in rd(d, "events.csv")[1:]}
+    cands = []
+    for j in range(2, len(tr) - 1):
+        if tr[j][4] != "forage" or tuple(tr[j][1:4]) in evp:
+            continue
+        h, _ = _ground(d, float(tr[j][1]), float(tr[j][2]))
+        if h is not None and h - depth > zmin + 0.01:
+            cands.append((j, h))
+    j, h = middle(cands)
+    tr[j][3] = repr(h - depth)
+    wr(d, "trajectory.csv", tr)
+
+
+def reward_under_ground(d, depth=0.5):
+    """Move one never-touched reward `depth` m straight below the ground."""
+    zmin = _world(d)["arena"]["min"][2]
+    rw, al = alive(d)
+    cands = []
+    for r in al:
+        h, _ = _ground(d, float(rw[r][2]), float(rw[r][3]))
+        if h is not None and h - depth > zmin + 0.01:
+            cands.append((r, h))
+    r, h = middle(cands)
+    rw[r][4] = repr(h - depth)
+    wr(d, "rewards.csv", rw)
+
+
+def _terrain_shadow_detects(d):
+    """_inside_ball_detects whose reward the terrain hid just before: (event row, reward,
+    position, direction, dl, the hidden point X, the sampled points under the ground)."""
+    out = []
+    rw = rd(d, "rewards.csv")
+    for (i, r, x, u, dl) in _inside_ball_detects(d):
+        X = [x[m] - dl * u[m] for m in range(3)]
+        q = _pt(rw[r + 1], 2)
+        under = _under_ground(d, X, q)
+        if under:
+            out.append((i, r, x, u, dl, X, under))
+    return out
+
+
+def detect_behind_hill(d):
+    """Move one detect that came into sight over the terrain (inside the reward's ball),
+    with its Mode B events and its path vertex, back along the flight to where the
+    terrain still hid the reward."""
+    i, r, x, u, dl, X, under = middle(_terrain_shadow_detects(d))
+    ev, tr = rd(d, "events.csv"), rd(d, "trajectory.csv")
+    t, key = ev[i][0], list(ev[i][4:7])
+    new = [repr(v) for v in X]
+    for row in ev[1:]:
+        if row[0] == t and row[4:7] == key:
+            row[4:7] = new
+    for row in tr[1:]:
+        if row[0] == t and row[1:4] == key:
+            row[1:4] = new
+    wr(d, "events.csv", ev)
+    wr(d, "trajectory.csv", tr)
+
+
+def flatten_hiding_cells(d):
+    """Lower to the grid's lowest height every grid point of the cells whose ground hid
+    the reward of one in-ball detect just before it: it was then in sight earlier."""
+    i, r, x, u, dl, X, under = middle(_terrain_shadow_detects(d))
+    x0, y0, c, H = _terrain(d)
+    low = min(min(row) for row in H)
+
+    def f(s):
+        Hs = s["world"]["obstacles"][-1]["terrain"]["heights"]
+        for p in under:
+            ci = min(int((p[0] - x0) / c), len(H[0]) - 2)
+            cj = min(int((p[1] - y0) / c), len(H) - 2)
+            for a, b in ((0, 0), (1, 0), (0, 1), (1, 1)):
+                Hs[cj + b][ci + a] = low
+    _summary(d, f)
+
+
+def end_off_ground(d, back=0.05):
+    """Pull the end vertex of one flight that ended on the ground (end obstacle) `back` m
+    back along its flight, off the surface."""
+    v = _world(d)["search"]["speed"]
+    fl, tr = rd(d, "flights.csv"), rd(d, "trajectory.csv")
+    ends = [float(r[1]) + float(r[6]) / v for r in fl[1:] if r[7] == "obstacle" and float(r[6]) > 1.0]
+    te = middle(ends)
+    j = min(range(2, len(tr)), key=lambda j: abs(float(tr[j][0]) - te))
+    p0, p1 = _pt(tr[j - 1], 1), _pt(tr[j], 1)
+    L = math.dist(p0, p1)
+    tr[j][1:4] = [repr(p1[m] - back * (p1[m] - p0[m]) / L) for m in range(3)]
+    wr(d, "trajectory.csv", tr)
+
+
+def turn_after_ground_reflection(d):
+    """Turn the segment leaving one reflection on the ground (a forage vertex inside a
+    flight on a top face, 0.01 cell away from the cell's edges and diagonal) by 2
+    degrees about z."""
+    starts = {r[1] for r in rd(d, "flights.csv")[1:]}
+    tr = rd(d, "trajectory.csv")
+    cands = []
+    for j in range(2, len(tr) - 1):
+        if not all(tr[k][4] == "forage" for k in (j - 1, j, j + 1)):
+            continue
+        if not float(tr[j - 1][0]) < float(tr[j][0]) < float(tr[j + 1][0]) or tr[j][0] in starts:
+            continue
+        p = _pt(tr[j], 1)
+        h, uv = _ground(d, p[0], p[1])
+        if h is None or abs(p[2] - h) > 1e-6:
+            continue
+        uu, vv = uv
+        if min(uu, vv, 1 - uu, 1 - vv, abs(uu - vv)) < 0.01:
+            continue
+        cands.append(j)
+    j = middle(cands)
+    p, q = _pt(tr[j], 1), _pt(tr[j + 1], 1)
+    a = math.radians(2.0)
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    tr[j + 1][1] = repr(p[0] + math.cos(a) * dx - math.sin(a) * dy)
+    tr[j + 1][2] = repr(p[1] + math.sin(a) * dx + math.cos(a) * dy)
+    wr(d, "trajectory.csv", tr)
+
+
+def raise_under_approach(d):
+    """Raise the four grid points of the cell under the midpoint of one approach longer
+    than 2 m to 1 m above the approach there: its line of sight runs through the ground."""
+    x0, y0, c, H = _terrain(d)
+    ev = rd(d, "events.csv")
+    cands = []
+    for i in range(1, len(ev)):
+        if ev[i][1] != "approach":
+            continue
+        for j in range(i + 1, len(ev)):
+            if ev[j][1] in ("collect", "visit") and ev[j][2] == ev[i][2]:
+                s, e = _pt(ev[i], 4), _pt(ev[j], 4)
+                m = [(s[k] + e[k]) / 2 for k in range(3)]
+                if math.dist(s, e) > 2.0 and _ground(d, m[0], m[1])[0] is not None:
+                    cands.append(m)
+                break
+    m = middle(cands)
+    ci = min(int((m[0] - x0) / c), len(H[0]) - 2)
+    cj = min(int((m[1] - y0) / c), len(H) - 2)
+
+    def f(s):
+        Hs = s["world"]["obstacles"][-1]["terrain"]["heights"]
+        for a, b in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            Hs[cj + b][ci + a] = m[2] + 1.0
+    _summary(d, f)
+
+
 if __name__ == "__main__":
     d = sys.argv[1]
     eval(sys.argv[2])
@@ -712,6 +959,14 @@ fault ob_mirror           base_ob_reflect 'turn_after_reflection(d)'            
 fault ob_end_relabel      base_ob_urban   'relabel_end(d, "completed", "obstacle")' 'end=obstacle but'
 fault ob_block_approach   base_ob_urban   'block_approach(d)'                   'approach target .* is hidden'
 fault ob_hide_arrival     base_ob_arrival 'hide_arrival_collect(d)'             'not within c or hidden'
+# terrain (model 2a, "Terrain"): the prisms named `terrain cell (i, j) a|b`
+fault te_vertex_under     base_te_hills   'vertex_under_ground(d)'              'below the ground|through terrain cell'
+fault te_reward_under     base_te_ndf     'reward_under_ground(d)'              'below the ground'
+fault te_end_off_ground   base_te_hills   'end_off_ground(d)'                   'end=obstacle but it ends'
+fault te_mirror           base_te_reflect 'turn_after_ground_reflection(d)'     'after the reflection on terrain cell'
+fault te_behind_hill      base_te_ridges  'detect_behind_hill(d)'               'hidden, the line of sight runs .* terrain cell'
+fault te_flatten_hider    base_te_ridges  'flatten_hiding_cells(d)'             'in sight .* without a detection'
+fault te_raise_approach   base_te_hills   'raise_under_approach(d)'             'approach target .* is hidden'
 END=$(date +%s.%N)
 
 awk -v a="$START" -v b="$GEN" -v c="$AUD" -v d="$END" 'BEGIN {

@@ -154,6 +154,10 @@ inline constexpr double kClearanceSlack = 0.1;
 ///   the leg heads closer to it (the distance decreases at the start), and never otherwise:
 ///   the distance to a convex set along a line is convex, so if it does not decrease at the
 ///   start it never does.
+/// - The terrain's prisms are judged together, on the distance to the ground (the least
+///   over them; they touch and form no convex set): the start rule applies to its nearest
+///   prisms (within 1e-9 m), and the leg keeps the ground distance at least at
+///   min(clearance, its start value), less 1e-9 m.
 /// - Otherwise the crossing is found by golden-section search for the distance's minimum
 ///   and bisection to `tolerance` m before it: the t returned keeps the clearance (rounded
 ///   down), and no point more than `tolerance` before it breaks it.

@@ -63,6 +63,8 @@ class PhysicsWorld {
   /// The obstacle the body touched during the last step (the lowest index when several),
   /// or none.
   std::optional<Contact> contact(int body) const;
+  /// Every contact point of the body with obstacles during the last step.
+  void contacts(int body, std::vector<Contact>& out) const;
 
  private:
   struct Impl;
