@@ -404,14 +404,15 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
                     [&](RewardId id) { return field.offset_to(now, id).squaredNorm() > r_o2; });
     return (target - now).norm() <= radius;
   };
-  // The line to the reward is free, but the body may pass closer to an obstacle than its
-  // radius: such an approach is flown at half crash_speed, so a touch on the way is no crash
-  // (the body slides along the surface).
+  // The line to the reward is free, but the body (carrying the last leg's momentum, off the
+  // line by its tracking error) may pass closer to an obstacle than its radius: an approach
+  // whose line does not keep the legs' clearance (collision_radius + obstacle_margin) is
+  // flown at half crash_speed, so a touch on the way is no crash (the body slides along the
+  // surface). A forest trial crashed at 2 m/s on a line 0.16 m clear of a trunk.
   double careful = 0;  // m/s; 0: not careful, at search.speed
   if (obstacles_ && offset.norm() > 0 &&
-      clearance_cut(*obstacles_, s.p, offset.normalized(), offset.norm(),
-                    world_.agent.vehicle.collision_radius + kApproachClearance, kClearanceTolerance,
-                    near_))
+      clearance_cut(*obstacles_, s.p, offset.normalized(), offset.norm(), clearance(),
+                    kClearanceTolerance, near_))
     careful = std::min(world_.search.speed, 0.5 * world_.agent.crash_speed);
   const double cruise = careful > 0 ? careful : world_.search.speed;
   // Fly at the reward; if the leg ends with it still out of reach (tracking error),

@@ -4,6 +4,8 @@
 // so a hit is exact to rounding, not to a convex cast's iteration tolerance (1e-4 m).
 #include "levysim/physics/obstacles.hpp"
 
+#include "obstacle_shape.hpp"
+
 #include <btBulletCollisionCommon.h>
 #include <fmt/format.h>
 
@@ -204,33 +206,6 @@ void check(const Obstacle& o) {
   }
 }
 
-// A shape with the obstacle's bounding box, for Bullet's tree (the queries are exact).
-std::unique_ptr<btCollisionShape> tree_shape(const Obstacle& o, btTransform& tr) {
-  tr.setIdentity();
-  if (o.kind == Obstacle::Kind::Prism) {
-    auto hull = std::make_unique<btConvexHullShape>();
-    for (const auto& v : o.corners) {
-      hull->addPoint(bt(v), false);
-      hull->addPoint(btVector3(v.x(), v.y(), o.base), false);
-    }
-    hull->recalcLocalAabb();
-    hull->setMargin(0);
-    return hull;
-  }
-  std::unique_ptr<btCollisionShape> shape;
-  if (o.kind == Obstacle::Kind::Box)
-    shape = std::make_unique<btBoxShape>(bt(o.size / 2));
-  else
-    shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
-  tr.setOrigin(bt(o.kind == Obstacle::Kind::Box
-                      ? o.center
-                      : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
-  if (o.kind == Obstacle::Kind::Box) tr.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
-  // No margin: Bullet's default 0.04 m would round a box's corners and grow its AABB.
-  shape->setMargin(0);
-  return shape;
-}
-
 }  // namespace
 
 struct ObstacleWorld::Impl {
@@ -283,7 +258,8 @@ ObstacleWorld::ObstacleWorld(const std::vector<Obstacle>& obstacles)
     const Obstacle& o = obstacles[i];
     check(o);
     btTransform tr;
-    std::unique_ptr<btCollisionShape> shape = tree_shape(o, tr);
+    // A shape with the obstacle's bounding box, for Bullet's tree (the queries are exact).
+    std::unique_ptr<btCollisionShape> shape = detail::obstacle_shape(o, tr, true);
     auto obj = std::make_unique<btCollisionObject>();
     obj->setCollisionShape(shape.get());
     obj->setWorldTransform(tr);

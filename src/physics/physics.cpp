@@ -1,7 +1,9 @@
-// The only file that includes Bullet.
+// With obstacles.cpp (and obstacle_shape.hpp), the only files that include Bullet.
 #include "levysim/physics/physics.hpp"
 
 #include <btBulletDynamicsCommon.h>
+
+#include "obstacle_shape.hpp"
 
 #include <vector>
 
@@ -146,31 +148,8 @@ void PhysicsWorld::add_obstacles(const std::vector<Obstacle>& solids) {
   btVector3 lo(BT_LARGE_FLOAT, BT_LARGE_FLOAT, BT_LARGE_FLOAT), hi = -lo;
   std::vector<btVector3> mids;
   for (const Obstacle& o : solids) {
-    std::unique_ptr<btCollisionShape> shape;
     btTransform tf;
-    tf.setIdentity();
-    if (o.kind == Obstacle::Kind::Prism) {
-      // A terrain triangle's column: the convex hull of its six corners, in world axes.
-      auto hull = std::make_unique<btConvexHullShape>();
-      for (const auto& v : o.corners) {
-        hull->addPoint(bt(v), false);
-        hull->addPoint(btVector3(v.x(), v.y(), o.base), false);
-      }
-      hull->recalcLocalAabb();
-      // A hull's margin lies outside its points (a box's and a cylinder's inside): none,
-      // so the ground is where the prisms say.
-      hull->setMargin(0);
-      shape = std::move(hull);
-    } else {
-      if (o.kind == Obstacle::Kind::Box)
-        shape = std::make_unique<btBoxShape>(bt(o.size / 2));
-      else
-        shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, o.height / 2));
-      tf.setOrigin(bt(o.kind == Obstacle::Kind::Box
-                          ? o.center
-                          : Vec3(o.center.x(), o.center.y(), o.base + o.height / 2)));
-      if (o.kind == Obstacle::Kind::Box) tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
-    }
+    std::unique_ptr<btCollisionShape> shape = detail::obstacle_shape(o, tf, false);
     btVector3 a, b;
     shape->getAabb(tf, a, b);
     lo.setMin(a), hi.setMax(b);

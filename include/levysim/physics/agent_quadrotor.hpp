@@ -43,9 +43,6 @@ class QuadrotorAgent final : public Agent {
   }
   /// m: the clearance cut's accuracy along a leg (clearance_cut's bisection).
   static constexpr double kClearanceTolerance = 1e-6;
-  /// m: a Mode B approach whose line passes closer than collision_radius plus this to an
-  /// obstacle is flown at half agent.crash_speed.
-  static constexpr double kApproachClearance = 0.1;
 
   void set_vehicle_log(std::vector<VehicleSample>* log) override { samples_ = log; }
   /// Logs the start row: where the vehicle is (at arena.altitude in 2D worlds).
