@@ -278,7 +278,8 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
       "levysim bench --obstacles: flights per second with obstacles (line of sight) against\n"
       "the same world without them, {} flights per run, best of {}, NDF\n",
       flights, repeats);
-  auto time_world = [&](const World& w, TrialResult& r) {
+  // The best wall time of `repeats` runs of w's trial, in s; r gets the last result.
+  auto best_seconds = [&](const World& w, TrialResult& r) {
     double best = 1e300;
     for (int rep = 0; rep < repeats; ++rep) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -286,7 +287,11 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
       best = std::min(best,
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
-    return static_cast<double>(r.flights) / best;
+    return best;
+  };
+  auto time_world = [&](const World& w, TrialResult& r) {
+    const double t = best_seconds(w, r);
+    return static_cast<double>(r.flights) / t;
   };
   for (auto& c : cases) {
     World open = c.world;
@@ -311,14 +316,8 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
     open.obstacles.clear();
     open.terrain.reset();
     auto rtf = [&](const World& w, TrialResult& r) {
-      double best = 1e300;
-      for (int rep = 0; rep < repeats; ++rep) {
-        const auto t0 = std::chrono::steady_clock::now();
-        r = run_trial(w, w.seed, TrialOptions{.full_logs = false});
-        best = std::min(
-            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      }
-      return r.time / best;
+      const double t = best_seconds(w, r);
+      return r.time / t;
     };
     TrialResult ro, rc;
     const double q_open = rtf(open, ro), q_clut = rtf(quad, rc);

@@ -572,7 +572,6 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
           const std::string name = r.text(f, tk + ".file");
           const std::string path =
               !name.empty() && name.front() == '/' ? name : source_dir + "/" + name;
-          ter.file = name;
           rows = read_heights(path, tk + ".file",
                               [&](const std::string& m) { r.fail(tk + ".file", f, m); });
         } else {

@@ -67,7 +67,6 @@ struct Terrain {
   double cell = 1;              ///< m
   int nx = 0, ny = 0;           ///< grid points along x and y (at least 2 each)
   std::vector<double> heights;  ///< m, row by row: heights[j * nx + i]
-  std::string file;             ///< where it was read from (messages), or empty when inline
   double height(int i, int j) const {
     return heights[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
                    static_cast<std::size_t>(i)];

@@ -8,7 +8,9 @@
 ///
 /// 2D worlds are flown at arena.altitude and searched in the (x, y) projection; 3D worlds
 /// use the full arena. Walls: truncate ends the leg at the wall, reflect turns there;
-/// periodic arenas are refused (a vehicle cannot wrap around).
+/// periodic arenas are refused (a vehicle cannot wrap around). Among obstacles and
+/// terrain, legs keep agent.obstacle_margin and contacts are judged as crashes
+/// (docs/model.md 2a).
 
 #include <atomic>
 #include <optional>
