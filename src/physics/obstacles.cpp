@@ -220,6 +220,7 @@ struct ObstacleWorld::Impl {
   // one per call (in a thread-safe Bullet build), which cost more than the walk itself.
   mutable btAlignedObjectArray<const btDbvtNode*> ray_stack;
   mutable std::vector<const btDbvtNode*> box_stack;
+  mutable std::vector<std::pair<const btDbvtNode*, double>> hit_stack;
   std::vector<std::vector<int>> near;  // per obstacle: itself and those within 1e-6 m
 
   // Every obstacle whose bounding box meets [lo, hi], by index, to `leaf` (in no order).
@@ -291,63 +292,66 @@ const Obstacle& ObstacleWorld::operator[](std::size_t i) const {
   return impl_->obstacles.at(i);
 }
 
-namespace {
-
-// Bullet's ray traversal of its AABB tree (the broadphase's, asked directly: no narrow
-// phase, no per-ray transforms) hands each candidate here, and it is intersected exactly.
-struct ExactRay : btBroadphaseRayCallback {
-  const std::vector<Obstacle>* obstacles = nullptr;
-  Vec3 a, b;
-  std::optional<ObstacleHit> best;
-  // What the traversal needs for the piece from `from` to `to` (as btCollisionWorld sets it).
-  void aim(const btVector3& from, const btVector3& to) {
-    btVector3 dir = to - from;
-    dir.normalize();
-    for (int k = 0; k < 3; ++k) {
-      m_rayDirectionInverse[k] = dir[k] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / dir[k];
-      m_signs[k] = m_rayDirectionInverse[k] < 0;
-    }
-    m_lambda_max = dir.dot(to - from);
-  }
-  bool process(const btBroadphaseProxy* proxy) override {
-    const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-    const int i = obj->getUserIndex();
-    const Obstacle& o = (*obstacles)[static_cast<std::size_t>(i)];
-    if (const auto e = block_one(o, a, b)) {
-      const double f = e->first;
-      if (!best || f < best->fraction || (f == best->fraction && i < best->obstacle))
-        best = ObstacleHit{f, a + f * (b - a), e->second, i};
-    }
-    return true;
-  }
-};
-
-}  // namespace
+namespace {}  // namespace
 
 std::optional<ObstacleHit> ObstacleWorld::first_hit(const Vec3& a, const Vec3& b) const {
-  if (impl_->obstacles.empty()) return std::nullopt;
-  ExactRay cb;
-  cb.obstacles = &impl_->obstacles;
-  cb.a = a, cb.b = b;
-  if (a == b) {
-    // Bullet's ray traversal needs a direction; a point crosses nothing.
-    return std::nullopt;
-  }
-  const btVector3 p = bt(a), q = bt(b);
-  cb.aim(p, q);
-  struct Leaves : btDbvt::ICollide {
-    ExactRay* cb;
-    void Process(const btDbvtNode* n) override {
-      cb->process(static_cast<const btBroadphaseProxy*>(n->data));
+  if (impl_->obstacles.empty() || a == b) return std::nullopt;  // a point crosses nothing
+  // Bullet's AABB tree, walked nearest box first: a node whose box the segment enters
+  // after the best hit so far cannot hold a better one (each shape lies in its box, so its
+  // hit is no earlier than the box's entry) and is skipped. A long flight across a town
+  // then tests the first buildings on its way, not every one its line passes.
+  const Vec3 d = b - a;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Vec3 inv;
+  for (int k = 0; k < 3; ++k) inv[k] = d[k] != 0 ? 1 / d[k] : inf;
+  // The fraction where the segment enters a box grown by 1e-7 m (so rounding never loses a
+  // candidate), or inf when it misses it.
+  auto entry = [&](const btDbvtVolume& v) {
+    double lo = 0, hi = 1;
+    for (int k = 0; k < 3; ++k) {
+      const double mn = v.Mins()[k] - 1e-7, mx = v.Maxs()[k] + 1e-7;
+      if (d[k] == 0) {
+        if (a[k] < mn || a[k] > mx) return inf;
+        continue;
+      }
+      double t0 = (mn - a[k]) * inv[k], t1 = (mx - a[k]) * inv[k];
+      if (t0 > t1) std::swap(t0, t1);
+      lo = std::max(lo, t0), hi = std::min(hi, t1);
+      if (lo > hi) return inf;
     }
-  } leaves;
-  leaves.cb = &cb;
-  const btVector3 zero(0, 0, 0);
+    return lo;
+  };
+  std::optional<ObstacleHit> best;
+  double best_f = inf;
+  auto& stack = impl_->hit_stack;
+  stack.clear();
   for (const btDbvt& set : impl_->broadphase.m_sets)
     if (set.m_root)
-      set.rayTestInternal(set.m_root, p, q, cb.m_rayDirectionInverse, cb.m_signs, cb.m_lambda_max,
-                          zero, zero, impl_->ray_stack, leaves);
-  return cb.best;
+      if (const double t = entry(set.m_root->volume); t < inf) stack.emplace_back(set.m_root, t);
+  while (!stack.empty()) {
+    const auto [n, t] = stack.back();
+    stack.pop_back();
+    if (t > best_f) continue;
+    if (n->isinternal()) {
+      const double t0 = entry(n->childs[0]->volume), t1 = entry(n->childs[1]->volume);
+      const int near = t1 < t0;  // pushed last, popped first
+      const double tn = near ? t1 : t0, tf = near ? t0 : t1;
+      if (tf < inf && tf <= best_f) stack.emplace_back(n->childs[1 - near], tf);
+      if (tn < inf && tn <= best_f) stack.emplace_back(n->childs[near], tn);
+      continue;
+    }
+    const int i = static_cast<const btCollisionObject*>(
+                      static_cast<const btBroadphaseProxy*>(n->data)->m_clientObject)
+                      ->getUserIndex();
+    if (const auto e = block_one(impl_->obstacles[static_cast<std::size_t>(i)], a, b)) {
+      const double f = e->first;
+      if (!best || f < best_f || (f == best_f && i < best->obstacle)) {
+        best = ObstacleHit{f, a + f * d, e->second, i};
+        best_f = f;
+      }
+    }
+  }
+  return best;
 }
 
 int ObstacleWorld::inside(const Vec3& p) const {
