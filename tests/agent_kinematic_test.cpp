@@ -35,7 +35,7 @@ struct Fixture {
 TEST(KinematicAgent, TimeIsDistanceOverSpeed) {
   Fixture f("truncate");
   AgentState s;
-  Sensing sense{1.0, {}, 1.0};
+  Sensing sense{1.0, {}, 1.0, {}, 0};
   const auto m = f.agent.move(s, Vec3(0.6, 0.8, 0), 5, f.field, sense, 100, Mode::Forage, nullptr);
   EXPECT_EQ(m.end, LegEnd::Completed);
   EXPECT_NEAR(s.p.x(), 3.0, 1e-12);
@@ -99,7 +99,7 @@ TEST(KinematicAgent, DetectsAcrossTheWrapAndStopsThere) {
   Fixture f("periodic", {{-9.5, 0, 0}});
   AgentState s;
   s.p = {5, 0, 0};
-  Sensing sense{1.0, {}, 1.0};
+  Sensing sense{1.0, {}, 1.0, {}, 0};
   const auto m = f.agent.move(s, Vec3::UnitX(), 50, f.field, sense, 100, Mode::Forage, nullptr);
   ASSERT_EQ(m.end, LegEnd::Detection);
   EXPECT_NEAR(m.executed, 4.5, 1e-12);
@@ -121,7 +121,7 @@ TEST(KinematicAgent, VisitedRewardHiddenUntilLeftBehind) {
   // NDF restart rule: r_o = 2; the searcher starts 0.1 m from the visited reward.
   Fixture f("truncate", {{0.1, 0, 0}});
   AgentState s;
-  Sensing sense{1.0, {0}, 2.0};
+  Sensing sense{1.0, {0}, 2.0, {}, 0};
   // Straight through it and on: the ball is left at once; no detection on this leg.
   auto m = f.agent.move(s, Vec3::UnitX(), 3, f.field, sense, 100, Mode::Forage, nullptr);
   EXPECT_EQ(m.end, LegEnd::Completed);
@@ -131,7 +131,7 @@ TEST(KinematicAgent, VisitedRewardHiddenUntilLeftBehind) {
   ASSERT_EQ(m.end, LegEnd::Detection);
   EXPECT_NEAR(s.p.x(), 1.1, 1e-12);
   // A short leg that stays within r_o keeps it hidden.
-  Sensing near{1.0, {0}, 2.0};
+  Sensing near{1.0, {0}, 2.0, {}, 0};
   AgentState t;
   m = f.agent.move(t, Vec3::UnitY(), 1, f.field, near, 100, Mode::Forage, nullptr);
   EXPECT_EQ(m.end, LegEnd::Completed);
@@ -145,7 +145,7 @@ TEST(KinematicAgent, HiddenRewardLeftBehindIsReleasedOnALegCutByADetection) {
   // later flight back past it must detect it.
   Fixture f("truncate", {{0, 0, 0}, {5, 0.5, 0}});
   AgentState s;
-  Sensing sense{1.0, {0}, 1.0};
+  Sensing sense{1.0, {0}, 1.0, {}, 0};
   const auto m = f.agent.move(s, Vec3::UnitX(), 9, f.field, sense, 100, Mode::Forage, nullptr);
   ASSERT_EQ(m.end, LegEnd::Detection);
   EXPECT_EQ(m.hit.id, 1);
@@ -154,7 +154,7 @@ TEST(KinematicAgent, HiddenRewardLeftBehindIsReleasedOnALegCutByADetection) {
   // Still inside its ball when the leg is cut: it stays hidden.
   Fixture g("truncate", {{0, 0, 0}, {1.2, 0.5, 0}});
   AgentState t;
-  Sensing near{1.0, {0}, 1.0};
+  Sensing near{1.0, {0}, 1.0, {}, 0};
   const auto n = g.agent.move(t, Vec3::UnitX(), 9, g.field, near, 100, Mode::Forage, nullptr);
   ASSERT_EQ(n.end, LegEnd::Detection);
   EXPECT_LT(t.p.x(), 1.0);

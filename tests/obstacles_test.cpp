@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -180,6 +181,52 @@ TEST(Obstacles, AgreeWithBruteForceOverRandomWorlds) {
   EXPECT_GT(hits, segments / 4) << "the random worlds are cluttered enough to test anything";
 }
 
+TEST(Obstacles, FirstHitIsTheLeastOverEveryObstacleAlone) {
+  // The tree walk skips boxes entered after the best hit so far: its answer must be exactly
+  // (fraction, point, normal, index) the least over every obstacle asked alone, ties to the
+  // lower index. A town grid with duplicated buildings (exact ties), random cylinders,
+  // long segments, axis-aligned ones along the streets and faces, and 3D ones.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-120, 120), z(-3, 3);
+  std::vector<Obstacle> obs;
+  for (int bx = -3; bx <= 3; ++bx)
+    for (int by = -3; by <= 3; ++by) {
+      obs.push_back(box({30.0 * bx, 30.0 * by, 0}, {15, 15, 8}, 0));
+      if ((bx + by) % 3 == 0) obs.push_back(obs.back());  // the same building twice
+    }
+  for (int k = 0; k < 60; ++k) obs.push_back(cylinder({u(rng), u(rng), 0}, 1.5, 6));
+  std::vector<std::unique_ptr<ObstacleWorld>> alone;
+  for (const auto& o : obs) alone.push_back(std::make_unique<ObstacleWorld>(std::vector{o}));
+  const ObstacleWorld w(obs);
+  int hits = 0, ties = 0;
+  for (int t = 0; t < 3000; ++t) {
+    Vec3 a(u(rng), u(rng), t % 3 == 0 ? z(rng) : 0.0), b(u(rng), u(rng), t % 3 == 0 ? z(rng) : 0.0);
+    if (t % 5 == 1) b.y() = a.y();              // along x
+    if (t % 5 == 2) a.x() = b.x() = 7.5;        // along a face plane x = 7.5
+    if (t % 7 == 3) a = Vec3(-7.5, u(rng), 0);  // starting on a face plane
+    std::optional<ObstacleHit> want;
+    int count = 0;
+    for (std::size_t k = 0; k < obs.size(); ++k)
+      if (const auto h = alone[k]->first_hit(a, b)) {
+        if (want && h->fraction == want->fraction) ++count;
+        if (!want || h->fraction < want->fraction) {
+          want = h, want->obstacle = static_cast<int>(k), count = 1;
+        }
+      }
+    const auto got = w.first_hit(a, b);
+    ASSERT_EQ(got.has_value(), want.has_value()) << "segment " << t;
+    if (!got) continue;
+    ++hits;
+    ties += count > 1;
+    ASSERT_EQ(got->fraction, want->fraction) << "segment " << t;
+    ASSERT_EQ(got->obstacle, want->obstacle) << "segment " << t;
+    ASSERT_EQ(got->point, want->point) << "segment " << t;
+    ASSERT_EQ(got->normal, want->normal) << "segment " << t;
+  }
+  EXPECT_GT(hits, 1500);
+  EXPECT_GT(ties, 50) << "the duplicated buildings must test the tie rule";
+}
+
 // first_visible (core/obstacles.hpp) against sampling: along random flights, the first of
 // 4000 samples from which the target is visible (visible() is itself checked above).
 TEST(Obstacles, FirstVisibleAgreesWithSampling) {
@@ -323,6 +370,148 @@ stop: {max_time: 30}
                                  [](const Event& e) { return e.kind == EventKind::Detect; });
   ASSERT_NE(det2, o.events.end());
   EXPECT_NEAR(det2->p.y(), -8, 1e-12);
+}
+
+TEST(ObstacleSearch, WithoutLineOfSightABlockedRewardIsPassedBy) {
+  // The wall and reward of the test above, seen through (line_of_sight: false). Flight 0
+  // (+y from y = -20) detects the reward where it enters r_d, at y = -8, through the wall;
+  // its approach is blocked, so it is passed by. Flight 1 (+y, 20 m) does not detect it
+  // again, though it starts on its ball and runs inside it to y = 8: it leaves the ball
+  // there and ends at y = 12. Flight 2 (-y) enters the ball again at y = 8, where the line is
+  // free: detected and collected.
+  const World w = world_of(R"(start: [0, -20]
+rewards: {points: [[6, 0]]}
+obstacles:
+  - {box: {center: [3, -2], size: [2, 6]}}
+search: {detection_radius: 10, line_of_sight: false}
+stop: {max_time: 60}
+)");
+  auto n = std::make_shared<int>(0);
+  TrialOptions opt;
+  opt.policy = [n](const Vec3&, Rng&) {
+    const int k = (*n)++;
+    return k == 0   ? FlightPlan{Vec3(0, 1, 0), 100.0}
+           : k == 1 ? FlightPlan{Vec3(0, 1, 0), 20.0}
+                    : FlightPlan{Vec3(0, -1, 0), 100.0};
+  };
+  const TrialResult r = run_trial(w, 1, opt);
+  std::vector<Event> det, appr;
+  for (const auto& e : r.events) {
+    if (e.kind == EventKind::Detect) det.push_back(e);
+    if (e.kind == EventKind::Approach) appr.push_back(e);
+  }
+  ASSERT_EQ(det.size(), 2u);
+  EXPECT_NEAR(det[0].p.y(), -8, 1e-12);
+  EXPECT_NEAR(det[1].p.y(), 8, 1e-9);
+  ASSERT_EQ(appr.size(), 1u);
+  EXPECT_NEAR(appr[0].p.y(), 8, 1e-9);
+  EXPECT_EQ(r.rewards_collected, 1);
+  ASSERT_GE(r.flights_log.size(), 3u);
+  EXPECT_EQ(r.flights_log[1].end, LegEnd::Completed);
+  EXPECT_NEAR(r.flights_log[1].executed_length, 20, 1e-12);
+  // The flight was stopped by the detection all the same, and Mode B found nothing free.
+  EXPECT_EQ(r.flights_log[0].end, LegEnd::Detection);
+}
+
+TEST(ObstacleSearch, WithoutLineOfSightDetectionIsOnTheBallAndApproachesAreFree) {
+  // Whole urban runs, both boundary rules: every detection lies on its reward's r_d ball
+  // (seen through, as in open space: each reward in range was collected or passed by before
+  // the flight), every approach's line is free, and a reward passed by (detected, not
+  // approached from there) is not detected again before the searcher has left its ball.
+  for (const char* boundary : {"truncate", "reflect"}) {
+    const World w = load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/urban_blocks.yaml",
+                               {std::string("arena.boundary=") + boundary, "stop.max_time=20000",
+                                "search.line_of_sight=false"});
+    const ObstacleWorld obs(obstacle_solids(w));
+    const TrialResult r = run_trial(w, 7);
+    const double rd = w.search.detection_radius;
+    auto reward_at = [&](RewardId id) { return r.rewards[static_cast<std::size_t>(id)].position; };
+    int blocked = 0, detections = 0;
+    for (std::size_t i = 0; i < r.events.size(); ++i) {
+      const Event& e = r.events[i];
+      if (e.kind == EventKind::Approach) {
+        ASSERT_TRUE(obs.visible(e.p, reward_at(e.reward))) << boundary << " t = " << e.t;
+      }
+      if (e.kind != EventKind::Detect) continue;
+      ++detections;
+      ASSERT_NEAR((e.p - reward_at(e.reward)).norm(), rd, 1e-9) << boundary << " t = " << e.t;
+      if (obs.visible(e.p, reward_at(e.reward))) continue;
+      ++blocked;
+      // Passed by: the next detection of it comes only after the path left its ball.
+      double far = 0;
+      std::size_t j = 0;
+      while (j < r.trajectory.size() && r.trajectory[j].t < e.t) ++j;
+      // (The path's farthest point from the reward between two events is a vertex.)
+      for (std::size_t k = i + 1; k < r.events.size(); ++k) {
+        const Event& f = r.events[k];
+        if (f.reward != e.reward || (f.kind != EventKind::Detect && f.kind != EventKind::Approach))
+          continue;
+        for (; j < r.trajectory.size() && r.trajectory[j].t <= f.t; ++j)
+          far = std::max(far, (r.trajectory[j].p - reward_at(e.reward)).norm());
+        ASSERT_GT(far, rd) << boundary << ": detected or approached again at t = " << f.t
+                           << " without leaving its ball";
+        break;
+      }
+    }
+    EXPECT_GT(detections, 20) << boundary;
+    EXPECT_GT(blocked, 3) << boundary << ": the run must test passing by";
+  }
+}
+
+TEST(ObstacleSearch, PathPickUpsNeedAFreeLine) {
+  // collect: path, c = 0.5, a flight along y = 0 from x = -10 to 10. A wall x in [-1, -0.1],
+  // y in [0.175, 0.225]. Reward 0 at (0, 0.4): its chord is x in [-0.3, 0.3]; the line from
+  // (x, 0) crosses the wall's band y in [0.175, 0.225] at x' = x (1 - y / 0.4), in
+  // [0.5625 x, 0.4375 x] for x < 0, so it is blocked until 0.5625 x > -0.1: picked up at
+  // x = -0.1 / 0.5625, not at -0.3. Reward 1
+  // at (-0.6, 0.4) is hidden over its whole chord: never picked up. Reward 2 at (5, -0.3),
+  // in the open, at its entry x = 5 - 0.4.
+  const World w = world_of(R"(start: [-10, 0]
+obstacles:
+  - {box: {center: [-0.55, 0.2], size: [0.9, 0.05]}}
+search: {collect: path, collect_radius: 0.5}
+)");
+  const std::vector<Reward> rewards = {{{0, 0.4, 0}, -1}, {{-0.6, 0.4, 0}, -1}, {{5, -0.3, 0}, -1}};
+  for (const bool wall : {true, false}) {
+    const auto obs = make_obstacle_query(w);
+    KinematicAgent agent(w);
+    if (wall) agent.set_obstacles(obs.get());
+    std::vector<Pickup> got;
+    agent.set_pickup(0.5, [&](const Pickup& k) { got.push_back(k); });
+    RewardField field(w, rewards);
+    Sensing sense;
+    AgentState s;
+    s.p = w.start;
+    agent.move(s, Vec3(1, 0, 0), 20, field, sense, 1e9, Mode::Forage, nullptr);
+    if (wall) {
+      ASSERT_EQ(got.size(), 2u);
+      EXPECT_EQ(got[0].id, 0);
+      EXPECT_NEAR(got[0].p.x(), -0.1 / 0.5625, 2e-9);
+      EXPECT_NEAR(got[0].t, (10 - 0.1 / 0.5625) / 2, 2e-9) << "at 2 m/s";
+      EXPECT_EQ(got[1].id, 2);
+      EXPECT_NEAR(got[1].p.x(), 4.6, 1e-12);
+    } else {
+      ASSERT_EQ(got.size(), 3u);
+      EXPECT_EQ(got[0].id, 1);
+      EXPECT_NEAR(got[0].p.x(), -0.9, 1e-12);
+      EXPECT_NEAR(got[1].p.x(), -0.3, 1e-12);
+    }
+  }
+  // Whole urban runs under `path`: every collection's line is free, and runs repeat.
+  const World u =
+      load_world(std::string(LEVYSIM_SOURCE_DIR) + "/worlds/urban_blocks.yaml",
+                 {"search.collect=path", "search.collect_radius=3", "stop.max_time=20000"});
+  const ObstacleWorld wo(obstacle_solids(u));
+  const TrialResult r = run_trial(u, 4);
+  int collected = 0;
+  for (const auto& e : r.events)
+    if (e.kind == EventKind::Collect) {
+      ++collected;
+      ASSERT_TRUE(wo.visible(e.p, r.rewards[static_cast<std::size_t>(e.reward)].position))
+          << "t = " << e.t;
+    }
+  EXPECT_GT(collected, 50);
+  EXPECT_EQ(run_trial(u, 4).events.size(), r.events.size());
 }
 
 TEST(ObstacleSearch, ModeBPicksOnlyVisibleRewards) {

@@ -168,7 +168,7 @@ std::vector<double> free_paths(int dims, double density, double extent, int fiel
         for (int j = 0; j < dims; ++j) s.p[j] = rng.uniform(0, extent);
         field.within(s.p, 1.0, seen);
       } while (!seen.empty());  // the law holds given no target in the starting ball
-      Sensing sense{1.0, {}, 1.0};
+      Sensing sense{1.0, {}, 1.0, {}, 0};
       const auto m = agent.move(s, random_direction(rng, dims), kInf, field, sense, 1e9,
                                 Mode::Forage, nullptr);
       EXPECT_EQ(m.end, LegEnd::Detection);

@@ -325,6 +325,12 @@ obstacles:
   const auto plain = world_to_json(load_world_text("name: x\n", "w.yaml"));
   EXPECT_FALSE(plain.contains("obstacles"));
   EXPECT_FALSE(plain["search"].contains("line_of_sight"));
+  // line_of_sight: false is a setting of its own, written back.
+  const World seen_through = load_world_text(
+      "obstacles:\n  - {box: {center: [20, 0], size: [2, 4]}}\nsearch: {line_of_sight: false}\n",
+      "w.yaml");
+  EXPECT_FALSE(seen_through.search.line_of_sight);
+  EXPECT_EQ(world_to_json(seen_through)["search"]["line_of_sight"], false);
 }
 
 TEST(WorldIo, ObstacleRefusalsNameTheKey) {
@@ -364,15 +370,12 @@ TEST(WorldIo, ObstacleRefusalsNameTheKey) {
        "w.yaml:", "rewards.points[0]: lies inside obstacles[0]"},
       {wall + "rewards: {clusters: [{center: [20, 0], radius: 0.5, count: 10}]}\n",
        "w.yaml:", "rewards.clusters[0]: lies almost wholly inside obstacles"},
-      {wall + "arena: {boundary: periodic}\n",
-       "w.yaml:", "arena.boundary: periodic is not supported with obstacles yet"},
+      {wall + "arena: {boundary: periodic}\n", "w.yaml:",
+       "arena.boundary: periodic is not supported with obstacles (they would need images"},
       {wall + "agent: {type: quadrotor, obstacle_margin: .nan}\n",
        "w.yaml:", "agent.obstacle_margin: must be a finite number"},
       {wall + "search: {policy: lawnmower}\n",
        "w.yaml:", "search.policy: lawnmower is not supported"},
-      {wall + "search: {collect: path}\n", "w.yaml:", "search.collect: path is not supported"},
-      {wall + "search: {line_of_sight: false}\n",
-       "w.yaml:", "search.line_of_sight: false is not supported yet"},
       {wall + "search: {line_of_sight: maybe}\n", "w.yaml:", "must be true or false, got 'maybe'"},
       {"obstacles: {box: {}}\n", "w.yaml:1:", "obstacles: must be a list of obstacles"},
   };

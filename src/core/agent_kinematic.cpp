@@ -92,6 +92,21 @@ void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& 
                           double t0, double dist0, double speed, RewardId except) {
   if (!(length >= 0) || !std::isfinite(length)) return;
   field.entries_along(p0, d, length, pickup_radius_, order_, except);
+  if (obstacles_ && !order_.empty()) {
+    // Among obstacles a pick-up needs a free line too, whatever search.line_of_sight says
+    // (a robot cannot grab through a wall): each reward is picked up at the first moment of
+    // its chord from which it is visible (first_visible), or not at all.
+    const double r2 = pickup_radius_ * pickup_radius_;
+    std::erase_if(order_, [&](std::pair<double, RewardId>& e) {
+      const Vec3 w = field.offset_to(p0, e.second);
+      const double along = w.dot(d);
+      const double half = std::sqrt(std::max(0.0, r2 - w.squaredNorm() + along * along));
+      e.first = first_visible(*obstacles_, p0, d, e.first, std::min(along + half, length),
+                              field.reward(e.second).position, kSightTolerance, sight_candidates_);
+      return !std::isfinite(e.first);
+    });
+    std::sort(order_.begin(), order_.end());
+  }
   // The sink may remove rewards as it goes: one still alive is reported.
   for (const auto& [u, id] : order_)
     if (field.alive(id)) pickup_({id, t0 + u / speed, p0 + u * d, dist0 + u});
@@ -105,20 +120,21 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
   // Relative sensing: the approach goes straight at the reward at cruise speed, whatever
   // the drift of the flights.
   // Blind, but the restart rule follows the path.
-  Sensing blind{0.0, {}, sense.restart_distance};
+  Sensing blind{0.0, {}, sense.restart_distance, {}, sense.pass_distance};
   blind.hidden.swap(sense.hidden);
+  blind.passed.swap(sense.passed);
   const double keep = speed_;
   speed_ = world_.search.speed;
   // Among obstacles the trial approaches only rewards whose straight line from here it has
   // checked is free (and checks again before it comes here): the approach, a part of that
   // line, is not tested a second time on a rounded copy of it.
-  const ObstacleQuery* obstacles = obstacles_;
-  obstacles_ = nullptr;
+  approaching_ = true;
   const MoveResult m =
       move(s, offset / dist, dist - radius, field, blind, t_limit, Mode::Collect, traj);
-  obstacles_ = obstacles;
+  approaching_ = false;
   speed_ = keep;
   sense.hidden.swap(blind.hidden);
+  sense.passed.swap(blind.passed);
   return m;
 }
 
@@ -154,6 +170,39 @@ Hit Agent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, dou
   return best;
 }
 
+void Agent::gather_hidden(const RewardField& field, const Vec3& p, const Vec3& d, Sensing& sense,
+                          std::vector<Hidden>& out) {
+  out.clear();
+  auto gather = [&](std::vector<RewardId>& ids, double r) {
+    const double r2 = r * r;
+    std::erase_if(ids, [&](RewardId id) {
+      const Vec3 w = field.offset_to(p, id);
+      if (w.squaredNorm() > r2) return true;
+      const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
+      out.push_back({id, along + std::sqrt(std::max(0.0, r2 - perp2))});
+      return false;
+    });
+  };
+  if (!sense.hidden.empty()) gather(sense.hidden, sense.restart_distance);
+  if (!sense.passed.empty()) gather(sense.passed, sense.pass_distance);
+}
+
+void Agent::release_hidden(Sensing& sense, const std::vector<Hidden>& h, double along) {
+  for (const auto& x : h)
+    if (along > x.until) {
+      std::erase(sense.hidden, x.id);
+      std::erase(sense.passed, x.id);
+    }
+}
+
+void Agent::release_outside(const RewardField& field, const Vec3& p, Sensing& sense) {
+  auto release = [&](std::vector<RewardId>& ids, double r) {
+    std::erase_if(ids, [&](RewardId id) { return field.offset_to(p, id).squaredNorm() > r * r; });
+  };
+  if (!sense.hidden.empty()) release(sense.hidden, sense.restart_distance);
+  if (!sense.passed.empty()) release(sense.passed, sense.pass_distance);
+}
+
 bool Agent::blocked_at_once(int k, const Vec3& p, const Vec3& d) const {
   if (!obstacles_ || k < 0) return false;
   const auto h = obstacles_->first_hit_near(k, p, p + 1e-6 * d);
@@ -182,22 +231,12 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
 
     // Each visited reward's restart ball: hidden until the searcher leaves it (r_o >= r_d,
     // so no detection of it can come earlier on this leg).
-    hidden_.clear();
-    if (!sense.hidden.empty()) {
-      const double r_o2 = sense.restart_distance * sense.restart_distance;
-      std::erase_if(sense.hidden, [&](RewardId id) {
-        const Vec3 w = field.offset_to(s.p, id);
-        if (w.squaredNorm() > r_o2) return true;
-        const double along = w.dot(d), perp2 = w.squaredNorm() - along * along;
-        hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
-        return false;
-      });
-    }
+    gather_hidden(field, s.p, d, sense, hidden_);
     // Obstacles cut the leg where it first runs into one (core/obstacles.hpp).
     bool at_obstacle = false;
     Vec3 normal = Vec3::Zero();
     int hit_obstacle = -1;
-    if (obstacles_ && leg > 0) {
+    if (obstacles_ && leg > 0 && !approaching_) {
       if (const auto h = obstacles_->first_hit(s.p, s.p + leg * d)) {
         leg = h->fraction * leg;
         at_obstacle = true;
@@ -211,8 +250,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       if (hit) {
         // Rewards left beyond r_o before the detection are released too: the next leg
         // starts from the detection (or from Mode B), perhaps back inside their ball.
-        for (const auto& h : hidden_)
-          if (hit.t > h.until) std::erase(sense.hidden, h.id);
+        release_hidden(sense, hidden_, hit.t);
         // Pick-ups before the detection point; the detected reward itself (met at the
         // same point when collect_radius = r_d) is Mode B's to approach and collect.
         if (picking_up()) pick_up_along(field, s.p, d, hit.t, s.t, s.distance, speed, hit.id);
@@ -227,8 +265,7 @@ MoveResult KinematicAgent::move(AgentState& s, Vec3 d, double length, const Rewa
         return res;
       }
     }
-    for (const auto& h : hidden_)
-      if (leg > h.until) std::erase(sense.hidden, h.id);
+    release_hidden(sense, hidden_, leg);
 
     if (picking_up()) pick_up_along(field, s.p, d, leg, s.t, s.distance, speed);
     s.p += leg * d;

@@ -46,6 +46,9 @@ class Trial {
     if (opt.full_logs) agent_->set_log_check([this] { return check_logs(); });
     sense_.radius = w.search.detection_radius;
     sense_.restart_distance = w.search.restart_distance;
+    // A reward is passed by where the searcher detected it, on its r_d ball: the ball it
+    // must leave is a nanometre wider, or a rounding hair would release it there at once.
+    sense_.pass_distance = w.search.detection_radius + 1e-9 * (1 + w.search.detection_radius);
     if (destructive_ && w.search.collect == CollectRule::Path)
       agent_->set_pickup(w.search.collect_radius,
                          [this](const Pickup& k) { take(k.id, k.t, k.p, k.distance); });
@@ -57,6 +60,7 @@ class Trial {
     agent_->begin(s_, traj_);
     // Rewards already within r_d at the entry: Mode B from the start.
     field_.within(s_.p, w_.search.detection_radius, seen_);
+    if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
     keep_visible(seen_);
     if (!seen_.empty()) {
       sight_all(seen_);
@@ -226,10 +230,21 @@ class Trial {
     // A flown vehicle detects on a physics step and stands at the step's end: if the line of
     // sight closed within the rest of the step (a gap between obstacles narrower than a
     // step), the reward is hidden again from here, and the search goes on.
-    if (obstacles_ && agent_->keeps_clearance() &&
+    if (obstacles_ && w_.search.line_of_sight && agent_->keeps_clearance() &&
         !obstacles_->visible(s_.p, field_.reward(target).position)) {
       event(EventKind::ModeForage, kNone);
       return;
+    }
+    // Without line of sight a reward is detected through obstacles; one whose straight
+    // approach is blocked is passed by (ignored until the searcher leaves its r_d ball), and
+    // Mode B looks among the others in range.
+    if (obstacles_ && !w_.search.line_of_sight &&
+        !obstacles_->visible(s_.p, field_.reward(target).position)) {
+      pass(target);
+      if (!look_again(target)) {
+        event(EventKind::ModeForage, kNone);
+        return;
+      }
     }
     if (!destructive_) {
       // Non-destructive (Viswanathan et al.): fly to the reward itself and visit it; it is
@@ -270,8 +285,9 @@ class Trial {
   // are sighted and one is picked uniformly into `target`. False when there are none.
   bool look_again(RewardId& target) {
     field_.within(s_.p, w_.search.detection_radius, seen_);
-    if (!sense_.hidden.empty())
+    if (!sense_.hidden.empty() || !sense_.passed.empty())
       std::erase_if(seen_, [&](const Sighting& v) { return hidden(v.id); });
+    if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
     keep_visible(seen_);
     if (seen_.empty()) return false;
     sight_all(seen_);
@@ -281,15 +297,26 @@ class Trial {
 
   // Among obstacles, only the rewards with a free straight line from here count: they are
   // the ones seen, and the line is the approach (a blocked reward is not picked).
-  void keep_visible(std::vector<Sighting>& v) const {
+  // Without line of sight the blocked ones were sensed all the same: they are passed by.
+  void keep_visible(std::vector<Sighting>& v) {
     if (!obstacles_) return;
     std::erase_if(v, [&](const Sighting& x) {
-      return !obstacles_->visible(s_.p, field_.reward(x.id).position);
+      if (obstacles_->visible(s_.p, field_.reward(x.id).position)) return false;
+      if (!w_.search.line_of_sight) pass(x.id);
+      return true;
     });
   }
 
+  // A reward sensed (line_of_sight: false) whose approach is blocked: undetectable until the
+  // searcher is farther than r_d from it (Sensing::passed).
+  void pass(RewardId id) {
+    if (!hidden(id) && field_.alive(id)) sense_.passed.push_back(id);
+  }
+
+  // Hidden by the restart rule (NDF) or passed by.
   bool hidden(RewardId id) const {
-    return std::find(sense_.hidden.begin(), sense_.hidden.end(), id) != sense_.hidden.end();
+    return std::find(sense_.hidden.begin(), sense_.hidden.end(), id) != sense_.hidden.end() ||
+           std::find(sense_.passed.begin(), sense_.passed.end(), id) != sense_.passed.end();
   }
 
   // Collects (DF) or visits (NDF) a reward where the searcher is now.

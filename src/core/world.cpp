@@ -187,15 +187,12 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
                               w.arena.max.z(), low));
   }
   if (w.arena.boundary == Boundary::Periodic)
-    c.fail("arena.boundary", "periodic is not supported with obstacles yet (truncate or reflect)");
+    c.fail("arena.boundary",
+           "periodic is not supported with obstacles (they would need images across the "
+           "wrap): use truncate or reflect");
   if (w.search.policy == Policy::Lawnmower)
     c.fail("search.policy",
            "lawnmower is not supported with obstacles (its lanes would run into them)");
-  if (w.search.collect == CollectRule::Path)
-    c.fail("search.collect", "path is not supported with obstacles yet (picked or arrival)");
-  if (!w.search.line_of_sight)
-    c.fail("search.line_of_sight",
-           "false is not supported yet: with obstacles, detection needs a free line of sight");
   if (!obstacles_available()) {
     c.fail("obstacles",
            "need the physics layer (Bullet): this levysim was built without it "

@@ -247,7 +247,6 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
     return res;
   };
   double remaining = length;
-  const double r_o2 = sense.restart_distance * sense.restart_distance;
   int zero_legs = 0;
   for (;;) {
     // Walls are sensed, like rewards, relative to the vehicle: the leg to a wall is
@@ -296,15 +295,7 @@ MoveResult QuadrotorAgent::move(AgentState& s, Vec3 d, double length, const Rewa
       const double len = step.norm();
       if (!(len > 0)) return false;
       const Vec3 u = step / len;
-      hidden_.clear();
-      if (!sense.hidden.empty())
-        std::erase_if(sense.hidden, [&](RewardId id) {
-          const Vec3 w = field.offset_to(a, id);
-          if (w.squaredNorm() > r_o2) return true;
-          const double along = w.dot(u), perp2 = w.squaredNorm() - along * along;
-          hidden_.push_back({id, along + std::sqrt(std::max(0.0, r_o2 - perp2))});
-          return false;
-        });
+      gather_hidden(field, a, u, sense, hidden_);
       // Among obstacles, with line of sight: the first moment on the step a reward is both
       // within r_d and visible (Agent::sighting, as for the idealized searcher).
       const bool among = cached && near_leg(a) && near_leg(b);
@@ -396,12 +387,9 @@ MoveResult QuadrotorAgent::approach(AgentState& s, const Vec3& offset, double ra
   const Vec3 target = s.p + offset;
   const double start_distance = s.distance;
   const double t_start = s.t;
-  const double r_o2 = sense.restart_distance * sense.restart_distance;
   auto reached = [&](const Vec3&, const Vec3& now) {
     // The restart rule follows the flown path in Mode B too.
-    if (!sense.hidden.empty())
-      std::erase_if(sense.hidden,
-                    [&](RewardId id) { return field.offset_to(now, id).squaredNorm() > r_o2; });
+    release_outside(field, now, sense);
     return (target - now).norm() <= radius;
   };
   // The line to the reward is free, but the body (carrying the last leg's momentum, off the

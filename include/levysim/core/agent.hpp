@@ -63,6 +63,12 @@ struct Sensing {
   /// has been farther than restart_distance from it; then it leaves this list.
   std::vector<RewardId> hidden;
   double restart_distance = 0;  ///< m (r_o)
+  /// With obstacles and `search.line_of_sight: false`: rewards detected (within r_d,
+  /// seen through obstacles) whose straight approach was blocked. Each is undetectable
+  /// until the searcher has been farther than pass_distance (r_d) from it. Never shares an
+  /// id with `hidden`.
+  std::vector<RewardId> passed;
+  double pass_distance = 0;  ///< m (r_d, also while radius is 0 in Mode B)
 };
 
 struct MoveResult {
@@ -241,6 +247,15 @@ class Agent {
   Hit sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double length, double r,
                const std::vector<Hidden>& hidden, bool line_of_sight,
                const std::vector<RewardId>* among = nullptr);
+  /// Fills `out` with the rewards of sense.hidden (ball r_o) and sense.passed (ball pass_distance)
+  /// with the distance along the segment from p along unit d at which the searcher leaves
+  /// each ball, and drops from `sense` those it is already outside of.
+  static void gather_hidden(const RewardField& field, const Vec3& p, const Vec3& d, Sensing& sense,
+                            std::vector<Hidden>& out);
+  /// Drops from `sense` every reward of `h` whose ball the segment left before `along` m.
+  static void release_hidden(Sensing& sense, const std::vector<Hidden>& h, double along);
+  /// Drops from `sense` every reward whose ball does not hold the point p.
+  static void release_outside(const RewardField& field, const Vec3& p, Sensing& sense);
 
  private:
   std::function<bool()> log_check_;

@@ -43,6 +43,7 @@ class KinematicAgent final : public Agent {
   bool drift_;
   Rng drift_rng_;
   std::vector<Hidden> hidden_;  // scratch, reused across moves
+  bool approaching_ = false;    // in approach(): its line is known free of obstacles
 };
 
 }  // namespace levysim
