@@ -514,6 +514,30 @@ search: {collect: path, collect_radius: 0.5}
   EXPECT_EQ(run_trial(u, 4).events.size(), r.events.size());
 }
 
+TEST(ObstacleSearch, ACollectionUnseenFromEveryLookFindsItsCluster) {
+  // From the start only cluster 0's reward (9, 0) is visible: a post at (3, 0.75) hides
+  // cluster 1's (6, 1.5). On the way to (9, 0) that one comes into view within c = 2 and is
+  // picked up (path) or collected on arrival (arrival) without any look having sighted it:
+  // its cluster is found there, so all_clusters_found completes, in that order.
+  for (const char* rule : {"path", "arrival"}) {
+    const World w = world_of(std::string(R"(start: [0, 0]
+rewards:
+  clusters:
+    - {center: [9, 0], radius: 0.01, count: 1}
+    - {center: [6, 1.5], radius: 0.01, count: 1}
+obstacles:
+  - {box: {center: [3, 0.75], size: [0.2, 0.2]}}
+search: {detection_radius: 10, collect_radius: 2, collect: )") +
+                             rule + "}\nstop: {when: all_clusters_found, max_time: 200}\n");
+    const TrialResult r = run_trial(w, 1);
+    EXPECT_EQ(r.status, Status::Completed) << rule;
+    ASSERT_EQ(r.arrival_order, (std::vector<int>{0, 1})) << rule;
+    EXPECT_EQ(r.rewards_collected, 2) << rule;
+    EXPECT_EQ(r.clusters[1].first_detection_time, r.clusters[1].first_collection_time) << rule;
+    EXPECT_LT(r.clusters[0].first_detection_time, r.clusters[1].first_detection_time) << rule;
+  }
+}
+
 TEST(ObstacleSearch, ModeBPicksOnlyVisibleRewards) {
   // From the start both rewards lie within r_d, but a wall hides (0, 5): Mode B goes for
   // (5, 0) only, and from there (0, 5) is still hidden (the line crosses the wall).

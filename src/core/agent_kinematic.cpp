@@ -97,14 +97,14 @@ void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& 
     // (a robot cannot grab through a wall): each reward is picked up at the first moment of
     // its chord from which it is visible (first_visible), or not at all.
     const double r2 = pickup_radius_ * pickup_radius_;
-    std::erase_if(order_, [&](std::pair<double, RewardId>& e) {
+    for (auto& e : order_) {
       const Vec3 w = field.offset_to(p0, e.second);
       const double along = w.dot(d);
       const double half = std::sqrt(std::max(0.0, r2 - w.squaredNorm() + along * along));
       e.first = first_visible(*obstacles_, p0, d, e.first, std::min(along + half, length),
                               field.reward(e.second).position, kSightTolerance, sight_candidates_);
-      return !std::isfinite(e.first);
-    });
+    }
+    std::erase_if(order_, [](const auto& e) { return !std::isfinite(e.first); });
     std::sort(order_.begin(), order_.end());
   }
   // The sink may remove rewards as it goes: one still alive is reported.

@@ -270,6 +270,7 @@ class Trial {
         if (field_.alive(target)) take(target);
         if (w_.search.collect == CollectRule::Arrival) {
           field_.within(s_.p, w_.search.collect_radius, seen_);
+          if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
           keep_visible(seen_);
           by_id(seen_);  // collected in id order (a few at most)
           for (const auto& v : seen_) take(v.id);
@@ -332,6 +333,10 @@ class Trial {
       first = !visited_[i];
       visited_[i] = 1;
     }
+    // Among obstacles a reward hidden from every look can still be collected on the way
+    // (collect: path) or on arrival once its line is free: its cluster is then found there.
+    // (Without obstacles a reward within c was within r_d of a look, and sighted there.)
+    if (obstacles_) sight(id, t, p, distance);
     ++r_.visits;
     event(destructive_ ? EventKind::Collect : EventKind::Visit, id, t, p);
     if (!first) return;
@@ -379,16 +384,17 @@ class Trial {
   }
 
   // A reward is within r_d: the first of its cluster marks the cluster's arrival.
-  void sight(RewardId id) {
+  void sight(RewardId id) { sight(id, s_.t, s_.p, s_.distance); }
+  void sight(RewardId id, double t, const Vec3& p, double distance) {
     const int c = field_.reward(id).cluster;
     if (c < 0) return;
     auto& cs = r_.clusters[static_cast<std::size_t>(c)];
     if (!std::isnan(cs.first_detection_time)) return;
-    cs.first_detection_time = s_.t;
-    cs.first_detection_distance = s_.distance;
+    cs.first_detection_time = t;
+    cs.first_detection_distance = distance;
     ++found_clusters_;
     r_.arrival_order.push_back(c);
-    event(EventKind::ClusterFound, id);
+    event(EventKind::ClusterFound, id, t, p);
   }
 
   void event(EventKind k, RewardId id) { event(k, id, s_.t, s_.p); }

@@ -218,7 +218,6 @@ struct ObstacleWorld::Impl {
   std::vector<std::unique_ptr<btCollisionObject>> objects;
   // Traversal stacks kept across queries: btDbvtBroadphase's own ray and box tests allocate
   // one per call (in a thread-safe Bullet build), which cost more than the walk itself.
-  mutable btAlignedObjectArray<const btDbvtNode*> ray_stack;
   mutable std::vector<const btDbvtNode*> box_stack;
   mutable std::vector<std::pair<const btDbvtNode*, double>> hit_stack;
   std::vector<std::vector<int>> near;  // per obstacle: itself and those within 1e-6 m
@@ -291,8 +290,6 @@ std::size_t ObstacleWorld::size() const {
 const Obstacle& ObstacleWorld::operator[](std::size_t i) const {
   return impl_->obstacles.at(i);
 }
-
-namespace {}  // namespace
 
 std::optional<ObstacleHit> ObstacleWorld::first_hit(const Vec3& a, const Vec3& b) const {
   if (impl_->obstacles.empty() || a == b) return std::nullopt;  // a point crosses nothing
