@@ -102,6 +102,51 @@ dense AABB test.
 * cluster_found also needs one of the cluster's rewards within r_d in sight (the
   model registers clusters where rewards are seen: detections and look-agains).
 
+Line of sight off (model 2a, "Without line of sight")
+----------------------------------------------------
+`search.line_of_sight: false` with obstacles: detection as in open space (obstacles
+ignored, they still cut flights), Mode B only along free straight lines, and a blocked
+reward *passed by*. The line-of-sight checks are replaced: the open-space missed-
+detection check (check_forage_no_missed_detection) and detects exactly on the r_d ball
+(check_detect_events) run again, with passed-by rewards counted as unavailable; Mode B
+candidates (look-agains, mode_forage, the start, arrival collects) are the rewards
+whose straight line is free (`free`: the same segment test as sight, run <= VIS_SURE
+to be required, <= OBS_TOL to be allowed); check_obstacle_sight (line of sight) is
+skipped. Every other obstacle check runs unchanged (segments free, ends on surfaces,
+reflections, rewards outside obstacles).
+* Passed by (Auditor._derive_passes, check_passed_by): a detected reward whose line
+  from the detection point is blocked, and (reading of the model, see below) every
+  reward within r_d with a blocked line at a Mode B look-again point (every approach
+  that is not the first one after a detect of its own target, every mode_forage, and
+  the start when Mode B does not begin at t = 0). Released at the first moment the path
+  (either mode) is farther than r_d + PASS_EPS, PASS_EPS = 1e-9 (1 + r_d) m, with the
+  usual tol band (ambiguous, never reported, in between). A passed-by reward must not
+  be detected or approached before its release; after a pass-by detection the next
+  Mode B event, at the detection's time and point, is an approach of another reward
+  or mode_forage, and the next flight starts there.
+* The looks: the model passes by "the detected one, and every blocked one in range when
+  Mode B looks (at the start, on looking again, on arrival)"; "on arrival" is read as
+  the look-again at each arrival point (where the next approach or mode_forage is
+  written). At t = 0 with rewards within r_d of the start but none with a free line,
+  Mode B does not begin (no mode_collect, "exactly as above"): the start is still a
+  look (the rewards are passed by, their clusters registered: levysim writes
+  cluster_found at t = 0 with no mode_collect), so t = 0 counts as a registration point.
+* Cluster registration ("at every look the rewards in range are registered before the
+  blocked ones are passed by"): at every look and every detect, each cluster with an
+  available reward (alive, not hidden, not passed by) within r_d - tol, free line or
+  not, must be found by then (a sufficient condition, asserted only here).
+* collect: arrival: every alive reward within c with a surely free line is collected,
+  passed-by ones too ("it can still be collected ... on arrival once its line is
+  free"); none behind an obstacle.
+* Not exercised by real runs: after a pass-by detection Mode B approaches another
+  reward only if one with a free line is within r_d there, which needs an exact tie
+  (any other available reward in range would have been detected first); all 326
+  pass-by detections of audit_test.sh's runs end in mode_forage. The check is there.
+* Measured on audit_test.sh's 15 runs (the town, its sparse field with r_d = 20 m, the
+  forest, the 3D world, the low ridges, hand-built walls): detects on the ball within
+  7.3e-14 m, approach lines run 0 m through obstacles, pass-by detections' lines run
+  >= 0.021 m through their obstacle (326 of them).
+
 Terrain (model 2a, "Terrain")
 -----------------------------
 The last item of world.obstacles may be `{terrain: {origin, cell, heights}}` (3D only;
@@ -1044,6 +1089,11 @@ class Auditor:
             raise Malformed(f"{p}: world.obstacles is not a list")
         self.obs = Obstacles(specs, D, self.lo, self.hi, self.rd, p) if specs else None
         self.los = bool(s.get("line_of_sight", True)) if self.obs is not None else False
+        # search.line_of_sight: false with obstacles (model 2a, "Without line of sight"):
+        # detection as in open space, Mode B only along free straight lines, blocked
+        # rewards passed by until the path is farther than r_d + PASS_EPS.
+        self.nolos = self.obs is not None and not self.los
+        self.pass_eps = 1e-9 * (1.0 + self.rd)
 
         # --- trajectory.csv
         fn = os.path.join(self.dir, "trajectory.csv")
@@ -1116,6 +1166,33 @@ class Auditor:
         if self.obs is None or not self.los:
             return np.zeros(len(X))
         return self.obs.maxrun(np.broadcast_to(X, R.shape).copy() if len(X) == 1 else X, R)
+
+    def line_run(self, X, R):
+        """Per pair (X[i], R[i]): the longest run of the straight segment through one
+        obstacle, whatever the line-of-sight setting (0 without obstacles): the straight
+        approach from X to R is blocked when > GRAZE."""
+        X = np.asarray(X, float).reshape(-1, self.D)
+        R = np.asarray(R, float).reshape(-1, self.D)
+        if self.obs is None or len(R) == 0:
+            return np.zeros(len(R))
+        return self.obs.maxrun(np.broadcast_to(X, R.shape).copy() if len(X) == 1 else X, R)
+
+    def free(self, x, idx, sure=True):
+        """Booleans for rewards idx: the straight line from x to each is free (Mode B
+        may approach it). sure=True: surely free (run <= VIS_SURE, before reporting a
+        reward that should have been picked); sure=False: free within OBS_TOL (before
+        reporting one picked through a wall). Without obstacles every line is free."""
+        idx = np.asarray(idx, int)
+        if self.obs is None or len(idx) == 0:
+            return np.ones(len(idx), bool)
+        run = self.line_run(np.asarray(x, float)[None, :], self.Q[idx])
+        return run <= (VIS_SURE if sure else OBS_TOL)
+
+    def pickable(self, x, idx, sure=True):
+        """Mode B's picks: visible (line of sight on) or with a free straight line
+        (line of sight off); both are the same segment test, only `true` also gates
+        detection."""
+        return self.free(x, idx, sure) if self.nolos else self.visible(x, idx, sure)
 
     def visible(self, x, idx, sure=True):
         """Booleans for rewards idx: seen from x. sure=True: surely visible (run <=
@@ -1232,15 +1309,113 @@ class Auditor:
                 self.visits.setdefault(r, []).append((k, self.e_t[k], re, rl))
         # Path positions at event times.
         self.e_pathdist = self._event_path_match()
+        self._derive_passes()
 
-    def _release_times(self, q, t_v):
-        """First times after t_v at which the path is farther than r_o - tol (early)
-        and r_o + tol (late) from q. On a straight piece the distance is convex, so the
-        first piece whose end is outside the ball holds the first exit point."""
-        t_o = self.tol(self.ro)
+    def _derive_passes(self):
+        """Line of sight off (model 2a, "Without line of sight"): the rewards *passed
+        by*, from the events and our own geometry. A reward is passed by (i) when a
+        detect names it and its straight line from the detection point is blocked
+        (Mode B then does not approach it), and (ii) at every Mode B look-again point
+        (every approach that is not the first one after a detect of its own target,
+        every mode_forage, and the start when Mode B does not begin at t = 0) where it
+        lies within r_d and its straight line is blocked (the model says "a detected
+        reward whose approach is blocked"; a blocked reward within r_d at a look-again
+        is counted too: left in Mode A inside its ball, the next flight would detect
+        it at once, which the model's last sentence rules out). It stays passed by
+        until the path is first farther than r_d + PASS_EPS, PASS_EPS = 1e-9 (1 + r_d)
+        m (the model's release radius), computed from the path like the NDF release.
+
+        self.passes: reward -> [(event index (-1: the start), time, sure, early, late,
+        where)]. sure: blocked beyond OBS_TOL and (at look-agains) within r_d - tol;
+        otherwise a possible pass (the tolerance band), which only makes the reward
+        ambiguous (never reported either way) until its late release. self.looks: the
+        look-again points [(event index, time, position)]."""
+        self.passes, self.looks, self.pass_detects = {}, [], []
+        if not self.nolos:
+            return
+        E = len(self.e_t)
+        t_d = self.tol(self.rd)
+        R_rel = self.rd + self.pass_eps
+
+        def add(r, k, t, sure, where):
+            lst = self.passes.setdefault(int(r), [])
+            for (k0, t0, s0, e0, l0, w0) in lst:
+                # same first exit after t: an earlier pass not yet released covers it
+                if (s0 or not sure) and (e0 if sure else l0) > t + self.TT:
+                    return
+            q = self.Q[int(r)]
+            re, rl = self._release_times(q, t, R_rel)
+            lst.append((k, t, bool(sure), re, rl, where))
+
+        def look(k, t, x):
+            self.looks.append((k, t, x))
+            d = self.dist_to_rewards(x)
+            cand = np.nonzero(d <= self.rd + t_d)[0]
+            if not self.ndf and k >= 0:
+                cand = cand[self.first_take_ev[cand] > k]
+            if not len(cand):
+                return
+            run = self.line_run(x[None, :], self.Q[cand])
+            for r, dr, ru in zip(cand, d[cand], run):
+                if ru > OBS_TOL and dr < self.rd - t_d:
+                    add(r, k, t, True, k)
+                elif ru > VIS_SURE:
+                    add(r, k, t, False, k)
+
+        starts_b = any(self.e_kind[k] == "mode_collect" and self.e_t[k] == 0.0 for k in range(E))
+        if not starts_b:
+            look(-1, 0.0, self.P[0])
+        det = None
+        for k in range(E):
+            kind = self.e_kind[k]
+            if kind == "detect" and self.e_rew[k] >= 0:
+                det = k
+            elif kind in ("approach", "mode_forage"):
+                if kind == "mode_forage" and _closing_mode_forage(self, k):
+                    det = None
+                    continue            # the run stopped in Mode B: no look-again
+                if det is not None and not (kind == "approach" and self.e_rew[k] == self.e_rew[det]):
+                    r = self.e_rew[det]
+                    ru = float(self.line_run(self.e_p[det][None, :], self.Q[r][None, :])[0])
+                    add(r, det, self.e_t[det], ru > OBS_TOL, det)
+                    self.pass_detects.append(det)
+                elif det is not None:
+                    det = None
+                    continue            # Mode B starts with the detected reward as target
+                det = None
+                look(k, self.e_t[k], self.e_p[k])
+
+    def pass_state(self, r, t, ev=None):
+        """Line of sight off: 'available', 'passed' (surely passed by, not yet released)
+        or 'ambiguous' for reward r at time t (passes written before event ev when
+        given, else passes at times <= t)."""
+        st = "available"
+        for (k, tp, sure, re, rl, w) in self.passes.get(int(r), ()):
+            if (ev is not None and k < ev) or (ev is None and tp <= t + self.TT):
+                if sure and t < re:
+                    return "passed"
+                if t < rl:
+                    st = "ambiguous"
+        return st
+
+    def pass_of(self, r, t, ev=None):
+        """The sure pass that makes reward r 'passed' at t (see pass_state), or None."""
+        for p in self.passes.get(int(r), ()):
+            k, tp, sure, re, rl, w = p
+            if ((ev is not None and k < ev) or (ev is None and tp <= t + self.TT)) and sure and t < re:
+                return p
+        return None
+
+    def _release_times(self, q, t_v, R0=None):
+        """First times after t_v at which the path is farther than R0 - tol (early)
+        and R0 + tol (late) from q (R0 = r_o by default). On a straight piece the
+        distance is convex, so the first piece whose end is outside the ball holds the
+        first exit point."""
+        R0 = self.ro if R0 is None else R0
+        t_o = self.tol(R0)
         out = []
         k0 = int(np.searchsorted(self.pta, t_v - self.TT, "left"))
-        for R in (self.ro - t_o, self.ro + t_o):
+        for R in (R0 - t_o, R0 + t_o):
             k, res = k0, np.inf
             W = 64
             while k < len(self.pta):
@@ -1481,7 +1656,9 @@ def check_event_grammar(a):
     A only for `path`), visit only in NDF; every approach's target is reached (its
     collect/visit) before the next approach or mode_forage; the first approach after a
     detect targets the detected reward; trajectory segments of positive duration carry
-    the mode the events say the searcher was in; every Mode B episode has an approach."""
+    the mode the events say the searcher was in; every Mode B episode has an approach.
+    Line of sight off: an episode opened by the detect of a passed-by reward may have
+    no approach, and its first approach may target another reward (check_passed_by)."""
     state = "A"
     pending = None           # detected reward awaiting mode_collect
     target, reached = None, True
@@ -1525,7 +1702,9 @@ def check_event_grammar(a):
                 a.bad("events.csv", where, f"approach of reward {r} in Mode A")
             if not reached:
                 a.bad("events.csv", where, f"approach of {r} before the previous target {target} was reached")
-            if after_detect is not None and r != after_detect:
+            if after_detect is not None and r != after_detect and not a.nolos:
+                # line of sight off: a detected reward with a blocked line is passed by
+                # and another may be picked (check_passed_by)
                 a.bad("events.csv", where, f"first approach after detect targets {r}, the detected reward is {after_detect}")
             after_detect = None
             target, reached = r, False
@@ -1544,7 +1723,7 @@ def check_event_grammar(a):
                 a.bad("events.csv", where, "mode_forage while in Mode A")
             if not reached and not _closing_mode_forage(a, k):
                 a.bad("events.csv", where, f"mode_forage before the target {target} was reached")
-            if n_approach == 0:
+            if n_approach == 0 and not (a.nolos and after_detect is not None):
                 a.bad("events.csv", where, "Mode B episode without any approach (Mode B starts with the "
                                            "detected reward as target)")
             state = "A"
@@ -1580,7 +1759,9 @@ def check_forage_no_missed_detection(a):
     start is no detection). Available: DF alive (not collected before the piece starts);
     NDF not hidden, with hidden-from-visit-until-farther-than-r_o computed from the path.
     Also: a forage segment that ends at r_d (+-tol) from an available reward it is still
-    approaching must carry a detect for the lowest-index such reward (ties)."""
+    approaching must carry a detect for the lowest-index such reward (ties). With
+    obstacles and line of sight on the passes are check_obstacle_sight's; line of sight
+    off they are checked here, a passed-by reward (not yet released) unavailable."""
     t_d = a.tol(a.rd)
     M = len(a.pta)
     if M == 0 or a.N == 0:
@@ -1594,7 +1775,7 @@ def check_forage_no_missed_detection(a):
         ds, de, dm, s_un, h2, ahead, ell = a.geom(a.pA[g], a.pB[g], a.Q)
         a.count(ds.size)
         ii, rr = np.nonzero((ds >= a.rd - t_d) & (dm < a.rd - t_d))
-        if a.obs is not None:
+        if a.obs is not None and not a.nolos:
             ii = rr = ()      # obstacles: the passes are check_obstacle_sight's (line of sight)
         for i, r in zip(ii, rr):
             missed.append((g[i], r, dm[i, r], s_un[i, r]))
@@ -1605,6 +1786,8 @@ def check_forage_no_missed_detection(a):
 
     def available_on_piece(p, r):
         ta = a.pta[p]
+        if a.nolos and a.pass_state(r, ta) != "available":
+            return False            # passed by (line of sight off), not yet released
         if not a.ndf:
             return a.t_dead[r] > ta
         return a.ndf_state(r, ta) == "available"
@@ -1618,9 +1801,15 @@ def check_forage_no_missed_detection(a):
         s = min(max(s, 0.0), 1.0)
         tpt = a.pta[p] + s * (a.ptb[p] - a.pta[p])
         hid = ""
+        if a.nolos and r in a.passes:
+            pp = [v for v in a.passes[r] if v[1] <= a.pta[p] + a.TT]
+            if pp:
+                k_, tp, sure, re, rl, w_ = pp[-1]
+                hid = (f"; last passed by at t = {_fmt(tp)} ({_pass_where(k_)}), path left its r_d ball at "
+                       f"t = {_fmt(rl)}")
         if a.ndf and r in a.visits:
             k, tv, re, rl = [v for v in a.visits[r] if v[1] <= a.pta[p]][-1]
-            hid = (f"; last visited at t = {_fmt(tv)} (events.csv line {k + 2}), "
+            hid += (f"; last visited at t = {_fmt(tv)} (events.csv line {k + 2}), "
                    f"path left its r_o ball at t = {_fmt(rl)}")
         a.bad("trajectory.csv", f"lines {j + 2}-{j + 3}",
               f"Mode A path passes {_fmt(float(dmin))} m (< r_d = {_fmt(a.rd)}) from available reward {r} "
@@ -1633,7 +1822,8 @@ def check_forage_no_missed_detection(a):
             detects.setdefault(a.vertex_of_event(k, "forage"), []).append(k)
     for v, lst in touches.items():
         av = [(r, d) for (r, d) in lst
-              if (a.t_dead[r] > a.T[v - 1] if not a.ndf else a.ndf_state(r, a.T[v - 1]) == "available")]
+              if (a.t_dead[r] > a.T[v - 1] if not a.ndf else a.ndf_state(r, a.T[v - 1]) == "available")
+              and (not a.nolos or a.pass_state(r, a.T[v - 1]) == "available")]
         if a.obs is not None and av:     # line of sight: only rewards surely seen from the vertex
             vis = a.visible(a.P[v], [r for r, _ in av], sure=True)
             av = [x for x, ok in zip(av, vis) if ok]
@@ -1658,7 +1848,8 @@ def check_detect_events(a):
     Obstacles (line of sight): a reward may come into sight inside its ball, so the
     detect is within r_d (+tol), not at it, and the reward is visible from the event
     position (no block longer than OBS_TOL); that no earlier moment saw a reward is
-    check_obstacle_sight's."""
+    check_obstacle_sight's. Line of sight off: on the ball, as in open space (that it
+    is not passed by is check_passed_by's)."""
     t_d = a.tol(a.rd)
     for k in range(len(a.e_t)):
         if a.e_kind[k] != "detect" or a.e_rew[k] < 0:
@@ -1667,7 +1858,7 @@ def check_detect_events(a):
         r, t, x = a.e_rew[k], a.e_t[k], a.e_p[k]
         where = f"line {k + 2}"
         d = float(np.linalg.norm(a.mi(a.Q[r] - x)))
-        if a.obs is not None:
+        if a.obs is not None and not a.nolos:
             if d > a.rd + t_d:
                 a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} > r_d = {_fmt(a.rd)}")
             a.count()
@@ -1676,7 +1867,10 @@ def check_detect_events(a):
                 a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} from {_fmt(x.tolist())}: hidden, the line of "
                                           f"sight runs {_fmt(run)} m through {_blocker(a, x, a.Q[r])}")
         elif abs(d - a.rd) > t_d:
-            a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} != r_d = {_fmt(a.rd)}")
+            # open space, and line of sight off ("detection is as in open space"): on
+            # the ball (a reward is released outside its r_d, r_o >= r_d, ball)
+            a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} at distance {_fmt(d)} != r_d = {_fmt(a.rd)}"
+                                      f"{' (line of sight off: detection as in open space)' if a.nolos else ''}")
         v = a.vertex_of_event(k, "forage")
         if v < 0:
             a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} is not at a trajectory vertex")
@@ -1708,7 +1902,8 @@ def check_mode_forage(a):
     """When Mode A resumes (mode_forage) no available reward is within r_d - tol of the
     searcher: DF none alive; NDF none except hidden ones. At t = 0 likewise: an alive
     reward within r_d of the start must put the searcher in Mode B at t = 0. With
-    obstacles only rewards surely visible (line of sight) count."""
+    obstacles only rewards surely visible (line of sight) count; line of sight off, only
+    rewards whose straight line is surely free and that are not passed by."""
     t_d = a.tol(a.rd)
     for k in range(len(a.e_t)):
         if a.e_kind[k] != "mode_forage":
@@ -1723,16 +1918,19 @@ def check_mode_forage(a):
         d = a.dist_to_rewards(a.e_p[k])
         near = np.nonzero(d < a.rd - t_d)[0]
         bad = near[a.available_at_event(k, near)]
-        bad = bad[a.visible(a.e_p[k], bad, sure=True)]      # line of sight (obstacles)
+        bad = bad[a.pickable(a.e_p[k], bad, sure=True)]     # line of sight / free line (obstacles)
+        if a.nolos:
+            bad = bad[np.array([a.pass_state(r, a.e_t[k], ev=k) == "available" for r in bad], bool)]
         if len(bad):
             lst = ", ".join(f"{r} at {_fmt(float(d[r]))} m" for r in bad[:5])
+            adj = (" visible" if a.los else " free (straight line), not passed by,") if a.obs is not None else ""
             a.bad("events.csv", f"line {k + 2}",
-                  f"mode_forage at t = {_fmt(a.e_t[k])} with {len(bad)} available{' visible' if a.obs is not None else ''} reward(s) within r_d = "
+                  f"mode_forage at t = {_fmt(a.e_t[k])} with {len(bad)} available{adj} reward(s) within r_d = "
                   f"{_fmt(a.rd)}: {lst}{' ...' if len(bad) > 5 else ''}")
     a.count()
     d0 = a.dist_to_rewards(a.P[0])
     near = np.nonzero(d0 < a.rd - t_d)[0]
-    near = near[a.visible(a.P[0], near, sure=True)]
+    near = near[a.pickable(a.P[0], near, sure=True)]
     starts_b = any(a.e_kind[k] == "mode_collect" and a.e_t[k] == 0.0 for k in range(len(a.e_t)))
     if len(near) and not starts_b:
         a.bad("events.csv", "t = 0", f"rewards {near[:5].tolist()} within r_d of the start but no mode_collect at t = 0")
@@ -1781,18 +1979,24 @@ def check_approach_targets(a):
     6-sigma test on the distance rank and on the index rank of the chosen target
     (spec: "pick one uniformly at random"). Obstacles: the target is visible from the
     pick point and the approach, the line of sight to it, is not blocked (within
-    OBS_TOL); the look-again candidates are the visible rewards only."""
+    OBS_TOL); the look-again candidates are the visible rewards only. Line of sight
+    off: the approach's straight line is free (within OBS_TOL) and the target is not
+    passed by (check_passed_by); the look-again candidates are the rewards with a free
+    line that are not passed by, and the first approach after the detect of a passed-by
+    reward is a look-again choice."""
     t_d, t_c = a.tol(a.rd), a.tol(a.c)
     groups, _ = _approach_groups(a)
     ranks = []
-    after_detect, det = set(), False
+    after_detect, det = set(), None
     for k, kind in enumerate(a.e_kind):
         if kind == "detect":
-            det = True
+            det = a.e_rew[k]
         elif kind == "approach":
-            if det:
+            if det is not None and (not a.nolos or a.e_rew[k] == det):
                 after_detect.add(k)
-            det = False
+            det = None
+        elif kind == "mode_forage":
+            det = None
     for gi, g in enumerate(groups):
         k, q_i, t_a = g["k"], g["target"], g["t"]
         a.count(3)
@@ -1807,12 +2011,18 @@ def check_approach_targets(a):
             a.bad("events.csv", where, f"approach target {q_i} is hidden (visited, path not yet beyond r_o)")
         if d[q_i] > a.rd + t_d:
             a.bad("events.csv", where, f"approach target {q_i} at {_fmt(float(d[q_i]))} m > r_d = {_fmt(a.rd)}")
-        if a.obs is not None:
+        if a.obs is not None and not a.nolos:
             a.count()
             run = float(a.sight_run(s[None, :], a.Q[q_i][None, :])[0])
             if run > OBS_TOL:
                 a.bad("events.csv", where, f"approach target {q_i} picked from {_fmt(s.tolist())} is hidden: the line of "
                                           f"sight (the approach) runs {_fmt(run)} m through {_blocker(a, s, a.Q[q_i])}")
+        elif a.nolos:
+            a.count()
+            run = float(a.line_run(s[None, :], a.Q[q_i][None, :])[0])
+            if run > OBS_TOL:
+                a.bad("events.csv", where, f"approach target {q_i} picked from {_fmt(s.tolist())} is blocked (line of sight "
+                                          f"off): the straight approach runs {_fmt(run)} m through {_blocker(a, s, a.Q[q_i])}")
         # Look-again uniformity statistics (DF only; the first approach after a detect
         # has no choice: it targets the detected reward).
         if not a.ndf and k not in after_detect:
@@ -1820,6 +2030,9 @@ def check_approach_targets(a):
             cand = cand[a.available_at_event(k, cand)]
             if a.obs is not None and a.los and len(cand):
                 cand = cand[a.sight_run(s[None, :], a.Q[cand]) <= GRAZE]
+            if a.nolos and len(cand):
+                cand = cand[a.line_run(s[None, :], a.Q[cand]) <= GRAZE]
+                cand = cand[np.array([a.pass_state(r, t_a, ev=k) == "available" for r in cand], bool)]
             if len(cand) >= 2 and q_i in cand:
                 by_dist = cand[np.argsort(d[cand], kind="stable")]
                 ranks.append((int(np.nonzero(by_dist == q_i)[0][0]),
@@ -1897,7 +2110,8 @@ def check_df_collects(a):
     (+tol) of the searcher; `picked`: each approach collects exactly its target;
     `arrival`: the target and every other reward alive within c of the arrival point,
     all at the arrival, no other (obstacles: only rewards visible from the arrival
-    point, surely visible to be required, visible within OBS_TOL to be allowed);
+    point, surely visible to be required, visible within OBS_TOL to be allowed; line
+    of sight off: a free straight line instead, passed-by rewards included);
     `path`: every reward is collected exactly when the
     path first comes within c of it (time band between the first time within c + tol
     and the first time within c - tol), and none is passed within c and left alive."""
@@ -1944,9 +2158,15 @@ def check_df_collects(a):
             got = set(int(a.e_rew[j]) for j in takes)
             need_i = np.nonzero(alive & (d <= a.c - t_c))[0]
             allow_i = np.nonzero(alive & (d <= a.c + t_c))[0]
-            if a.obs is not None:
+            if a.obs is not None and not a.nolos:
                 need_i = need_i[a.visible(e, need_i, sure=True)]
                 allow_i = allow_i[a.visible(e, allow_i, sure=False)]
+            elif a.nolos:
+                # line of sight off: only rewards with a free straight line are collected
+                # on arrival ("exactly as above"), passed-by ones too ("it can still be
+                # collected ... on arrival once its line is free")
+                need_i = need_i[a.free(e, need_i, sure=True)]
+                allow_i = allow_i[a.free(e, allow_i, sure=False)]
             need = set(need_i.tolist()) | {int(q_i)}
             allow = set(allow_i.tolist()) | {int(q_i)}
             miss, extra = sorted(need - got), sorted(got - allow)
@@ -2335,7 +2555,14 @@ def check_clusters(a):
     t_d = a.tol(a.rd)
     tfirst = _first_within(a, [a.rd + t_d])[0]
     reg_kinds = {"detect", "approach", "mode_forage", "collect", "visit", "mode_collect"}
-    reg_times = np.array(sorted(a.e_t[k] for k in range(len(a.e_t)) if a.e_kind[k] in reg_kinds))
+    reg_times = sorted(a.e_t[k] for k in range(len(a.e_t)) if a.e_kind[k] in reg_kinds)
+    if a.nolos:
+        # line of sight off: rewards within r_d of the start are sensed at t = 0 (as in
+        # open space) even when none has a free line and Mode B does not begin (levysim
+        # then writes cluster_found at t = 0 and no mode_collect; the model's text names
+        # only detections and look-agains: see the module notes)
+        reg_times = [0.0] + reg_times
+    reg_times = np.array(reg_times)
     E = len(a.e_t)
     found = {}
     for k in range(E):
@@ -2446,7 +2673,7 @@ def check_clusters(a):
 
 def check_obstacle_world(a):
     """Obstacles (model 2a): the world is one levysim accepts with obstacles (not
-    periodic, line of sight on, no obstacle wholly outside the arena, no lawnmower or
+    periodic, no obstacle wholly outside the arena, no lawnmower or
     collect: path; this audit checks the idealized searcher's folders); the start and
     every reward (rewards.csv) lie outside every obstacle (closed sets: a point deeper
     inside than POS is reported; on a surface is within tolerance)."""
@@ -2456,8 +2683,6 @@ def check_obstacle_world(a):
     a.count(3)
     if a.periodic:
         a.bad("summary.json", "world", "obstacles in a periodic arena (refused by the model)")
-    if not a.los:
-        a.bad("summary.json", "world.search.line_of_sight", "false with obstacles (refused by the model)")
     agent = (a.summary["world"].get("agent") or {}).get("type", "kinematic")
     if agent != "kinematic":
         a.bad("summary.json", "world.agent.type", f"{agent}: this audit checks the idealized searcher only")
@@ -2677,6 +2902,127 @@ def check_obstacle_sight(a):
         a.bad("trajectory.csv", "Mode A", f"... {nrep} pieces in all miss a reward in sight")
 
 
+def _pass_where(k):
+    """Where a pass was recorded: the start, or its events.csv line."""
+    return "at the start" if k < 0 else f"events.csv line {k + 2}"
+
+
+def check_passed_by(a):
+    """Line of sight off (model 2a, "Without line of sight"), by brute force on our own
+    geometry (the passes are derived in Auditor._derive_passes):
+    * A detect whose reward's straight line from the detection point is surely free
+      (run <= VIS_SURE) starts Mode B with that reward as target: mode_collect, then
+      the approach of it. One surely blocked (run > OBS_TOL) is passed by: after its
+      mode_collect the next Mode B event is, at the detection's time and point (no
+      movement), either the approach of another reward (within r_d, with a free line,
+      not passed by: check_approach_targets) or mode_forage (with no such reward left:
+      check_mode_forage); never the approach of the blocked reward.
+    * A reward passed by (such a detection, or within r_d - tol with a surely blocked
+      line at a Mode B look-again point: every approach that is not the first one after
+      a detect of its target, every mode_forage, and the start when Mode B does not
+      begin at t = 0) is neither detected nor approached before the path has first been
+      farther than r_d + PASS_EPS (1e-9 (1 + r_d) m, the model's release radius) from
+      it, less tol (its early release).
+    * Every Mode A flight that begins after a pass-by detection begins at its point.
+    * Registration: at every look (the start, every look-again) and every detect, each
+      cluster with an available reward (alive, not hidden, not passed by) within r_d -
+      tol has been found (cluster_found at or before that time)."""
+    if not a.nolos:
+        return
+    E = len(a.e_t)
+    ncl = len(a.summary["clusters"])
+    if ncl:
+        t_d = a.tol(a.rd)
+        t_found = np.full(ncl, np.inf)
+        for k in range(E):
+            if a.e_kind[k] == "cluster_found" and 0 <= a.e_cl[k] < ncl:
+                t_found[a.e_cl[k]] = min(t_found[a.e_cl[k]], a.e_t[k])
+        pts = list(a.looks) + [(k, a.e_t[k], a.e_p[k]) for k in range(E) if a.e_kind[k] == "detect"]
+        nrep = 0
+        for (k, t, x) in pts:
+            a.count()
+            d = a.dist_to_rewards(x)
+            near = np.nonzero((d < a.rd - t_d) & (a.r_cl >= 0))[0]
+            near = near[t_found[a.r_cl[near]] > t + a.TT]
+            if not len(near):
+                continue
+            if k >= 0:
+                near = near[a.available_at_event(k, near)]
+            # passes written before this look (those at it come after its registration)
+            near = near[np.array([a.pass_state(r, t, ev=k) == "available" for r in near], bool)]
+            for c in sorted(set(a.r_cl[near].tolist())):
+                nrep += 1
+                if nrep <= 20:
+                    r = int(near[a.r_cl[near] == c][0])
+                    a.bad("events.csv", f"line {k + 2}" if k >= 0 else "t = 0",
+                          f"cluster {c} not registered at the {a.e_kind[k] if k >= 0 else 'start'} at t = {_fmt(t)} "
+                          f"although its reward {r} is within r_d ({_fmt(float(d[r]))} m) (first cluster_found at "
+                          f"t = {_fmt(float(t_found[c]))})")
+        if nrep > 20:
+            a.bad("events.csv", "cluster_found", f"... {nrep} unregistered clusters at looks in all")
+    for k in a.pass_detects:
+        r, t, x = a.e_rew[k], a.e_t[k], a.e_p[k]
+        where = f"line {k + 2}"
+        a.count(3)
+        run = float(a.line_run(x[None, :], a.Q[r][None, :])[0])
+        j = k + 1
+        while j < E and a.e_kind[j] in ("cluster_found", "mode_collect"):
+            j += 1
+        nxt = a.e_kind[j] if j < E else None
+        if run <= VIS_SURE:
+            what = (f"{nxt}{f' of {a.e_rew[j]}' if a.e_rew[j] >= 0 else ''} at line {j + 2}" if j < E
+                    else "none")
+            a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)}: its straight line from {_fmt(x.tolist())} "
+                                      f"is free, but Mode B does not approach it (next Mode B event: {what})")
+        if not any(a.e_kind[i] == "mode_collect" for i in range(k + 1, j)):
+            a.bad("events.csv", where, f"detect of reward {r} at t = {_fmt(t)} (passed by) is not followed by mode_collect")
+        if run <= OBS_TOL or j >= E:
+            continue
+        if nxt == "end" and _closing_mode_forage(a, j - 1):
+            continue
+        moved = float(np.linalg.norm(a.mi(a.e_p[j] - x)))
+        if nxt not in ("approach", "mode_forage"):
+            a.bad("events.csv", f"line {j + 2}", f"after the detect of reward {r} (line {k + 2}), whose straight line is "
+                                                f"blocked ({_fmt(run)} m through {_blocker(a, x, a.Q[r])}): {nxt} "
+                                                f"(expected mode_collect, then an approach of another reward or "
+                                                f"mode_forage)")
+        elif abs(a.e_t[j] - t) > a.TT or moved > a.POS:
+            a.bad("events.csv", f"line {j + 2}", f"after passing by reward {r} (detect at line {k + 2}, t = {_fmt(t)}): "
+                                                f"{nxt} at t = {_fmt(a.e_t[j])}, {_fmt(moved)} m from the detection point "
+                                                f"(Mode B looks again where the detection stopped the searcher)")
+        if nxt == "mode_forage":
+            a.count()
+            tf = a.e_t[j]
+            i = int(np.searchsorted(a.f_t, tf - a.TT, "left"))
+            if i < len(a.f_t) and abs(a.f_t[i] - tf) <= a.TT:
+                dd = float(np.linalg.norm(a.mi(a.f_p[i] - x)))
+                if dd > a.POS:
+                    a.bad("flights.csv", f"line {i + 2}", f"flight {i} after passing by reward {r} (events.csv line "
+                                                         f"{k + 2}) starts {_fmt(dd)} m from the detection point")
+    # Passed-by rewards are neither detected nor approached before their release.
+    nrep = 0
+    for k in range(E):
+        if a.e_kind[k] not in ("detect", "approach") or a.e_rew[k] < 0:
+            continue
+        r = a.e_rew[k]
+        a.count()
+        p = a.pass_of(r, a.e_t[k], ev=k)
+        if p is None:
+            continue
+        nrep += 1
+        if nrep > 50:
+            continue
+        kp, tp, sure, re, rl, w = p
+        d = float(np.linalg.norm(a.mi(a.Q[r] - a.e_p[k])))
+        how = "detected" if kp in a.pass_detects and a.e_kind[kp] == "detect" and a.e_rew[kp] == r else "within r_d, blocked,"
+        a.bad("events.csv", f"line {k + 2}",
+              f"{a.e_kind[k]} of reward {r} at t = {_fmt(a.e_t[k])} ({_fmt(d)} m from it): it was passed by at t = "
+              f"{_fmt(tp)} ({how} {_pass_where(kp)}) and the path has not yet been farther than r_d + "
+              f"{_fmt(a.pass_eps)} m from it (first at t = {_fmt(re)})")
+    if nrep > 50:
+        a.bad("events.csv", "passed by", f"... {nrep} detects/approaches of passed-by rewards in all")
+
+
 CHECKS = [
     check_files,
     check_trajectory_kinematics,
@@ -2695,6 +3041,7 @@ CHECKS = [
     check_obstacle_world,
     check_obstacle_segments,
     check_obstacle_sight,
+    check_passed_by,
 ]
 
 

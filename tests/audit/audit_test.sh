@@ -5,8 +5,10 @@
 # dimension, every search.collect value, brownian and ballistic policies, several
 # seeds; worlds with obstacles: the town grid, the forest, a 3D world of turned boxes
 # and cylinders, a cluttered one of overlapping obstacles; worlds with terrain: the
-# hills and a ridged terrain under a box and a cylinder), audits them all with the
-# independent brute-force auditor audit_run.py,
+# hills and a ridged terrain under a box and a cylinder; worlds without line of sight:
+# those with search.line_of_sight false, and a hand-built world of walls hiding rewards
+# near the start and a walled courtyard), audits them all with the independent
+# brute-force auditor audit_run.py,
 # then proves the auditor can fail: copies of real run folders with one injected
 # fault each must each be reported (non-zero exit and a new violation of the expected
 # kind).
@@ -14,7 +16,8 @@
 # Set AUDIT_VIOLATIONS_OUT=FILE to keep the full list of violations on real folders.
 # Runs in ~27 s on 2 cores (generation ~1.5 s, audit ~11 s in 2 processes, faults ~15 s;
 # the obstacle runs and faults add ~12 s; the terrain runs and faults add ~10 s: 7 runs,
-# 7 faults).
+# 7 faults; the line-of-sight-off runs and faults add ~9 s: 15 runs
+# in 1.2 s, their audit 3.4 s in 2 processes, 6 faults 4.6 s).
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -247,6 +250,78 @@ run te_ridges_reflect_s2 "$TMP/ridges.yaml" --set arena.boundary=reflect --seed 
 run te_ridges_low_s3     "${RLOW[@]}" --seed 3
 run te_ridges_ndf_s4     "$TMP/ridges.yaml" --set search.foraging=non_destructive --set search.restart_distance=15 \
     --set search.detection_radius=6 --seed 4
+
+# --- Line of sight off (model 2a, "Without line of sight") -----------------------------
+# Detection through obstacles as in open space, Mode B only along free straight lines,
+# blocked rewards passed by until the path leaves their r_d ball. A hand-built world:
+# walls hide two rewards within r_d of the start, a walled courtyard (one gap) holds a
+# cluster the searcher senses from outside, a cylinder and a turned wall in the other.
+cat > "$TMP/wall_at_start.yaml" <<'YAML'
+name: wall_at_start
+seed: 1
+dimensions: 2
+arena: {min: [-30, -30], max: [30, 30], boundary: truncate}
+start: [0, 0]
+rewards:
+  clusters:
+    - {center: [16, 16], radius: 3, count: 30}
+    - {center: [-15, -15], radius: 5, count: 30}
+  points: [[5, 0], [0, -6.5]]
+obstacles:
+  - {box: {center: [3, 0], size: [0.5, 8]}}
+  - {box: {center: [0, -4], size: [6, 0.5]}}
+  - {box: {center: [16, 11], size: [10, 0.4]}}
+  - {box: {center: [16, 21], size: [10, 0.4]}}
+  - {box: {center: [11, 16], size: [0.4, 10]}}
+  - {box: {center: [21, 13], size: [0.4, 4]}}
+  - {box: {center: [21, 19.5], size: [0.4, 3]}}
+  - {cylinder: {center: [-15, -15], radius: 1.5}}
+  - {box: {center: [-9, -15], size: [0.4, 8], yaw_deg: 20}}
+search: {policy: levy, mu: 1.8, detection_radius: 8, collect_radius: 0.5, foraging: destructive, speed: 1.0,
+         line_of_sight: false}
+agent: {type: kinematic}
+stop: {max_time: 4000, when: all_collected}
+YAML
+# Two thin crossing walls through a cluster, collect: arrival with c = 1.5 m: rewards
+# within c lie behind a wall (not collected) or were passed by (collected).
+cat > "$TMP/thin_walls.yaml" <<'YAML'
+name: thin_walls
+seed: 1
+dimensions: 2
+arena: {min: [-20, -20], max: [20, 20], boundary: truncate}
+start: [-15, 0]
+rewards:
+  clusters:
+    - {center: [0, 0], radius: 4, count: 120}
+obstacles:
+  - {box: {center: [0, 0], size: [0.2, 12]}}
+  - {box: {center: [0, 0], size: [12, 0.2]}}
+search: {policy: levy, mu: 2.0, detection_radius: 5, collect_radius: 1.5, collect: arrival,
+         foraging: destructive, speed: 1.0, line_of_sight: false}
+agent: {type: kinematic}
+stop: {max_time: 3000, when: all_collected}
+YAML
+NL=(--set search.line_of_sight=false)
+run nl_urban_s1            urban_blocks.yaml "${NL[@]}" --set stop.max_time=3000 --seed 1
+run nl_urban_reflect_s2    urban_blocks.yaml "${NL[@]}" --set stop.max_time=3000 --set arena.boundary=reflect --seed 2
+run nl_urban_arrival_s3    urban_blocks.yaml "${NL[@]}" --set stop.max_time=1500 --set search.collect=arrival \
+    --set search.collect_radius=1.5 --set 'start=[-96,30]' --seed 3
+run nl_urbanp_s2           "${UBP[@]}" "${NL[@]}" --seed 2
+run nl_urbanp_ndf_s3       "${UBP[@]}" "${NL[@]}" --set search.foraging=non_destructive --set search.restart_distance=30 --seed 3
+run nl_forestp_ndf_s2      "${FOP[@]}" "${NL[@]}" --set search.foraging=non_destructive --set search.restart_distance=6 --seed 2
+run nl_forestp_reflect_s4  "${FOP[@]}" "${NL[@]}" --set arena.boundary=reflect --seed 4
+run nl_3d_s1               "$TMP/obstacles_3d.yaml" "${NL[@]}" --seed 1
+run nl_ridges_low_s3       "${RLOW[@]}" "${NL[@]}" --seed 3
+run nl_wall_s1             "$TMP/wall_at_start.yaml" --seed 1
+run nl_wall_reflect_s2     "$TMP/wall_at_start.yaml" --set arena.boundary=reflect --seed 2
+run nl_wall_ndf_s3         "$TMP/wall_at_start.yaml" --set search.foraging=non_destructive --set search.restart_distance=10 \
+    --set stop.max_time=3000 --set stop.when=max_time --seed 3
+# a third reward within r_d of the start in sight: Mode B at t = 0, the hidden two passed by
+run nl_wall_free_arrival_s4 "$TMP/wall_at_start.yaml" --set 'rewards.points=[[5,0],[0,-6.5],[2.9,5]]' \
+    --set search.collect=arrival --set search.collect_radius=1.5 --seed 4
+# the start 3 m outside the courtyard's wall: only hidden rewards within r_d at t = 0
+run nl_wall_court_s5       "$TMP/wall_at_start.yaml" --set 'start=[14,8]' --seed 5
+run nl_thin_arrival_s3     "$TMP/thin_walls.yaml" --seed 3
 GEN=$(date +%s.%N)
 
 # --- Audit every real folder (two processes: the test may use 2 cores) ---------------
@@ -327,6 +402,11 @@ inject_fail=0
 # ridge)
 for b in hills:te_hills_s1 reflect:te_hills_reflect_s2 ndf:te_hills_ndf_s3 ridges:te_ridges_low_s3; do
     cp -r "$RUNS/${b#*:}" "$FAULTS/base_te_${b%%:*}"
+done
+# line of sight off bases: copies of audited runs (the walled world, the town's sparse
+# field with r_d = 20 m, the walled world started by the courtyard)
+for b in wall:nl_wall_s1 urbanp:nl_urbanp_s2 court:nl_wall_court_s5; do
+    cp -r "$RUNS/${b#*:}" "$FAULTS/base_nl_${b%%:*}"
 done
 cat > "$TMP/inject.py" <<'EOF'
 """Fault injectors for audit_test.sh: python3 inject.py FOLDER 'call(d)'."""
@@ -898,6 +978,225 @@ def raise_under_approach(d):
     _summary(d, f)
 
 
+# --- line of sight off (model 2a, "Without line of sight"): passed-by rewards ----------
+
+def _inside2d(w, q):
+    """Is 2D point q inside (or on) an obstacle of world w?"""
+    for o in w["obstacles"]:
+        if "box" in o:
+            bx = o["box"]
+            t = math.radians(bx.get("yaw_deg", 0.0))
+            rx, ry = q[0] - bx["center"][0], q[1] - bx["center"][1]
+            lx, ly = math.cos(t) * rx + math.sin(t) * ry, -math.sin(t) * rx + math.cos(t) * ry
+            if abs(lx) <= 0.5 * bx["size"][0] and abs(ly) <= 0.5 * bx["size"][1]:
+                return True
+        elif "cylinder" in o:
+            cy = o["cylinder"]
+            if math.dist(q[:2], cy["center"][:2]) <= cy["radius"]:
+                return True
+    return False
+
+
+def _blocked2d(w, a, b):
+    """Longest run of 2D segment a -> b through one obstacle of world w (obstacles whose
+    bounding circle misses the segment are skipped)."""
+    if "_circles" not in w:
+        w["_circles"] = []
+        for o in w["obstacles"]:
+            if "box" in o:
+                c, R = o["box"]["center"], 0.5 * math.hypot(*o["box"]["size"][:2])
+            else:
+                c, R = o["cylinder"]["center"], o["cylinder"]["radius"]
+            w["_circles"].append((o, c[0], c[1], R))
+    ux, uy = b[0] - a[0], b[1] - a[1]
+    uu = ux * ux + uy * uy
+    best = 0.0
+    for (o, cx, cy, R) in w["_circles"]:
+        s = 0.0 if uu == 0 else min(1.0, max(0.0, ((cx - a[0]) * ux + (cy - a[1]) * uy) / uu))
+        if math.hypot(a[0] + s * ux - cx, a[1] + s * uy - cy) <= R:
+            best = max(best, _run2d(o, a, b))
+    return best
+
+
+def _pass_detects(d, min_run=0.0):
+    """Detects whose reward's straight line from the detection point is blocked (longer
+    than min_run m through an obstacle), followed by mode_collect and mode_forage at the
+    detection point: (row of the detect, row of its mode_forage, reward, position)."""
+    w = _world(d)
+    ev, rw = rd(d, "events.csv"), rd(d, "rewards.csv")
+    out = []
+    for i in range(1, len(ev)):
+        if ev[i][1] != "detect":
+            continue
+        j = i + 1
+        while j < len(ev) and ev[j][1] in ("cluster_found", "mode_collect"):
+            j += 1
+        if j >= len(ev) or ev[j][1] != "mode_forage" or ev[j][0] != ev[i][0]:
+            continue
+        r = int(ev[i][2])
+        x, q = _pt(ev[i], 4), _pt(rw[r + 1], 2)
+        if _blocked2d(w, x, q) > min_run:
+            out.append((i, j, r, x))
+    return out
+
+
+def redetect_passed(d):
+    """Right after one pass-by detection (detect, mode_collect, mode_forage at the
+    detection point), detect the same reward again at once, on a zero-length flight of
+    its own: what a searcher without the pass-by rule would do."""
+    i, j, r, x = middle(_pass_detects(d, 1e-3))
+    ev, fl = rd(d, "events.csv"), rd(d, "flights.csv")
+    t = ev[i][0]
+    again = [list(ev[k]) for k in range(i, j + 1) if ev[k][1] != "cluster_found"]
+    wr(d, "events.csv", ev[:j + 1] + again + ev[j + 1:])
+    # the zero-length flight, before the flight that starts at the detection
+    f = min(k for k in range(1, len(fl)) if float(fl[k][1]) >= float(t))
+    row = list(fl[f])
+    row[5], row[6], row[7] = row[5], "0", "detection"
+    for k in range(f, len(fl)):
+        fl[k][0] = str(int(fl[k][0]) + 1)
+    wr(d, "flights.csv", fl[:f] + [row] + fl[f:])
+    _summary(d, lambda s: s.__setitem__("flights", s["flights"] + 1))
+
+
+def detect_passed_inside_ball(d, dl=0.05):
+    """Move the reward of one pass-by detection (its line blocked by more than 0.3 m)
+    dl m straight towards the detection point: the detection is no longer on its r_d
+    ball and the flight entered the ball before it (obstacles ignored: open space)."""
+    w = _world(d)
+    rw = rd(d, "rewards.csv")
+    cands = []
+    for (i, j, r, x) in _pass_detects(d, 0.3):
+        q = _pt(rw[r + 1], 2)
+        L = math.dist(q, x)
+        n = [q[m] + dl * (x[m] - q[m]) / L for m in range(3)]
+        if not _inside2d(w, n) and _blocked2d(w, x, n) > 0.3:
+            cands.append((r, n))
+    r, n = middle(cands)
+    rw[r + 1][2:5] = [repr(v) for v in n]
+    wr(d, "rewards.csv", rw)
+
+
+def approach_passed(d, delta=0.2):
+    """Move one never-touched reward delta m from a Mode B look-again point x2 (an
+    approach's start), where an earlier look-again point s1 of the same Mode B chain
+    has it within r_d - 0.5 m behind an obstacle (its line blocked by 0.01 m or more)
+    and the path between them stays within r_d - 0.2 m of it: it is passed by at s1
+    and not released at x2. Then insert at x2, before the approach there, an approach
+    and a collect of it (within c: the searcher does not move): a passed-by reward
+    approached again from inside its ball."""
+    import bisect
+    w = _world(d)
+    r_d, c = w["search"]["detection_radius"], w["search"]["collect_radius"]
+    ev, tr = rd(d, "events.csv"), rd(d, "trajectory.csv")
+    T = [float(r[0]) for r in tr[1:]]
+    P = [_pt(r, 1) for r in tr[1:]]
+    dirs = [(math.cos(2 * math.pi * k / 16), math.sin(2 * math.pi * k / 16), 0.0) for k in range(16)]
+    cands = []
+    chain = []                       # look-again approaches of the current Mode B chain
+    for i in range(1, len(ev)):
+        k = ev[i][1]
+        if k in ("mode_forage", "end"):
+            chain = []
+        elif k == "approach":
+            x2 = _pt(ev[i], 4)
+            found = None
+            for (i1, s1) in chain[-10:]:
+                L = math.dist(s1, x2)
+                if L < 0.5 or L > r_d - 1.0 or _blocked2d(w, s1, x2) < 0.05:
+                    continue
+                t1, t2 = float(ev[i1][0]), float(ev[i][0])
+                path = P[bisect.bisect_left(T, t1):bisect.bisect_right(T, t2)]
+                for u in dirs:
+                    q = [x2[m] + delta * u[m] for m in range(3)]
+                    if (delta >= c or math.dist(s1, q) > r_d - 0.5 or _blocked2d(w, s1, q) < 0.01
+                            or _inside2d(w, q) or _blocked2d(w, x2, q) > 0):
+                        continue
+                    if all(math.dist(p, q) < r_d - 0.2 for p in path):
+                        found = q
+                        break
+                if found:
+                    break
+            if found:
+                cands.append((i, found))
+            if ev[i - 1][1] != "mode_collect" or ev[i - 1][0] == "0":
+                chain.append((i, x2))
+    i, q = middle(cands)
+    rw, al = alive(d)
+    r = middle(al)
+    rw[r][2:5] = [repr(v) for v in q]
+    rw[r][5] = ev[i][0]
+    wr(d, "rewards.csv", rw)
+    cl = rw[r][1]
+    ins = [[ev[i][0], "approach", str(r - 1), cl] + ev[i][4:7],
+           [ev[i][0], "collect", str(r - 1), cl] + ev[i][4:7]]
+    wr(d, "events.csv", ev[:i] + ins + ev[i:])
+
+    def f(s):
+        s["rewards_collected"] += 1
+        s["visits"] += 1
+        s["efficiency"] = s["visits"] / s["distance"]
+        if cl != "":
+            s["clusters"][int(cl)]["collected"] += 1
+    _summary(d, f)
+
+
+def block_approach_nolos(d):
+    """Put a small cylinder (2D) on the straight line of one approach longer than 2 m
+    that starts at a look-again point (not right after a detect)."""
+    ev = rd(d, "events.csv")
+    cands = []
+    for i in range(2, len(ev)):
+        if ev[i][1] != "approach" or ev[i - 1][1] != "collect":
+            continue
+        for j in range(i + 1, len(ev)):
+            if ev[j][1] in ("collect", "visit") and ev[j][2] == ev[i][2]:
+                s, e = _pt(ev[i], 4), _pt(ev[j], 4)
+                if math.dist(s, e) > 2.0:
+                    cands.append((s, e))
+                break
+    s, e = middle(cands)
+    _add_cylinder(d, [(s[k] + e[k]) / 2 for k in range(2)], 0.1 * math.dist(s, e))
+
+
+def unblock_passed(d):
+    """Delete from summary.json's world the obstacles that block the straight line of
+    one pass-by detection (2D): its reward is then free there and must be approached."""
+    i, j, r, x = middle(_pass_detects(d, 1e-3))
+    q = _pt(rd(d, "rewards.csv")[r + 1], 2)
+
+    def f(s):
+        obs = s["world"]["obstacles"]
+        keep = [o for o in obs if _run2d(o, x, q) <= 1e-6]
+        if len(keep) == len(obs):
+            raise SystemExit("no blocking obstacle found")
+        s["world"]["obstacles"] = keep
+    _summary(d, f)
+
+def unregister_at_start(d):
+    """Move a cluster_found written at t = 0 (its rewards within r_d of the start all
+    behind a wall: no Mode B, the start is a look) to the cluster's first detect, and
+    summary.json's first detection with it: the start then does not register it."""
+    ev = rd(d, "events.csv")
+    i = middle([i for i in range(1, len(ev)) if ev[i][1] == "cluster_found" and float(ev[i][0]) == 0.0])
+    cl = ev[i][3]
+    row = ev.pop(i)
+    j = min(j for j in range(1, len(ev)) if ev[j][1] == "detect" and ev[j][3] == cl)
+    row = [ev[j][0], "cluster_found", ev[j][2], cl] + ev[j][4:7]
+    ev.insert(j + 1, row)
+    wr(d, "events.csv", ev)
+    v = _world(d)["search"]["speed"]
+
+    def f(s):
+        c = s["clusters"][int(cl)]
+        c["first_detection_time"] = float(row[0])
+        c["first_detection_distance"] = float(row[0]) * v
+        fd = [(x["first_detection_time"], k) for k, x in enumerate(s["clusters"])
+              if x["first_detection_time"] is not None]
+        s["arrival_order"] = [k for _, k in sorted(fd)]
+    _summary(d, f)
+
+
 if __name__ == "__main__":
     d = sys.argv[1]
     eval(sys.argv[2])
@@ -967,6 +1266,13 @@ fault te_mirror           base_te_reflect 'turn_after_ground_reflection(d)'     
 fault te_behind_hill      base_te_ridges  'detect_behind_hill(d)'               'hidden, the line of sight runs .* terrain cell'
 fault te_flatten_hider    base_te_ridges  'flatten_hiding_cells(d)'             'in sight .* without a detection'
 fault te_raise_approach   base_te_hills   'raise_under_approach(d)'             'approach target .* is hidden'
+# line of sight off (model 2a, "Without line of sight"): passed-by rewards
+fault nl_redetect         base_nl_wall    'redetect_passed(d)'                  'detect of reward .* it was passed by'
+fault nl_detect_in_ball   base_nl_wall    'detect_passed_inside_ball(d)'        '!= r_d = .* \(line of sight off'
+fault nl_approach_passed  base_nl_urbanp  'approach_passed(d)'                  'approach of reward .* it was passed by'
+fault nl_block_approach   base_nl_wall    'block_approach_nolos(d)'             'is blocked \(line of sight off\)'
+fault nl_unblock_passed   base_nl_wall    'unblock_passed(d)'                   'is free, but Mode B does not approach it'
+fault nl_unregistered     base_nl_court   'unregister_at_start(d)'              'not registered at the start'
 END=$(date +%s.%N)
 
 awk -v a="$START" -v b="$GEN" -v c="$AUD" -v d="$END" 'BEGIN {
