@@ -210,7 +210,16 @@ void check(const Obstacle& o) {
 
 struct ObstacleWorld::Impl {
   std::vector<Obstacle> obstacles;
-  btDefaultCollisionConfiguration config;
+  // Only the broadphase's tree is queried: the narrow phase's pools (4096 manifolds and
+  // algorithms by default, allocated and cleared for each trial's world) go unused, since
+  // static objects pair with nothing. Bullet allocates past a pool when one runs out.
+  static btDefaultCollisionConstructionInfo small_pools() {
+    btDefaultCollisionConstructionInfo info;
+    info.m_defaultMaxPersistentManifoldPoolSize = 16;
+    info.m_defaultMaxCollisionAlgorithmPoolSize = 16;
+    return info;
+  }
+  btDefaultCollisionConfiguration config{small_pools()};
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btCollisionWorld world{&dispatcher, &broadphase, &config};
