@@ -61,7 +61,8 @@ Choices where the specification is silent or ambiguous
   Mode B look-again time, a reward of the cluster within r_d there, not before the
   path first comes within r_d of one of its rewards, not after the first
   detect/approach/collect/visit of one of its rewards); whether *every* look-again
-  registers *every* cluster in range is not asserted.
+  registers *every* cluster in range is not asserted (it is for collect: path among
+  obstacles, check_obstacle_pickups, and without line of sight, check_passed_by).
 * arrival_order: clusters with equal first_detection_time may come in any order.
 * c == r_d with `path`: a reward collected at the instant it would be detected is
   no longer available, so a detect event for it is reported (detect only available
@@ -146,6 +147,47 @@ reflections, rewards outside obstacles).
   forest, the 3D world, the low ridges, hand-built walls): detects on the ball within
   7.3e-14 m, approach lines run 0 m through obstacles, pass-by detections' lines run
   >= 0.021 m through their obstacle (326 of them).
+
+Pick-ups on the way among obstacles (model 2a; section 5, `collect: path`)
+-------------------------------------------------------------------------
+A pick-up needs a free straight line from the searcher to the reward, whatever
+line_of_sight says: a reward is picked up at the first moment of its chord through the c
+ball from which the line is free, or not at all on that piece of path; approaches pick
+up along their line the same way; DF only. check_obstacle_pickups, by brute force over
+every trajectory piece (both modes) and every reward, both line-of-sight settings:
+* Every collect's line from the event position to the reward runs <= OBS_TOL through
+  every obstacle (the model's moment is free: <= GRAZE; OBS_TOL leaves room for our
+  face-rule simplification below).
+* First moment: each chord through the c - tol ball, clipped at the reward's collection
+  less SIGHT_MARGIN (1e-6 m of path; never collected: the run's end less it), is
+  sampled at its entry, every h = min(0.05 m, c / 100), at its end and 1e-5 .. 1e-2 m
+  before its end; a sample with a surely free line (run <= VIS_SURE) is reported as an
+  earlier pick-up the model makes (`picked up there first`) or a missed one (`never
+  collected`). Tolerance: levysim bisects the free moment to kSightTolerance = 1e-9 m,
+  and 1e-6 m before it every real pick-up inside the ball still has its line running
+  >= 1.7e-7 m through its obstacle (measured), 3 orders above VIS_SURE; the
+  obstacle-free band of check_df_collects keeps only its lower bound with obstacles.
+  One-sided: a free window shorter than h can be missed, never invented.
+* Registration (model 10, "a reward hidden from every look can still be collected ...
+  its cluster is then registered at that collection"): a cluster_found at no detect or
+  look time is at a collect of one of the cluster's own rewards, at its point; at every
+  look (the start, every approach but the first of its Mode B episode, every
+  mode_forage) each cluster with an alive reward within r_d - tol, surely in sight
+  (line of sight off: in range, not passed by), is registered by then: a cluster found
+  at a collection was hidden from every earlier look.
+* Face rule: our terrain runs apply the model's rule (a segment starting within GRAZE
+  of a face and leaving through its plane is not blocked by it) to the first prism
+  only. Measured: on a ridge crest a pick-up's line (pk_ridges_s2, events.csv line 554,
+  reward 0) runs 1.647e-9 m (exact in rationals) through terrain cell (9, 11) a, whose
+  top face the searcher is 8.8e-10 m below and 2.8e-10 m beside, the line leaving
+  through that face's plane: free for the model, accepted here (<= OBS_TOL).
+* Measured on audit_test.sh's 14 path runs (town, forest, 3D boxes and cylinders,
+  ridges, a fence of thin walls, walled pockets; truncate and reflect; line of sight on
+  and off; c = r_d once): 4326 collects (7 in Mode A, 2463 on approaches besides their
+  targets), their lines run <= 9.9e-10 m through obstacles (but the crest case above);
+  66 pick-ups inside the c ball (the line cleared there) in 12 runs, 114 rewards hidden
+  within c before their collection, 6 clusters first registered at a collection (the
+  pockets); a.pick_stats keeps these numbers per folder.
 
 Terrain (model 2a, "Terrain")
 -----------------------------
@@ -2114,7 +2156,9 @@ def check_df_collects(a):
     of sight off: a free straight line instead, passed-by rewards included);
     `path`: every reward is collected exactly when the
     path first comes within c of it (time band between the first time within c + tol
-    and the first time within c - tol), and none is passed within c and left alive."""
+    and the first time within c - tol), and none is passed within c and left alive;
+    among obstacles only the lower bound (never before the first time within c + tol)
+    is checked here, the first moment with a free line is check_obstacle_pickups'."""
     if a.ndf:
         return
     t_c = a.tol(a.c)
@@ -2182,6 +2226,11 @@ def check_df_collects(a):
                     a.bad("events.csv", f"line {j + 2}", f"path: collect of {a.e_rew[j]} outside its approach's time span")
     if a.collect == "path":
         te, tl = _first_within(a, [a.c + t_c, a.c - t_c])
+        if a.obs is not None:
+            # among obstacles the first moment within c may be hidden: only the lower
+            # bound (never before the path is within c + tol) holds here; the first
+            # moment with a free line is check_obstacle_pickups'
+            tl = np.full(a.N, np.inf)
         a.count(a.N)
         for r in range(a.N):
             tc = a.first_take_t[r]
@@ -2673,8 +2722,9 @@ def check_clusters(a):
 
 def check_obstacle_world(a):
     """Obstacles (model 2a): the world is one levysim accepts with obstacles (not
-    periodic, no obstacle wholly outside the arena, no lawnmower or
-    collect: path; this audit checks the idealized searcher's folders); the start and
+    periodic, no obstacle wholly outside the arena, no lawnmower; collect: path is
+    accepted, check_obstacle_pickups; this audit checks the idealized searcher's
+    folders); the start and
     every reward (rewards.csv) lie outside every obstacle (closed sets: a point deeper
     inside than POS is reported; on a surface is within tolerance)."""
     if a.obs is None:
@@ -2686,8 +2736,7 @@ def check_obstacle_world(a):
     agent = (a.summary["world"].get("agent") or {}).get("type", "kinematic")
     if agent != "kinematic":
         a.bad("summary.json", "world.agent.type", f"{agent}: this audit checks the idealized searcher only")
-    for key, val, refused in (("search.policy", a.policy, "lawnmower"),
-                              ("search.collect", a.collect, "path")):
+    for key, val, refused in (("search.policy", a.policy, "lawnmower"),):
         a.count()
         if val == refused:
             a.bad("summary.json", f"world.{key}", f"{refused} with obstacles (refused by the model)")
@@ -3023,6 +3072,229 @@ def check_passed_by(a):
         a.bad("events.csv", "passed by", f"... {nrep} detects/approaches of passed-by rewards in all")
 
 
+# ----------------------------------------------------------------------------- pick-ups among obstacles
+
+PICK_FINE = np.array([1e-5, 1e-4, 1e-3, 1e-2])   # m of path before a chord's (clipped) end
+
+
+def _free_samples(a, pidx, R1, tlim, h):
+    """Brute force over pieces pidx (all modes) x rewards: the chord of each piece
+    through each reward's R1 ball, clipped to the piece and to the reward's time limit
+    tlim[r], sampled at its entry, every h m strictly inside, its end and PICK_FINE m
+    before its end; at every sample the straight line to the reward is tested against
+    every obstacle near it (Obstacles.maxrun, whatever line_of_sight says).
+    Returns, per (piece, reward) pair whose chord is not empty, the piece, the reward
+    and the first sampled u (m along the piece) with a surely free line (run <=
+    VIS_SURE; inf if none), and the total number of samples."""
+    m = max(1, CHUNK // max(a.N, 1))
+    P_p, P_r, P_u0, P_u1 = [], [], [], []
+    for c0 in range(0, len(pidx), m):
+        g = pidx[c0:c0 + m]
+        A, B = a.pA[g], a.pB[g]
+        ell = np.sqrt(((B - A) ** 2).sum(1))
+        u = (B - A) / ell[:, None]
+        W = a.Q[None, :, :] - A[:, None, :]
+        along = np.einsum("mnd,md->mn", W, u)
+        h2 = np.einsum("mnd,mnd->mn", W, W) - along * along
+        half = np.sqrt(np.maximum(R1 * R1 - h2, 0.0))
+        dur = a.ptb[g] - a.pta[g]
+        ulim = np.minimum(ell[:, None], (tlim[None, :] - a.pta[g][:, None]) / dur[:, None] * ell[:, None])
+        u0 = np.maximum(along - half, 0.0)
+        u1 = np.minimum(along + half, ulim)
+        ok = (h2 < R1 * R1) & (u1 >= u0)
+        a.count(ok.size)
+        ii, rr = np.nonzero(ok)
+        if len(ii):
+            P_p.append(g[ii])
+            P_r.append(rr)
+            P_u0.append(u0[ii, rr])
+            P_u1.append(u1[ii, rr])
+    if not P_p:
+        return np.zeros(0, int), np.zeros(0, int), np.zeros(0), 0
+    pp, pr, pu0, pu1 = (np.concatenate(x) for x in (P_p, P_r, P_u0, P_u1))
+    nin = np.maximum(np.ceil(pu1 / h) - np.floor(pu0 / h) - 1, 0).astype(int)
+    ns = nin + 2 + len(PICK_FINE)
+    first = np.full(len(pp), np.inf)
+    starts = np.concatenate([[0], np.cumsum(ns)])
+    nsamp = int(starts[-1])
+    a.count(nsamp)
+    c0, CH = 0, 250_000
+    while c0 < len(pp):
+        c1 = max(int(np.searchsorted(starts, starts[c0] + CH, "right")) - 1, c0 + 1)
+        cnt = ns[c0:c1]
+        pid = np.repeat(np.arange(c0, c1), cnt)
+        k = np.arange(len(pid)) - np.repeat(starts[c0:c1] - starts[c0], cnt)
+        kf = k - (cnt.repeat(cnt) - len(PICK_FINE))          # >= 0: a fine sample
+        us = np.where(k == 0, pu0[pid], (np.floor(pu0[pid] / h) + k) * h)
+        us = np.where(kf == -1, pu1[pid], us)
+        us = np.where(kf >= 0, pu1[pid] - PICK_FINE[np.clip(kf, 0, len(PICK_FINE) - 1)], us)
+        us = np.minimum(np.maximum(us, pu0[pid]), pu1[pid])
+        p = pp[pid]
+        ell = np.sqrt(((a.pB[p] - a.pA[p]) ** 2).sum(1))
+        X = a.pA[p] + (us / ell)[:, None] * (a.pB[p] - a.pA[p])
+        free = a.obs.maxrun(X, a.Q[pr[pid]]) <= VIS_SURE
+        if free.any():
+            np.minimum.at(first, pid[free], us[free])
+        c0 = c1
+    return pp, pr, first, nsamp
+
+
+def check_obstacle_pickups(a):
+    """collect: path among obstacles (model 2a, "Pick-ups on the way"; section 5), DF,
+    both line-of-sight settings, by brute force over every trajectory piece (both
+    modes), every reward and every obstacle near each line:
+    * Every collect event's straight line from the searcher's position to its reward is
+      free (runs through no obstacle for more than OBS_TOL), whatever line_of_sight
+      says ("a robot cannot grab through a wall").
+    * The collection is the first moment of the path at which the reward is alive,
+      within c and its line free: each piece's chord through the reward's c - tol ball,
+      up to the collection less SIGHT_MARGIN m of path (never collected: up to the
+      run's end less it), is sampled at its entry, every h = min(0.05 m, c / 100)
+      inside, at its end and 1e-5 .. 1e-2 m before its end; a sample whose line is
+      surely free (run <= VIS_SURE) is a moment the model picks the reward up, so the
+      collection came late (`picked up there first`) or never (`never collected`).
+      The samples just before the collection catch one late by more than SIGHT_MARGIN
+      (the model bisects the free moment to 1e-9 m); the collect's own line being
+      free (above) catches one too early. One-sided: a free window shorter than h can
+      be missed, never invented.
+    * Cluster registration (model 10: "a reward hidden from every look can still be
+      collected ... its cluster is then registered at that collection"): a
+      cluster_found at no detect or look time (the start, approach, mode_forage,
+      mode_collect) is at a collect of one of the cluster's own rewards, at its point;
+      and at every look (the start, every approach but the first of its Mode B episode,
+      every mode_forage) each cluster with an alive reward within r_d - tol, surely in
+      sight (line of sight on; off: in range, not passed by), is registered by then, so
+      a cluster first registered at a collection was hidden from every earlier look.
+      (A collect of a reward whose cluster is not yet found: check_clusters.)
+    Measurements are kept in a.pick_stats."""
+    if a.obs is None or a.ndf or a.collect != "path":
+        return
+    E = len(a.e_t)
+    t_c, t_d = a.tol(a.c), a.tol(a.rd)
+    st = a.pick_stats = {"collects": 0, "inside_c": 0, "hidden_before": 0, "samples": 0,
+                         "max_run_at_collect": 0.0, "min_run_before": np.inf, "registered_at_collect": 0}
+    # --- every collect's line is free
+    nrep = 0
+    for k in a.take_events:
+        r, x = a.e_rew[k], a.e_p[k]
+        a.count()
+        st["collects"] += 1
+        run = float(a.line_run(x[None, :], a.Q[r][None, :])[0])
+        st["max_run_at_collect"] = max(st["max_run_at_collect"], run)
+        dq = float(np.linalg.norm(a.Q[r] - x))
+        if dq < a.c - 1e-6:
+            # picked up inside the ball (its line cleared there): the line 1e-6 m of
+            # path earlier, blocked for the model, measured
+            st["inside_c"] += 1
+            y = a.path_at(a.e_t[k] - SIGHT_MARGIN / a.speed)
+            if y is not None and np.linalg.norm(a.Q[r] - y) < a.c:
+                st["min_run_before"] = min(st["min_run_before"], float(a.line_run(y[None, :], a.Q[r][None, :])[0]))
+        if run > OBS_TOL:
+            nrep += 1
+            if nrep <= 20:
+                a.bad("events.csv", f"line {k + 2}",
+                      f"path: collect of reward {r} at t = {_fmt(a.e_t[k])} from {_fmt(x.tolist())} ({_fmt(dq)} m): "
+                      f"the line to it runs {_fmt(run)} m through {_blocker(a, x, a.Q[r])} (a pick-up needs a "
+                      f"free line)")
+    if nrep > 20:
+        a.bad("events.csv", "collect", f"... {nrep} collects through obstacles in all")
+    # --- the first moment: no earlier sampled moment within c with a free line
+    R1 = a.c - t_c
+    if a.N and len(a.pta) and R1 > 0:
+        mt = SIGHT_MARGIN / a.speed + a.TT
+        tlim = np.where(np.isfinite(a.first_take_t), a.first_take_t, a.T_end) - mt
+        plen = np.sqrt(((a.pB - a.pA) ** 2).sum(1))
+        pidx = np.nonzero((a.ptb - a.pta > 2 * a.TT) & (plen > 0) & (a.pta < tlim.max()))[0]
+        pp, pr, first, st["samples"] = _free_samples(a, pidx, R1, tlim, min(0.05, a.c / 100.0))
+        st["hidden_before"] = int(len(np.unique(pr[np.isfinite(a.first_take_t[pr]) & ~np.isfinite(first)])))
+        ok = np.nonzero(np.isfinite(first))[0]
+        ell = np.sqrt(((a.pB[pp] - a.pA[pp]) ** 2).sum(1))
+        tb = a.pta[pp] + first / np.where(ell > 0, ell, 1.0) * (a.ptb[pp] - a.pta[pp])
+        best = {}
+        for i in ok:
+            r = int(pr[i])
+            if r not in best or tb[i] < tb[best[r]]:
+                best[r] = i
+        nrep = 0
+        for r in sorted(best, key=lambda r: tb[best[r]]):
+            i = best[r]
+            nrep += 1
+            if nrep > 20:
+                continue
+            p = int(pp[i])
+            X = a.pA[p] + first[i] / ell[i] * (a.pB[p] - a.pA[p])
+            d = float(np.linalg.norm(a.Q[r] - X))
+            j = a.pseg[p]
+            on = f"trajectory.csv lines {j + 2}-{j + 3}, {a.segmode[j]}"
+            if np.isfinite(a.first_take_t[r]):
+                a.bad("events.csv", f"line {a.first_take_ev[r] + 2}",
+                      f"path: reward {r} collected at t = {_fmt(float(a.first_take_t[r]))}, but at t = "
+                      f"{_fmt(float(tb[i]))} ({on}) it is within c ({_fmt(d)} m) of {_fmt(X.tolist())} with a free "
+                      f"line: picked up there first")
+            else:
+                a.bad("rewards.csv", f"line {r + 2}",
+                      f"path: reward {r} within c ({_fmt(d)} m) of {_fmt(X.tolist())} with a free line at t = "
+                      f"{_fmt(float(tb[i]))} ({on}) and never collected")
+        if nrep > 20:
+            a.bad("events.csv", "collect", f"... {nrep} rewards in all within c with a free line before their collection")
+    # --- cluster registration
+    ncl = len(a.summary["clusters"])
+    if not ncl:
+        return
+    look_t = np.array([0.0] + [a.e_t[k] for k in range(E)
+                               if a.e_kind[k] in ("detect", "approach", "mode_forage", "mode_collect")])
+    t_found = np.full(ncl, np.inf)
+    for k in range(E):
+        c = a.e_cl[k]
+        if a.e_kind[k] != "cluster_found" or not 0 <= c < ncl or a.e_t[k] >= t_found[c]:
+            continue
+        t_found[c] = tf = a.e_t[k]
+        a.count()
+        if np.min(np.abs(look_t - tf)) <= a.TT:
+            continue
+        own = [j for j in a.take_events if abs(a.e_t[j] - tf) <= a.TT and a.r_cl[a.e_rew[j]] == c
+               and float(np.linalg.norm(a.e_p[j] - a.e_p[k])) <= a.POS]
+        if own:
+            st["registered_at_collect"] += 1
+        else:
+            others = [int(a.e_rew[j]) for j in a.take_events if abs(a.e_t[j] - tf) <= a.TT]
+            a.bad("events.csv", f"line {k + 2}",
+                  f"cluster {c} found at t = {_fmt(tf)} neither at a detection or look nor at a collection of one "
+                  f"of its rewards (collects then: {others[:5]})")
+    looks = [(-1, 0.0, a.P[0])]
+    first_of_episode = True
+    for k in range(E):
+        kind = a.e_kind[k]
+        if kind == "mode_collect":
+            first_of_episode = True
+        elif kind == "approach":
+            if not first_of_episode:
+                looks.append((k, a.e_t[k], a.e_p[k]))
+            first_of_episode = False
+        elif kind == "mode_forage" and not _closing_mode_forage(a, k):
+            looks.append((k, a.e_t[k], a.e_p[k]))
+    nrep = 0
+    for (k, t, x) in looks:
+        a.count()
+        d = a.dist_to_rewards(x)
+        near = np.nonzero((d < a.rd - t_d) & (a.r_cl >= 0))[0]
+        near = near[t_found[a.r_cl[near]] > t + a.TT]
+        near = near[a.first_take_ev[near] > k] if k >= 0 else near[a.first_take_t[near] > a.TT]
+        if a.los and len(near):
+            near = near[a.visible(x, near, sure=True)]
+        if a.nolos and len(near):
+            near = near[np.array([a.pass_state(r, t, ev=k if k >= 0 else None) == "available" for r in near], bool)]
+        for c in sorted(set(a.r_cl[near].tolist())):
+            nrep += 1
+            if nrep <= 20:
+                r = int(near[a.r_cl[near] == c][0])
+                a.bad("events.csv", f"line {k + 2}" if k >= 0 else "t = 0",
+                      f"cluster {c} not registered at the {a.e_kind[k] if k >= 0 else 'start'} at t = {_fmt(t)} "
+                      f"although its reward {r} is within r_d ({_fmt(float(d[r]))} m){' in sight' if a.los else ''} "
+                      f"(first cluster_found at t = {_fmt(float(t_found[c]))})")
+    if nrep > 20:
+        a.bad("events.csv", "cluster_found", f"... {nrep} unregistered clusters at looks in all")
+
 CHECKS = [
     check_files,
     check_trajectory_kinematics,
@@ -3042,6 +3314,7 @@ CHECKS = [
     check_obstacle_segments,
     check_obstacle_sight,
     check_passed_by,
+    check_obstacle_pickups,
 ]
 
 

@@ -7,7 +7,9 @@
 # and cylinders, a cluttered one of overlapping obstacles; worlds with terrain: the
 # hills and a ridged terrain under a box and a cylinder; worlds without line of sight:
 # those with search.line_of_sight false, and a hand-built world of walls hiding rewards
-# near the start and a walled courtyard), audits them all with the independent
+# near the start and a walled courtyard; collect: path among obstacles: the town, the
+# forest, the 3D world, the ridges, a fence of thin walls and walled pockets, with line
+# of sight on and off), audits them all with the independent
 # brute-force auditor audit_run.py,
 # then proves the auditor can fail: copies of real run folders with one injected
 # fault each must each be reported (non-zero exit and a new violation of the expected
@@ -17,7 +19,8 @@
 # Runs in ~27 s on 2 cores (generation ~1.5 s, audit ~11 s in 2 processes, faults ~15 s;
 # the obstacle runs and faults add ~12 s; the terrain runs and faults add ~10 s: 7 runs,
 # 7 faults; the line-of-sight-off runs and faults add ~9 s: 15 runs
-# in 1.2 s, their audit 3.4 s in 2 processes, 6 faults 4.6 s).
+# in 1.2 s, their audit 3.4 s in 2 processes, 6 faults 4.6 s; the pick-up runs and
+# faults add ~9 s: 14 runs in 0.6 s, their audit 2.8 s in 2 processes, 6 faults 5.5 s).
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -322,6 +325,81 @@ run nl_wall_free_arrival_s4 "$TMP/wall_at_start.yaml" --set 'rewards.points=[[5,
 # the start 3 m outside the courtyard's wall: only hidden rewards within r_d at t = 0
 run nl_wall_court_s5       "$TMP/wall_at_start.yaml" --set 'start=[14,8]' --seed 5
 run nl_thin_arrival_s3     "$TMP/thin_walls.yaml" --seed 3
+
+# --- Pick-ups on the way among obstacles (model 2a, "Pick-ups on the way"; collect: path)
+# A pick-up needs a free line (whatever line_of_sight says): at the first moment of the
+# chord through the c ball from which the line is free. A fence of 81 thin walls (2.2 m x
+# 5 cm, alternately turned, 3 m apart) through a cluster, c = 1.5 m, r_d = 2 m: thin walls
+# hide rewards close to the flight and approach lines, which are picked up inside the c
+# ball as the line clears past a wall's end.
+"$PY" - > "$TMP/fence.yaml" <<'EOF'
+print("""name: fence
+seed: 1
+dimensions: 2
+arena: {min: [-15, -15], max: [15, 15], boundary: reflect}
+start: [-14, -14]
+rewards:
+  clusters:
+    - {center: [0, 0], radius: 10, count: 150}
+    - {center: [9, -9], radius: 3, count: 30}
+obstacles:""")
+for i in range(-4, 5):
+    for j in range(-4, 5):
+        yaw = 0 if (i + j) % 2 == 0 else 90
+        print(f"  - {{box: {{center: [{3.0 * i}, {3.0 * j}], size: [2.2, 0.05], yaw_deg: {yaw}}}}}")
+print("""search: {policy: levy, mu: 1.8, detection_radius: 2, collect_radius: 1.5, collect: path, foraging: destructive,
+         speed: 1.0}
+agent: {type: kinematic}
+stop: {max_time: 2000, when: all_collected}""")
+EOF
+# Pockets: eight clusters of two rewards tucked 0.3 m behind the ends of four thin walls
+# around a large cluster (r_d = 3 m, c = 1.5 m): a pocket hidden from every look is picked
+# up on an approach past the wall's end, and its cluster is registered at that collection.
+cat > "$TMP/pockets.yaml" <<'YAML'
+name: pockets
+seed: 1
+dimensions: 2
+arena: {min: [-15, -15], max: [15, 15], boundary: reflect}
+start: [-12, -12]
+rewards:
+  clusters:
+    - {center: [0, 0], radius: 7, count: 160}
+    - {center: [-2.3, 2.6], radius: 0.15, count: 2}
+    - {center: [2.3, -2.6], radius: 0.15, count: 2}
+    - {center: [2.6, 2.3], radius: 0.15, count: 2}
+    - {center: [-2.6, -2.3], radius: 0.15, count: 2}
+    - {center: [-1.7, -2.6], radius: 0.15, count: 2}
+    - {center: [1.7, 2.6], radius: 0.15, count: 2}
+    - {center: [2.6, -1.7], radius: 0.15, count: 2}
+    - {center: [-2.6, 1.7], radius: 0.15, count: 2}
+obstacles:
+  - {box: {center: [-2, 0], size: [0.05, 6]}}
+  - {box: {center: [2, 0], size: [0.05, 6]}}
+  - {box: {center: [0, 2], size: [6, 0.05]}}
+  - {box: {center: [0, -2], size: [6, 0.05]}}
+search: {policy: levy, mu: 1.8, detection_radius: 3, collect_radius: 1.5, collect: path, foraging: destructive,
+         speed: 1.0}
+agent: {type: kinematic}
+stop: {max_time: 2000, when: all_collected}
+YAML
+PKU=(urban_blocks.yaml --set search.collect=path --set search.collect_radius=3 --set stop.max_time=3000)
+PKF=(forest.yaml --set search.collect=path --set search.collect_radius=1.5 --set stop.max_time=2000)
+run pk_urban_s1              "${PKU[@]}" --seed 1
+run pk_urban_reflect_s2      "${PKU[@]}" --set arena.boundary=reflect --seed 2
+run pk_urban_nl_s3           "${PKU[@]}" "${NL[@]}" --seed 3
+run pk_forest_s1             "${PKF[@]}" --seed 1
+run pk_forest_nl_reflect_s2  "${PKF[@]}" "${NL[@]}" --set arena.boundary=reflect --seed 2
+run pk_3d_s1                 "$TMP/obstacles_3d.yaml" --set search.collect=path --set search.collect_radius=1.5 \
+    --set stop.max_time=1000 --seed 1
+run pk_ridges_s2             "$TMP/ridges.yaml" --set search.collect=path --set search.collect_radius=3 \
+    --set search.detection_radius=6 --seed 2
+run pk_fence_s1              "$TMP/fence.yaml" --seed 1
+run pk_fence_nl_s2           "$TMP/fence.yaml" "${NL[@]}" --seed 2
+run pk_fence_truncate_s3     "$TMP/fence.yaml" --set arena.boundary=truncate --seed 3
+run pk_fence_c_eq_rd_s4      "$TMP/fence.yaml" --set search.collect_radius=2 --seed 4
+run pk_pockets_s3            "$TMP/pockets.yaml" --seed 3
+run pk_pockets_s4            "$TMP/pockets.yaml" --seed 4
+run pk_pockets_nl_s1         "$TMP/pockets.yaml" "${NL[@]}" --seed 1
 GEN=$(date +%s.%N)
 
 # --- Audit every real folder (two processes: the test may use 2 cores) ---------------
@@ -407,6 +485,12 @@ done
 # field with r_d = 20 m, the walled world started by the courtyard)
 for b in wall:nl_wall_s1 urbanp:nl_urbanp_s2 court:nl_wall_court_s5; do
     cp -r "$RUNS/${b#*:}" "$FAULTS/base_nl_${b%%:*}"
+done
+# pick-up bases: copies of audited path runs (the fence, pick-ups inside the c ball; the
+# town, pick-ups on the ball's surface; the pockets, clusters registered at looks and at
+# a collection)
+for b in fence:pk_fence_s1 urban:pk_urban_s1 pockets:pk_pockets_s3; do
+    cp -r "$RUNS/${b#*:}" "$FAULTS/base_pk_${b%%:*}"
 done
 cat > "$TMP/inject.py" <<'EOF'
 """Fault injectors for audit_test.sh: python3 inject.py FOLDER 'call(d)'."""
@@ -1197,6 +1281,178 @@ def unregister_at_start(d):
     _summary(d, f)
 
 
+# --- collect: path among obstacles (model 2a, "Pick-ups on the way") -------------------
+
+def _seg_at(tr, t, x):
+    """The trajectory segment (rows j - 1 -> j, positive duration) holding time t and
+    point x: (j, its start, its end, unit direction), or None."""
+    for j in range(2, len(tr)):
+        t0, t1 = float(tr[j - 1][0]), float(tr[j][0])
+        if t0 <= float(t) <= t1 and t1 > t0:
+            p0, p1 = _pt(tr[j - 1], 1), _pt(tr[j], 1)
+            L = math.dist(p0, p1)
+            if L > 0 and math.dist(p0, x) + math.dist(x, p1) <= L + 1e-9:
+                return j, p0, p1, [(p1[m] - p0[m]) / L for m in range(3)]
+    return None
+
+
+def _pickups(d, where):
+    """Collects on the way (not the target of their approach), alone at their time:
+    where = "inside" (inside the c ball by 0.05 m or more: the line cleared there) or
+    "entry" (on the ball: picked up where the path entered it). (event row, reward,
+    position, reward position, segment (j, p0, p1, u))."""
+    c = _world(d)["search"]["collect_radius"]
+    ev, rw, tr = rd(d, "events.csv"), rd(d, "rewards.csv"), rd(d, "trajectory.csv")
+    out, target = [], None
+    for i in range(1, len(ev) - 1):
+        if ev[i][1] == "approach":
+            target = ev[i][2]
+        elif ev[i][1] == "mode_forage":
+            target = None
+        if ev[i][1] != "collect" or ev[i][2] == target or ev[i][0] in (ev[i - 1][0], ev[i + 1][0]):
+            continue
+        x, q = _pt(ev[i], 4), _pt(rw[int(ev[i][2]) + 1], 2)
+        dq = math.dist(x, q)
+        if (where == "inside" and dq < c - 0.05) or (where == "entry" and abs(dq - c) < 1e-6 and dq > 1.0):
+            s = _seg_at(tr, ev[i][0], x)
+            if s:
+                out.append((i, int(ev[i][2]), x, q, s))
+    return out
+
+
+def _move_collect(d, i, t, y):
+    ev, rw = rd(d, "events.csv"), rd(d, "rewards.csv")
+    ev[i][0], ev[i][4:7] = repr(t), [repr(v) for v in y]
+    rw[int(ev[i][2]) + 1][5] = repr(t)
+    wr(d, "events.csv", ev)
+    wr(d, "rewards.csv", rw)
+
+
+def pk_collect_early(d):
+    """Move one pick-up made inside the c ball (its line cleared there) back along its
+    segment by 0.02 to 0.1 m, to where the line to the reward still runs 1 mm or more
+    through an obstacle (2D), with its time and the reward's collected_time."""
+    w = _world(d)
+    c, v = w["search"]["collect_radius"], w["search"]["speed"]
+    ev = rd(d, "events.csv")
+    cands = []
+    for (i, r, x, q, (j, p0, p1, u)) in _pickups(d, "inside"):
+        for dl in (0.02, 0.05, 0.1):
+            y = [x[m] - dl * u[m] for m in range(3)]
+            t = float(ev[i][0]) - dl / v
+            if (dl < math.dist(p0, x) and t > float(ev[i - 1][0]) and math.dist(y, q) < c
+                    and _blocked2d(w, y, q) > 1e-3):
+                cands.append((i, t, y))
+                break
+    _move_collect(d, *middle(cands))
+
+
+def pk_collect_late(d, dl=0.05):
+    """Move one pick-up made where the path entered the c ball dl m further along its
+    segment, where the reward is inside the ball and its line still free (2D)."""
+    w = _world(d)
+    c, v = w["search"]["collect_radius"], w["search"]["speed"]
+    ev = rd(d, "events.csv")
+    cands = []
+    for (i, r, x, q, (j, p0, p1, u)) in _pickups(d, "entry"):
+        y = [x[m] + dl * u[m] for m in range(3)]
+        t = float(ev[i][0]) + dl / v
+        if (dl < math.dist(x, p1) and t < float(ev[i + 1][0]) and math.dist(y, q) < c - 1e-3
+                and _blocked2d(w, y, q) == 0.0):
+            cands.append((i, t, y))
+    _move_collect(d, *middle(cands))
+
+
+def pk_drop_free(d):
+    """Delete one pick-up made inside the c ball (the moment its line cleared), and
+    the reward's collected_time: it stays alive with a free line within c."""
+    i, r, x, q, s = middle(_pickups(d, "inside"))
+    ev, rw = rd(d, "events.csv"), rd(d, "rewards.csv")
+    rw[r + 1][5] = ""
+    wr(d, "events.csv", ev[:i] + ev[i + 1:])
+    wr(d, "rewards.csv", rw)
+
+
+def pk_wall_at_collect(d):
+    """Stand a thin wall (2 cm x 30 cm, 2D) across the line from one pick-up made on
+    the c ball's surface to its reward, halfway, touching no trajectory segment: the
+    pick-up is then through a wall."""
+    w = _world(d)
+    tr = rd(d, "trajectory.csv")
+    P = [_pt(r, 1) for r in tr[1:]]
+    cands = _pickups(d, "entry")
+    order = sorted(range(len(cands)), key=lambda k: abs(k - len(cands) // 2))
+    for k in order:
+        i, r, x, q, s = cands[k]
+        m = [(x[n] + q[n]) / 2 for n in range(2)] + [0.0]
+        box = {"box": {"center": m[:2], "size": [0.02, 0.3],
+                       "yaw_deg": math.degrees(math.atan2(q[1] - x[1], q[0] - x[0]))}}
+        if _run2d(box, x, q) < 0.01:
+            continue
+        if any(_run2d(box, P[n], P[n + 1]) > 0 for n in range(len(P) - 1)
+               if min(math.dist(P[n], m), math.dist(P[n + 1], m)) < 0.5 + math.dist(P[n], P[n + 1])):
+            continue
+        _summary(d, lambda s: s["world"]["obstacles"].append(box))
+        return
+    raise SystemExit("no pick-up with room for a wall")
+
+
+def _first_detection(d, cl, t):
+    v = _world(d)["search"]["speed"]
+
+    def f(s):
+        c = s["clusters"][int(cl)]
+        c["first_detection_time"] = float(t)
+        c["first_detection_distance"] = float(t) * v
+        fd = [(x["first_detection_time"], k) for k, x in enumerate(s["clusters"])
+              if x["first_detection_time"] is not None]
+        s["arrival_order"] = [k for _, k in sorted(fd)]
+    _summary(d, f)
+
+
+def pk_unregister_at_look(d):
+    """Move one cluster_found written at a Mode B look-again point (right after an
+    arrival's collect, before the next approach or mode_forage, the cluster's rewards
+    not yet touched) to the cluster's first detect, approach or collect, later: the
+    look then does not register a cluster it has in sight. summary.json follows."""
+    ev = rd(d, "events.csv")
+    cands = []
+    for i in range(2, len(ev) - 1):
+        if not (ev[i][1] == "cluster_found" and ev[i - 1][1] == "collect" and ev[i + 1][1] in ("approach", "mode_forage")
+                and ev[i - 1][0] == ev[i][0] == ev[i + 1][0] and ev[i + 1][3] != ev[i][3]):
+            continue
+        f = [j for j in range(i + 1, len(ev)) if ev[j][1] in ("detect", "approach", "collect") and ev[j][3] == ev[i][3]]
+        if f and float(ev[f[0]][0]) > float(ev[i][0]) + 1e-3:
+            cands.append((i, f[0]))
+    i, j = middle(cands)
+    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:7]
+    ev = ev[:i] + ev[i + 1:j] + [row] + ev[j:]
+    wr(d, "events.csv", ev)
+    _first_detection(d, row[3], row[0])
+
+
+def pk_register_at_other(d):
+    """Move one cluster_found written at a collection of the cluster's own reward (a
+    reward hidden from every look, picked up on the way) to the previous pick-up, of a
+    reward of another cluster, that is no look point. summary.json follows."""
+    ev = rd(d, "events.csv")
+    look = {r[0] for r in ev[1:] if r[1] in ("detect", "approach", "mode_forage", "mode_collect")}
+    cands = []
+    for i in range(1, len(ev) - 1):
+        if ev[i][1] != "cluster_found" or ev[i][0] in look or ev[i + 1][1] != "collect" or ev[i + 1][3] != ev[i][3]:
+            continue
+        for j in range(i - 1, 0, -1):
+            if ev[j][1] == "collect" and ev[j][3] != ev[i][3] and ev[j][0] not in look:
+                cands.append((i, j))
+                break
+            if ev[j][1] in ("mode_collect", "mode_forage"):
+                break
+    i, j = middle(cands)
+    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:7]
+    ev = ev[:j] + [row] + ev[j:i] + ev[i + 1:]
+    wr(d, "events.csv", ev)
+    _first_detection(d, row[3], row[0])
+
 if __name__ == "__main__":
     d = sys.argv[1]
     eval(sys.argv[2])
@@ -1273,6 +1529,13 @@ fault nl_approach_passed  base_nl_urbanp  'approach_passed(d)'                  
 fault nl_block_approach   base_nl_wall    'block_approach_nolos(d)'             'is blocked \(line of sight off\)'
 fault nl_unblock_passed   base_nl_wall    'unblock_passed(d)'                   'is free, but Mode B does not approach it'
 fault nl_unregistered     base_nl_court   'unregister_at_start(d)'              'not registered at the start'
+# pick-ups on the way among obstacles (model 2a, collect: path): a free line, the first moment
+fault pk_collect_early    base_pk_fence   'pk_collect_early(d)'                 'path: collect of reward .* runs .* through obstacle'
+fault pk_collect_late     base_pk_fence   'pk_collect_late(d)'                  'free line: picked up there first'
+fault pk_drop_free        base_pk_fence   'pk_drop_free(d)'                     'with a free line at .* never collected'
+fault pk_wall_at_collect  base_pk_urban   'pk_wall_at_collect(d)'               'path: collect of reward .* runs .* through obstacle'
+fault pk_unregister_look  base_pk_pockets 'pk_unregister_at_look(d)'            'not registered at the approach .* in sight'
+fault pk_register_other   base_pk_pockets 'pk_register_at_other(d)'             'nor at a collection of one of its rewards'
 END=$(date +%s.%N)
 
 awk -v a="$START" -v b="$GEN" -v c="$AUD" -v d="$END" 'BEGIN {
