@@ -13,7 +13,14 @@ fail() { echo "reduced_build: FAIL: $*" >&2; exit 1; }
 
 cmake -S "$src" -B "$red" -DCMAKE_BUILD_TYPE=Release -DLEVYSIM_PHYSICS=OFF -DLEVYSIM_RENDER=OFF \
   -DLEVYSIM_MPI=OFF -DLEVYSIM_TESTS=OFF >/dev/null
-cmake --build "$red" -j"$jobs" --target levysim_cli >/dev/null
+# Warnings stay on and clean here too: code used only by the layers left out must not
+# linger unused (the build's stderr is kept and checked).
+cmake --build "$red" -j"$jobs" --target levysim_cli >/dev/null 2>"$red/build-stderr.txt" ||
+  { cat "$red/build-stderr.txt" >&2; fail "the reduced build failed"; }
+if grep -q "warning:" "$red/build-stderr.txt"; then
+  grep "warning:" "$red/build-stderr.txt" | head -5 >&2
+  fail "the reduced build has warnings"
+fi
 bin=$(cd "$red" && pwd)/levysim
 if grep -qi -e bullet -e osmesa -e llvm -e freetype -e png -e mpi -e cairo -e avcodec < <(ldd "$bin"); then
   fail "the reduced binary links $(ldd "$bin" | grep -i -e bullet -e osmesa -e mpi -e cairo -e avcodec | head -1)"

@@ -200,6 +200,13 @@ TEST(Terrain, WorldFilesReadItAndSummariesLoadItBack) {
   ASSERT_TRUE(back.terrain);
   EXPECT_EQ(back.terrain->heights, w.terrain->heights);
   EXPECT_EQ(world_to_json(back).dump(), json);
+  // A prism handed over as an obstacle in code is refused, not checked as a cylinder.
+  World code = w;
+  code.obstacles.push_back(solids[1]);
+  const auto problems = validate(code);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_EQ(problems[0].key, "obstacles[1]");
+  EXPECT_NE(problems[0].message.find("write the ground as a terrain"), std::string::npos);
 }
 
 TEST(Terrain, BadTerrainIsRefusedWithTheFileLineAndKey) {

@@ -16,12 +16,14 @@ namespace levysim::cli {
 
 namespace {
 
+#ifdef LEVYSIM_HAVE_RENDER
 // Where the module is: beside the binary in a build tree, in <libdir>/levysim installed
 // (LEVYSIM_RENDER_MODULE_REL is that folder relative to the installed binary's).
 std::vector<fs::path> candidates() {
   const fs::path exe = executable_dir();
   return {exe / "levysim_render.so", exe / LEVYSIM_RENDER_MODULE_REL / "levysim_render.so"};
 }
+#endif
 
 RenderPlugin* load() {
 #ifndef LEVYSIM_HAVE_RENDER

@@ -91,6 +91,13 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
   bool shapes_ok = true;
   for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
     const Obstacle& o = w.obstacles[k];
+    if (o.kind == Obstacle::Kind::Prism) {
+      // Built in code: a prism is the terrain's own piece (World::terrain makes them).
+      c.fail(fmt::format("obstacles[{}]", k),
+             "a prism cannot be given as an obstacle: write the ground as a terrain");
+      shapes_ok = false;
+      continue;
+    }
     const bool box = o.kind == Obstacle::Kind::Box;
     const std::string key = fmt::format("obstacles[{}].{}", k, box ? "box" : "cylinder");
     const std::size_t before = c.count();
