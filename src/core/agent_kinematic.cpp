@@ -96,14 +96,8 @@ void Agent::pick_up_along(const RewardField& field, const Vec3& p0, const Vec3& 
     // Among obstacles a pick-up needs a free line too, whatever search.line_of_sight says
     // (a robot cannot grab through a wall): each reward is picked up at the first moment of
     // its chord from which it is visible (first_visible), or not at all.
-    const double r2 = pickup_radius_ * pickup_radius_;
-    for (auto& e : order_) {
-      const Vec3 w = field.offset_to(p0, e.second);
-      const double along = w.dot(d);
-      const double half = std::sqrt(std::max(0.0, r2 - w.squaredNorm() + along * along));
-      e.first = first_visible(*obstacles_, p0, d, e.first, std::min(along + half, length),
-                              field.reward(e.second).position, kSightTolerance, sight_candidates_);
-    }
+    for (auto& e : order_)
+      e.first = visible_in_ball(field, p0, d, e.first, length, pickup_radius_, e.second);
     std::erase_if(order_, [](const auto& e) { return !std::isfinite(e.first); });
     std::sort(order_.begin(), order_.end());
   }
@@ -138,6 +132,17 @@ MoveResult KinematicAgent::approach(AgentState& s, const Vec3& offset, double ra
   return m;
 }
 
+double Agent::visible_in_ball(const RewardField& field, const Vec3& p0, const Vec3& d, double from,
+                              double length, double r, RewardId id) {
+  const Vec3 w = field.offset_to(p0, id);
+  const double along = w.dot(d);
+  const double half = std::sqrt(std::max(0.0, r * r - w.squaredNorm() + along * along));
+  // The reward's own position as the line's end: the trial's checks of the same line
+  // (Mode B's picks, the approach) then ask exactly the same question.
+  return first_visible(*obstacles_, p0, d, from, std::min(along + half, length),
+                       field.reward(id).position, kSightTolerance, sight_candidates_);
+}
+
 Hit Agent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double leg, double r,
                     const std::vector<Hidden>& hidden, bool line_of_sight,
                     const std::vector<RewardId>* among) {
@@ -154,13 +159,7 @@ Hit Agent::sighting(const RewardField& field, const Vec3& p0, const Vec3& d, dou
   for (;;) {
     const Hit h = entry(std::min(leg, best.t), skip_);
     if (!h || h.t > best.t) break;
-    const Vec3 w = field.offset_to(p0, h.id);
-    const double along = w.dot(d);
-    const double half = std::sqrt(std::max(0.0, r * r - w.squaredNorm() + along * along));
-    // The reward's own position as the line's end: the trial's checks of the same line
-    // (Mode B's picks, the approach) then ask exactly the same question.
-    const double u = first_visible(*obstacles_, p0, d, h.t, std::min(along + half, leg),
-                                   field.reward(h.id).position, kSightTolerance, sight_candidates_);
+    const double u = visible_in_ball(field, p0, d, h.t, leg, r, h.id);
     if (u < best.t || (u == best.t && std::isfinite(u) && h.id < best.id)) {
       best = h;
       best.t = u;

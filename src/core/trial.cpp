@@ -60,7 +60,6 @@ class Trial {
     agent_->begin(s_, traj_);
     // Rewards already within r_d at the entry: Mode B from the start.
     field_.within(s_.p, w_.search.detection_radius, seen_);
-    if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
     keep_visible(seen_);
     if (!seen_.empty()) {
       sight_all(seen_);
@@ -270,7 +269,6 @@ class Trial {
         if (field_.alive(target)) take(target);
         if (w_.search.collect == CollectRule::Arrival) {
           field_.within(s_.p, w_.search.collect_radius, seen_);
-          if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
           keep_visible(seen_);
           by_id(seen_);  // collected in id order (a few at most)
           for (const auto& v : seen_) take(v.id);
@@ -288,7 +286,6 @@ class Trial {
     field_.within(s_.p, w_.search.detection_radius, seen_);
     if (!sense_.hidden.empty() || !sense_.passed.empty())
       std::erase_if(seen_, [&](const Sighting& v) { return hidden(v.id); });
-    if (!w_.search.line_of_sight) sight_all(seen_);  // sensed through obstacles
     keep_visible(seen_);
     if (seen_.empty()) return false;
     sight_all(seen_);
@@ -298,9 +295,11 @@ class Trial {
 
   // Among obstacles, only the rewards with a free straight line from here count: they are
   // the ones seen, and the line is the approach (a blocked reward is not picked).
-  // Without line of sight the blocked ones were sensed all the same: they are passed by.
+  // Without line of sight the blocked ones were sensed all the same: they are registered
+  // (sight_all), then passed by.
   void keep_visible(std::vector<Sighting>& v) {
     if (!obstacles_) return;
+    if (!w_.search.line_of_sight) sight_all(v);
     std::erase_if(v, [&](const Sighting& x) {
       if (obstacles_->visible(s_.p, field_.reward(x.id).position)) return false;
       if (!w_.search.line_of_sight) pass(x.id);

@@ -231,6 +231,13 @@ struct ObstacleWorld::Impl {
   mutable std::vector<std::pair<const btDbvtNode*, double>> hit_stack;
   std::vector<std::vector<int>> near;  // per obstacle: itself and those within 1e-6 m
 
+  // A leaf of the tree: the index of its obstacle.
+  static int leaf_index(const btDbvtNode* n) {
+    return static_cast<const btCollisionObject*>(
+               static_cast<const btBroadphaseProxy*>(n->data)->m_clientObject)
+        ->getUserIndex();
+  }
+
   // Every obstacle whose bounding box meets [lo, hi], by index, to `leaf` (in no order).
   template <class F>
   void walk_box(const btVector3& lo, const btVector3& hi, F&& leaf) const {
@@ -246,9 +253,7 @@ struct ObstacleWorld::Impl {
           box_stack.push_back(n->childs[0]);
           box_stack.push_back(n->childs[1]);
         } else {
-          leaf(static_cast<const btCollisionObject*>(
-                   static_cast<const btBroadphaseProxy*>(n->data)->m_clientObject)
-                   ->getUserIndex());
+          leaf(leaf_index(n));
         }
       }
     }
@@ -346,12 +351,10 @@ std::optional<ObstacleHit> ObstacleWorld::first_hit(const Vec3& a, const Vec3& b
       if (tn < inf && tn <= best_f) stack.emplace_back(n->childs[near], tn);
       continue;
     }
-    const int i = static_cast<const btCollisionObject*>(
-                      static_cast<const btBroadphaseProxy*>(n->data)->m_clientObject)
-                      ->getUserIndex();
+    const int i = Impl::leaf_index(n);
     if (const auto e = block_one(impl_->obstacles[static_cast<std::size_t>(i)], a, b)) {
       const double f = e->first;
-      if (!best || f < best_f || (f == best_f && i < best->obstacle)) {
+      if (f < best_f || (f == best_f && i < best->obstacle)) {  // best_f is inf until a hit
         best = ObstacleHit{f, a + f * d, e->second, i};
         best_f = f;
       }

@@ -2812,6 +2812,19 @@ def check_obstacle_segments(a):
             a.bad("trajectory.csv", "vertices", f"... {len(badv)} vertices below the ground in all")
 
 
+def _chord_geometry(a, g, R1):
+    """Pieces g against every reward: each piece's length and duration, and per (piece,
+    reward) the distance along the piece to the reward's foot, the squared distance of
+    the reward from the piece's line and the half chord of its R1 ball (0 if missed)."""
+    A, B = a.pA[g], a.pB[g]
+    ell = np.sqrt(((B - A) ** 2).sum(1))
+    u = (B - A) / ell[:, None]
+    W = a.Q[None, :, :] - A[:, None, :]
+    along = np.einsum("mnd,md->mn", W, u)
+    h2 = np.einsum("mnd,mnd->mn", W, W) - along * along
+    half = np.sqrt(np.maximum(R1 * R1 - h2, 0.0))
+    return ell, along, h2, half, a.ptb[g] - a.pta[g]
+
 def check_obstacle_sight(a):
     """THE KEY RULE with obstacles (line of sight replaces check_forage_no_missed_
     detection's passes). Along each Mode A piece, by brute force: every available
@@ -2847,14 +2860,7 @@ def check_obstacle_sight(a):
     P_p, P_r, P_u0, P_u1 = [], [], [], []
     for c0 in range(0, len(fidx), m):
         g = fidx[c0:c0 + m]
-        A, B = a.pA[g], a.pB[g]
-        ell = np.sqrt(((B - A) ** 2).sum(1))
-        u = (B - A) / ell[:, None]
-        W = a.Q[None, :, :] - A[:, None, :]
-        along = np.einsum("mnd,md->mn", W, u)
-        h2 = np.einsum("mnd,mnd->mn", W, W) - along * along
-        half = np.sqrt(np.maximum(R1 * R1 - h2, 0.0))
-        dur = a.ptb[g] - a.pta[g]
+        ell, along, h2, half, dur = _chord_geometry(a, g, R1)
         ulim = np.minimum(ell, (t_lim[c0:c0 + m] - a.pta[g]) / dur * ell)
         u0 = np.maximum(along - half, 0.0)
         u1 = np.minimum(along + half, ulim[:, None])
@@ -3090,14 +3096,7 @@ def _free_samples(a, pidx, R1, tlim, h):
     P_p, P_r, P_u0, P_u1 = [], [], [], []
     for c0 in range(0, len(pidx), m):
         g = pidx[c0:c0 + m]
-        A, B = a.pA[g], a.pB[g]
-        ell = np.sqrt(((B - A) ** 2).sum(1))
-        u = (B - A) / ell[:, None]
-        W = a.Q[None, :, :] - A[:, None, :]
-        along = np.einsum("mnd,md->mn", W, u)
-        h2 = np.einsum("mnd,mnd->mn", W, W) - along * along
-        half = np.sqrt(np.maximum(R1 * R1 - h2, 0.0))
-        dur = a.ptb[g] - a.pta[g]
+        ell, along, h2, half, dur = _chord_geometry(a, g, R1)
         ulim = np.minimum(ell[:, None], (tlim[None, :] - a.pta[g][:, None]) / dur[:, None] * ell[:, None])
         u0 = np.maximum(along - half, 0.0)
         u1 = np.minimum(along + half, ulim)

@@ -837,21 +837,28 @@ def _add_cylinder(d, c, radius):
         {"cylinder": {"center": [c[0], c[1]], "radius": radius, "height": 1.0}}))
 
 
-def block_approach(d):
-    """Put a small cylinder (2D) on the line of sight of one approach longer than 2 m."""
+def _block_one_approach(d, take, ends):
+    """Put a small cylinder (2D) across the middle one of the approaches longer than 2 m
+    that take(ev, i) accepts, from the approach to its reward's first later event of a
+    kind in `ends`."""
     ev = rd(d, "events.csv")
     cands = []
     for i in range(1, len(ev)):
-        if ev[i][1] != "approach":
+        if ev[i][1] != "approach" or not take(ev, i):
             continue
         for j in range(i + 1, len(ev)):
-            if ev[j][1] == "collect" and ev[j][2] == ev[i][2]:
+            if ev[j][1] in ends and ev[j][2] == ev[i][2]:
                 s, e = _pt(ev[i], 4), _pt(ev[j], 4)
                 if math.dist(s, e) > 2.0:
                     cands.append((s, e))
                 break
     s, e = middle(cands)
     _add_cylinder(d, [(s[k] + e[k]) / 2 for k in range(2)], 0.1 * math.dist(s, e))
+
+
+def block_approach(d):
+    """Put a small cylinder (2D) on the line of sight of one approach longer than 2 m."""
+    _block_one_approach(d, lambda ev, i: True, ("collect",))
 
 
 def hide_arrival_collect(d):
@@ -1228,19 +1235,7 @@ def approach_passed(d, delta=0.2):
 def block_approach_nolos(d):
     """Put a small cylinder (2D) on the straight line of one approach longer than 2 m
     that starts at a look-again point (not right after a detect)."""
-    ev = rd(d, "events.csv")
-    cands = []
-    for i in range(2, len(ev)):
-        if ev[i][1] != "approach" or ev[i - 1][1] != "collect":
-            continue
-        for j in range(i + 1, len(ev)):
-            if ev[j][1] in ("collect", "visit") and ev[j][2] == ev[i][2]:
-                s, e = _pt(ev[i], 4), _pt(ev[j], 4)
-                if math.dist(s, e) > 2.0:
-                    cands.append((s, e))
-                break
-    s, e = middle(cands)
-    _add_cylinder(d, [(s[k] + e[k]) / 2 for k in range(2)], 0.1 * math.dist(s, e))
+    _block_one_approach(d, lambda ev, i: i >= 2 and ev[i - 1][1] == "collect", ("collect", "visit"))
 
 
 def unblock_passed(d):

@@ -247,6 +247,11 @@ class Agent {
   Hit sighting(const RewardField& field, const Vec3& p0, const Vec3& d, double length, double r,
                const std::vector<Hidden>& hidden, bool line_of_sight,
                const std::vector<RewardId>* among = nullptr);
+  /// Among obstacles: the first u in [from, min(length, where the segment p0 + u d leaves
+  /// reward id's ball of radius r)] from which the line to the reward is free
+  /// (first_visible, to kSightTolerance); +inf when there is none.
+  double visible_in_ball(const RewardField& field, const Vec3& p0, const Vec3& d, double from,
+                         double length, double r, RewardId id);
   /// Fills `out` with the rewards of sense.hidden (ball r_o) and sense.passed (ball pass_distance)
   /// with the distance along the segment from p along unit d at which the searcher leaves
   /// each ball, and drops from `sense` those it is already outside of.
