@@ -26,6 +26,7 @@ add_executable(levysim_tests
   rewards_test.cpp
   search_test.cpp
   sweep_test.cpp
+  team_test.cpp
   trial_test.cpp
   vehicle_test.cpp
   wind_test.cpp

@@ -108,6 +108,27 @@ TEST(Sweep, ResultsDoNotDependOnThreadCount) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 25);  // header + 24 trials
 }
 
+TEST(Sweep, TeamSizeIsAnAxisAndTeamsDoNotDependOnThreadCount) {
+  TmpDir a, b;
+  auto sweep = [](const fs::path& out, int threads) {
+    SweepOptions o;
+    o.world = world("paper_two_clusters");
+    o.sets = {"stop.max_time=3000"};
+    o.axes = {parse_grid_axis("team.size=1,2,4")};
+    o.trials = 4;
+    o.threads = threads;
+    o.out = out.string();
+    return run_sweep(o);
+  };
+  EXPECT_EQ(sweep(a.path, 1).total, 12);
+  sweep(b.path, 2);
+  EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
+  EXPECT_EQ(slurp(a.path / "summary.csv"), slurp(b.path / "summary.csv"));
+  // Size 1 is the single searcher: its trials are those of a sweep without the axis.
+  const std::string text = slurp(a.path / "trials.csv");
+  EXPECT_NE(text.find("point,trial,seed,team.size,"), std::string::npos);
+}
+
 TEST(Sweep, AnyTrialReRunsAloneToTheSameRow) {
   TmpDir d;
   run_sweep(two_cluster_sweep(d.path, 2));

@@ -8,12 +8,23 @@
 #include <fmt/format.h>
 
 #include "levysim/core/agent.hpp"
+#include "levysim/core/agent_kinematic.hpp"
 #include "levysim/core/search.hpp"
 
 namespace levysim {
 
 namespace {
 
+// One trial, of a single searcher or a team sharing the reward field. Each member runs
+// the same state machine: a move (a Mode A flight, or a Mode B approach) is computed in
+// place from its committed state, then left pending; the trial commits the pending move
+// that ends first (ties by member index) and runs what follows it (a detection, an
+// arrival, the next flight). Members interact only through the field, and a collection can
+// only remove rewards, so exactly two kinds of pending move can be wrong: a flight whose
+// detection was collected meanwhile (flown again from its start, same plan, when it comes
+// up) and an approach whose target was (cut at the moment of the collection, where the
+// member looks again). A single searcher commits each move at once: its run is the same
+// sequence of operations as it always was.
 class Trial {
  public:
   Trial(const World& w, std::uint64_t seed, const TrialOptions& opt)
@@ -21,63 +32,88 @@ class Trial {
         opt_(opt),
         obstacles_(make_obstacle_query(w)),
         field_(w, place_rewards(w, seed)),
-        policy_(w),
-        rng_(seed, Stream::Search),
-        destructive_(w.search.foraging == Foraging::Destructive) {
+        destructive_(w.search.foraging == Foraging::Destructive),
+        team_(w.team.size > 1 || opt.team_engine) {
     r_.seed = seed;
     if (opt.policy) r_.custom_policy = opt.policy_name.empty() ? "custom" : opt.policy_name;
+    if (opt.policy && w.team.size > 1)
+      throw std::invalid_argument(
+          "policy: a policy from outside flies a single searcher only "
+          "(team.size is more than 1)");
     r_.rewards_total = static_cast<std::int64_t>(field_.size());
     r_.clusters.resize(w.rewards.clusters.size());
     for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k)
       r_.clusters[k].count = w.rewards.clusters[k].count;
     if (!destructive_) visited_.assign(field_.size(), 0);
     if (opt.full_logs) r_.first_collected.assign(field_.size(), kNaN);
-    s_.p = w.start;
-    agent_ = make_agent(w, seed);
-    if (obstacles_) {
-      agent_->set_obstacles(obstacles_.get());
-      policy_.set_blocked([a = agent_.get()](int k, const Vec3& p, const Vec3& d) {
-        return a->blocked_at_once(k, p, d);
-      });
-      if (agent_->keeps_clearance()) policy_.set_at_obstacle(0);
+    std::optional<Rng> spread;
+    if (w.team.spread > 0) spread.emplace(seed, Stream::Team);
+    for (int k = 0; k < w.team.size; ++k) {
+      Vec3 start = w.start;
+      if (!w.team.starts.empty()) start = w.team.starts[static_cast<std::size_t>(k)];
+      if (spread) {
+        // validate() refused a spread whose draws are almost never kept.
+        std::optional<Vec3> p;
+        while (!(p = draw_spread_start(w, obstacles_.get(), *spread))) {
+        }
+        start = *p;
+      }
+      members_.push_back(std::make_unique<Member>(*this, k, seed, start));
     }
-    if (opt.full_logs) agent_->set_vehicle_log(&r_.vehicle_log);
-    agent_->set_cancel(opt.cancel);
-    if (opt.full_logs) agent_->set_log_check([this] { return check_logs(); });
-    sense_.radius = w.search.detection_radius;
-    sense_.restart_distance = w.search.restart_distance;
-    // A reward is passed by where the searcher detected it, on its r_d ball: the ball it
-    // must leave is a nanometre wider, or a rounding hair would release it there at once.
-    sense_.pass_distance = w.search.detection_radius + 1e-9 * (1 + w.search.detection_radius);
-    if (destructive_ && w.search.collect == CollectRule::Path)
-      agent_->set_pickup(w.search.collect_radius,
-                         [this](const Pickup& k) { take(k.id, k.t, k.p, k.distance); });
+    r_.team.resize(members_.size());
   }
 
   TrialResult run() {
     const auto t0 = std::chrono::steady_clock::now();
-    traj_ = opt_.full_logs ? &r_.trajectory : nullptr;
-    agent_->begin(s_, traj_);
-    // Rewards already within r_d at the entry: Mode B from the start.
-    field_.within(s_.p, w_.search.detection_radius, seen_);
-    keep_visible(seen_);
-    if (!seen_.empty()) {
-      sight_all(seen_);
-      collect_from(pick(seen_));
+    for (auto& a : members_) {
+      a->agent->begin(a->s, log(*a));
+      commit_rows(*a);
     }
-    while (!finished()) forage();
-    event(EventKind::End, kNone);
+    // Rewards already within r_d at the entry: Mode B from the start.
+    for (auto& a : members_)
+      if (!stopped_) look_at_start(*a);
+    while (!stopped_) {
+      Member& a = earliest();
+      // A detection another member collected meanwhile: the flight goes on past it.
+      if (team_ && a.next == Next::Flight && a.m.end == LegEnd::Detection &&
+          !field_.alive(a.m.hit.id)) {
+        redo(a, w_.stop.max_time);
+        continue;
+      }
+      commit_rows(a);
+      const Next n = a.next;
+      a.next = Next::None;
+      if (n == Next::Flight)
+        after_flight(a);
+      else
+        after_approach(a);
+    }
+    // The others stop where they are at that moment.
+    const double end = members_[static_cast<std::size_t>(r_.stopped_by)]->s.t;
+    for (auto& a : members_) {
+      if (a->next == Next::None) continue;
+      redo(*a, end);
+      commit_rows(*a);
+      if (a->next == Next::Flight) record_flight(*a);
+      a->next = Next::None;
+    }
+    for (auto& a : members_) event(*a, EventKind::End, kNone);
 
-    r_.time = s_.t;
-    r_.distance = s_.distance;
-    r_.efficiency = s_.distance > 0 ? static_cast<double>(r_.visits) / s_.distance : 0.0;
+    r_.time = end;
+    for (std::size_t k = 0; k < members_.size(); ++k) {
+      const Member& a = *members_[k];
+      r_.distance += a.s.distance;
+      r_.team[k].start = a.start;
+      r_.team[k].distance = a.s.distance;
+    }
+    r_.efficiency = r_.distance > 0 ? static_cast<double>(r_.visits) / r_.distance : 0.0;
     if (opt_.full_logs) {
       r_.rewards.reserve(field_.size());
       for (std::size_t i = 0; i < field_.size(); ++i)
         r_.rewards.push_back(field_.reward(static_cast<RewardId>(i)));
     }
     r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (const auto v = agent_->vehicle_metrics()) {
+    if (const auto v = members_[0]->agent->vehicle_metrics()) {
       r_.quadrotor = true;
       r_.vehicle = *v;
     }
@@ -85,11 +121,135 @@ class Trial {
   }
 
  private:
+  enum class Next { None, Flight, Approach };  // a member's pending move
+  enum class After { Visit, Collect };         // what follows its approach (NDF, DF)
+
+  struct Member {
+    Member(Trial& t, int k, std::uint64_t trial_seed, const Vec3& at)
+        : index(k), start(at), rng(member_seed(trial_seed, k), Stream::Search) {
+      const World& tw = t.w_;
+      if (&tw.member_search(k) != &tw.search) {
+        own = std::make_unique<World>(tw);
+        own->search = tw.member_search(k);
+        own->team = TeamDef{};
+      }
+      w = own ? own.get() : &tw;
+      agent = make_agent(*w, member_seed(trial_seed, k));
+      if (t.team_) kinematic = dynamic_cast<KinematicAgent*>(agent.get());
+      policy = std::make_unique<SearchPolicy>(*w);
+      s.p = at;
+      if (t.obstacles_) {
+        agent->set_obstacles(t.obstacles_.get());
+        policy->set_blocked([g = agent.get()](int j, const Vec3& p, const Vec3& d) {
+          return g->blocked_at_once(j, p, d);
+        });
+        if (agent->keeps_clearance()) policy->set_at_obstacle(0);
+      }
+      if (t.opt_.full_logs && !t.team_) agent->set_vehicle_log(&t.r_.vehicle_log);
+      agent->set_cancel(t.opt_.cancel);
+      if (t.opt_.full_logs) agent->set_log_check([&t] { return t.check_logs(); });
+      sense.radius = w->search.detection_radius;
+      sense.restart_distance = w->search.restart_distance;
+      // A reward is passed by where the searcher detected it, on its r_d ball: the ball it
+      // must leave is a nanometre wider, or a rounding hair would release it there at once.
+      sense.pass_distance = w->search.detection_radius + 1e-9 * (1 + w->search.detection_radius);
+      inv_min_flight = 1.0 / w->search.min_flight;
+      if (t.destructive_ && w->search.collect == CollectRule::Path)
+        agent->set_pickup(w->search.collect_radius, [&t, this](const Pickup& p) {
+          t.take(*this, p.id, p.t, p.p, p.distance);
+        });
+    }
+
+    int index;
+    Vec3 start;
+    std::unique_ptr<World> own;  // with this member's own search keys, when it has them
+    const World* w = nullptr;
+    std::unique_ptr<Agent> agent;
+    KinematicAgent* kinematic = nullptr;  // in a team: rewound to fly a move again
+    std::unique_ptr<SearchPolicy> policy;
+    Rng rng;
+    AgentState s;
+    Sensing sense;
+    double inv_min_flight = 1;
+
+    // The pending move.
+    Next next = Next::None;
+    After after = After::Collect;
+    FlightPlan plan{};
+    FlightRecord rec{};
+    RewardId target = kNone;
+    double radius = 0;
+    MoveResult m;
+    bool cut = false;  // the approach was cut where another member collected its target
+    // In a team: the state before the pending move, and the rows it logged.
+    AgentState s0;
+    Sensing sense0;
+    std::optional<KinematicAgent::Rewind> agent0;
+    std::vector<TrajectoryPoint> rows;
+  };
+
+  // Where a member's moves log their rows: the trial's log for a single searcher, the
+  // member's own until the move is committed in a team; null without logs.
+  std::vector<TrajectoryPoint>* log(Member& a) {
+    if (!opt_.full_logs) return nullptr;
+    return team_ ? &a.rows : &r_.trajectory;
+  }
+
+  void commit_rows(Member& a) {
+    if (!team_ || a.rows.empty()) return;
+    for (auto& row : a.rows) row.agent = a.index;
+    r_.trajectory.insert(r_.trajectory.end(), a.rows.begin(), a.rows.end());
+    a.rows.clear();
+  }
+
+  // The member whose pending move ends first (ties: the lowest index).
+  Member& earliest() {
+    Member* best = nullptr;
+    for (auto& a : members_)
+      if (a->next != Next::None && (!best || a->s.t < best->s.t)) best = a.get();
+    if (!best) throw std::logic_error("levysim bug: no member has a pending move");
+    return *best;
+  }
+
+  // Keeps what a member's next move changes, so that it can be flown again (a team only).
+  void save(Member& a) {
+    if (!team_) return;
+    a.s0 = a.s;
+    a.sense0 = a.sense;
+    if (a.kinematic) a.agent0 = a.kinematic->rewind_point();
+    a.rows.clear();
+  }
+
+  // Flies a member's pending move again from its start against the field as it is now,
+  // ending by time t_limit at the latest.
+  void redo(Member& a, double t_limit) {
+    a.s = a.s0;
+    a.sense = a.sense0;
+    if (a.kinematic && a.agent0) a.kinematic->rewind(*a.agent0);
+    a.rows.clear();
+    if (a.next == Next::Flight)
+      a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, t_limit, log(a));
+    else
+      a.m = a.agent->approach(a.s, field_.offset_to(a.s.p, a.target), a.radius, field_, a.sense,
+                              t_limit, log(a));
+  }
+
+  void look_at_start(Member& a) {
+    field_.within(a.s.p, a.w->search.detection_radius, seen_);
+    keep_visible(a, seen_);
+    if (!seen_.empty()) {
+      sight_all(a, seen_);
+      enter_collect(a, pick(a, seen_));
+      return;
+    }
+    next_flight(a);
+  }
+
   // True when the trial must end; sets the status.
-  bool finished() {
+  bool finished(Member& a) {
     if (stopped_) return true;
     if (opt_.cancel && opt_.cancel->load(std::memory_order_relaxed))
-      return stop(Status::Interrupted);
+      return stop(a, Status::Interrupted);
     const bool all = r_.rewards_total > 0 && r_.rewards_collected == r_.rewards_total;
     bool done = false;
     switch (w_.stop.when) {
@@ -103,15 +263,16 @@ class Trial {
         done = all && destructive_;
         break;  // nothing left to find
     }
-    if (done) return stop(Status::Completed);
-    if (s_.t >= w_.stop.max_time) return stop(Status::MaxTime);
+    if (done) return stop(a, Status::Completed);
+    if (a.s.t >= w_.stop.max_time) return stop(a, Status::MaxTime);
     // Last: a trial that met its stop rule on this check reports that, not the log limit.
-    if (opt_.full_logs && check_logs()) return stop(Status::LogLimit);
+    if (opt_.full_logs && check_logs()) return stop(a, Status::LogLimit);
     return false;
   }
 
   // Hands full chunks of the logs to the sink, if any, and says whether the logs have
-  // reached their row limit (counting the rows already handed over).
+  // reached their row limit (counting the rows already handed over, and in a team the
+  // rows of moves not yet committed).
   bool check_logs() {
     if (auto* sink = opt_.log_sink) {
       if (r_.trajectory.size() >= kLogChunk) {
@@ -130,61 +291,87 @@ class Trial {
         r_.flights_log.clear();
       }
     }
-    log_full_ = log_full_ || sent_trajectory_ + r_.trajectory.size() >= opt_.max_log_rows ||
+    std::size_t pending = 0;
+    if (team_)
+      for (const auto& a : members_) pending += a->rows.size();
+    log_full_ = log_full_ ||
+                sent_trajectory_ + r_.trajectory.size() + pending >= opt_.max_log_rows ||
                 sent_events_ + r_.events.size() >= opt_.max_log_rows;
     return log_full_;
   }
 
-  bool stop(Status s) {
+  bool stop(Member& a, Status s) {
     r_.status = s;
+    r_.stopped_by = a.index;
     stopped_ = true;
     return true;
   }
 
-  // Mode A: one flight of the policy, cut by a detection.
-  void forage() {
-    if (r_.flights >= w_.stop.max_flights) {
-      stop(Status::MaxFlights);
+  // Back to Mode A: the next flight, unless the trial ends here.
+  void next_flight(Member& a) {
+    if (finished(a)) return;
+    if (r_.team[idx(a)].flights >= w_.stop.max_flights) {
+      stop(a, Status::MaxFlights);
       return;
     }
-    const FlightPlan plan = opt_.policy ? outside_flight() : policy_.next_flight(s_.p, rng_);
-    FlightRecord rec{r_.flights, s_.t, s_.p, plan.length, 0.0, LegEnd::Completed};
+    a.plan = opt_.policy ? outside_flight(a) : a.policy->next_flight(a.s.p, a.rng);
+    a.rec =
+        FlightRecord{r_.team[idx(a)].flights, a.s.t, a.s.p, a.plan.length, 0.0, LegEnd::Completed};
+    a.rec.agent = a.index;
+    ++r_.team[idx(a)].flights;
     ++r_.flights;
-    const double t0 = s_.t;
-    MoveResult m =
-        agent_->forage(s_, plan.direction, plan.length, field_, sense_, w_.stop.max_time, traj_);
-    rec.duration = s_.t - t0;
+    save(a);
+    a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, w_.stop.max_time,
+                          log(a));
+    a.next = Next::Flight;
+  }
+
+  static std::size_t idx(const Member& a) { return static_cast<std::size_t>(a.index); }
+
+  // A flight's record and its share of the totals.
+  void record_flight(Member& a) {
+    FlightRecord& rec = a.rec;
+    const MoveResult& m = a.m;
+    rec.duration = a.s.t - rec.t_start;
     rec.commanded = m.believed;
     rec.ground = m.displacement;
     r_.drift_sum += m.displacement - m.believed;
     r_.drift_time += rec.duration;
     rec.executed_length = m.executed;
     r_.executed_total += m.executed;
-    if (std::isfinite(plan.length) && plan.length > 0) {
-      r_.commanded_log.add(plan.length * inv_min_flight_);
+    if (std::isfinite(a.plan.length) && a.plan.length > 0) {
+      r_.commanded_log.add(a.plan.length * a.inv_min_flight);
       ++r_.finite_flights;
     }
     rec.end = m.end;
-    // (A vehicle keeping clearance: every direction is checked; its test ignores k.)
-    policy_.set_at_obstacle(m.end == LegEnd::Obstacle   ? m.obstacle
-                            : agent_->keeps_clearance() ? 0
-                                                        : -1);
     if (opt_.full_logs) r_.flights_log.push_back(rec);
+  }
+
+  // Mode A: a flight, cut by a detection, has ended.
+  void after_flight(Member& a) {
+    const MoveResult& m = a.m;
+    // (A vehicle keeping clearance: every direction is checked; its test ignores k.)
+    a.policy->set_at_obstacle(m.end == LegEnd::Obstacle    ? m.obstacle
+                              : a.agent->keeps_clearance() ? 0
+                                                           : -1);
+    record_flight(a);
     if (m.end == LegEnd::Failed) {
-      fail();
+      fail(a);
       return;
     }
     if (m.end == LegEnd::Detection) {
-      policy_.interrupted(s_.p);
-      event(EventKind::Detect, m.hit.id);
-      sight(m.hit.id);
-      collect_from(m.hit.id);
+      a.policy->interrupted(a.s.p);
+      event(a, EventKind::Detect, m.hit.id);
+      sight(a, m.hit.id);
+      enter_collect(a, m.hit.id);
+      return;
     }
+    next_flight(a);
   }
 
   // A flight from TrialOptions::policy, checked: a bad one would silently bend the model.
-  FlightPlan outside_flight() {
-    const FlightPlan f = opt_.policy(s_.p, rng_);
+  FlightPlan outside_flight(Member& a) {
+    const FlightPlan f = opt_.policy(a.s.p, a.rng);
     const double n = f.direction.norm();
     if (!f.direction.allFinite() || !(std::abs(n - 1.0) <= 1e-9))
       throw std::invalid_argument(fmt::format(
@@ -199,51 +386,78 @@ class Trial {
     return f;
   }
 
-  // Goes to reward id until it is within `radius` of it. False if the time ran out or the
-  // vehicle failed (finished() or the status then says which).
-  bool approach(RewardId id, double radius) {
+  // Mode B: sets out for reward id until within `radius` of it; after_approach follows.
+  void approach(Member& a, RewardId id, double radius, After after) {
     // Mode B picks only visible rewards, and a detection is where one becomes visible:
     // the line is free. Were it not, going on would pass through a wall silently.
-    if (obstacles_ && !obstacles_->visible(s_.p, field_.reward(id).position))
+    if (obstacles_ && !obstacles_->visible(a.s.p, field_.reward(id).position))
       throw std::logic_error(fmt::format(
           "levysim bug: the approach to reward {} at t = {} s is blocked by an obstacle", id,
-          s_.t));
-    event(EventKind::Approach, id);
-    const MoveResult m = agent_->approach(s_, field_.offset_to(s_.p, id), radius, field_, sense_,
-                                          w_.stop.max_time, traj_);
-    if (m.end == LegEnd::Failed) fail();
-    return m.end == LegEnd::Completed;
+          a.s.t));
+    event(a, EventKind::Approach, id);
+    a.target = id;
+    a.radius = radius;
+    a.after = after;
+    a.cut = false;
+    save(a);
+    a.m = a.agent->approach(a.s, field_.offset_to(a.s.p, id), radius, field_, a.sense,
+                            w_.stop.max_time, log(a));
+    a.next = Next::Approach;
   }
 
-  void fail() {
-    const Failure f = agent_->failure();
+  void fail(Member& a) {
+    const Failure f = a.agent->failure();
     r_.failure = f.message;
-    stop(f.kind == FailureKind::Crashed           ? Status::Crashed
-         : f.kind == FailureKind::BatteryDepleted ? Status::BatteryDepleted
-                                                  : Status::LostControl);
+    stop(a, f.kind == FailureKind::Crashed           ? Status::Crashed
+            : f.kind == FailureKind::BatteryDepleted ? Status::BatteryDepleted
+                                                     : Status::LostControl);
   }
 
   // Mode B, entered with `target` within r_d.
-  void collect_from(RewardId target) {
-    event(EventKind::ModeCollect, target);
+  void enter_collect(Member& a, RewardId target) {
+    event(a, EventKind::ModeCollect, target);
     // A flown vehicle detects on a physics step and stands at the step's end: if the line of
     // sight closed within the rest of the step (a gap between obstacles narrower than a
     // step), the reward is hidden again from here, and the search goes on.
-    if (obstacles_ && w_.search.line_of_sight && agent_->keeps_clearance() &&
-        !obstacles_->visible(s_.p, field_.reward(target).position)) {
-      event(EventKind::ModeForage, kNone);
+    if (obstacles_ && a.w->search.line_of_sight && a.agent->keeps_clearance() &&
+        !obstacles_->visible(a.s.p, field_.reward(target).position)) {
+      back_to_forage(a);
       return;
     }
     // Without line of sight a reward is detected through obstacles; one whose straight
     // approach is blocked is passed by (ignored until the searcher leaves its r_d ball), and
     // Mode B looks among the others in range.
-    if (obstacles_ && !w_.search.line_of_sight &&
-        !obstacles_->visible(s_.p, field_.reward(target).position)) {
-      pass(target);
-      if (!look_again(target)) {
-        event(EventKind::ModeForage, kNone);
+    if (obstacles_ && !a.w->search.line_of_sight &&
+        !obstacles_->visible(a.s.p, field_.reward(target).position)) {
+      pass(a, target);
+      if (!look_again(a, target)) {
+        back_to_forage(a);
         return;
       }
+    }
+    go_to(a, target);
+  }
+
+  // Mode B's loop, from its top: to the target (NDF: the reward itself; DF: within the
+  // collect radius, unless `path` picked it up on the way already).
+  void go_to(Member& a, RewardId target) {
+    if (!destructive_) {
+      approach(a, target, 0.0, After::Visit);
+      return;
+    }
+    if (field_.alive(target)) {
+      approach(a, target, a.w->search.collect_radius, After::Collect);
+      return;
+    }
+    look_on(a, target);
+  }
+
+  void after_approach(Member& a) {
+    const MoveResult& m = a.m;
+    const RewardId target = a.target;
+    if (m.end == LegEnd::Failed) {
+      fail(a);
+      return;
     }
     if (!destructive_) {
       // Non-destructive (Viswanathan et al.): fly to the reward itself and visit it; it is
@@ -252,44 +466,59 @@ class Trial {
       // otherwise hold the searcher in an endless back-and-forth. Then look again, as in
       // DF, among the rewards in range that are not hidden: a flight started inside
       // another reward's ball would "detect" it at once, at the wrong distance.
-      for (;;) {
-        if (!approach(target, 0.0)) return;  // finished() reports it
-        take(target);
-        if (!hidden(target)) sense_.hidden.push_back(target);
-        if (finished()) return;
-        if (!look_again(target)) break;
+      if (m.end != LegEnd::Completed) {
+        next_flight(a);  // finished() reports it
+        return;
       }
-      event(EventKind::ModeForage, kNone);
+      take(a, target);
+      if (!hidden(a, target)) a.sense.hidden.push_back(target);
+      look_on(a, target);
       return;
     }
-    for (;;) {
-      // Under `path` the target may have been picked up on the way already.
-      if (field_.alive(target)) {
-        if (!approach(target, w_.search.collect_radius)) return;  // finished() reports it
-        if (field_.alive(target)) take(target);
-        if (w_.search.collect == CollectRule::Arrival) {
-          field_.within(s_.p, w_.search.collect_radius, seen_);
-          keep_visible(seen_);
-          by_id(seen_);  // collected in id order (a few at most)
-          for (const auto& v : seen_) take(v.id);
-        }
-      }
-      if (finished()) return;
-      if (!look_again(target)) break;
+    if (a.cut) {
+      // Another member collected the target on the way: look again from here.
+      look_on(a, target);
+      return;
     }
-    event(EventKind::ModeForage, kNone);
+    if (m.end != LegEnd::Completed) {
+      next_flight(a);  // finished() reports it
+      return;
+    }
+    if (field_.alive(target)) take(a, target);
+    if (a.w->search.collect == CollectRule::Arrival) {
+      field_.within(a.s.p, a.w->search.collect_radius, seen_);
+      keep_visible(a, seen_);
+      by_id(seen_);  // collected in id order (a few at most)
+      for (const auto& v : seen_) take(a, v.id);
+    }
+    look_on(a, target);
+  }
+
+  // The end of Mode B's loop: unless the trial ends, look again, and go on or leave.
+  void look_on(Member& a, RewardId target) {
+    if (finished(a)) return;
+    if (!look_again(a, target)) {
+      back_to_forage(a);
+      return;
+    }
+    go_to(a, target);
+  }
+
+  void back_to_forage(Member& a) {
+    event(a, EventKind::ModeForage, kNone);
+    next_flight(a);
   }
 
   // Mode B's look again: the available rewards within r_d (alive, and in NDF not hidden)
   // are sighted and one is picked uniformly into `target`. False when there are none.
-  bool look_again(RewardId& target) {
-    field_.within(s_.p, w_.search.detection_radius, seen_);
-    if (!sense_.hidden.empty() || !sense_.passed.empty())
-      std::erase_if(seen_, [&](const Sighting& v) { return hidden(v.id); });
-    keep_visible(seen_);
+  bool look_again(Member& a, RewardId& target) {
+    field_.within(a.s.p, a.w->search.detection_radius, seen_);
+    if (!a.sense.hidden.empty() || !a.sense.passed.empty())
+      std::erase_if(seen_, [&](const Sighting& v) { return hidden(a, v.id); });
+    keep_visible(a, seen_);
     if (seen_.empty()) return false;
-    sight_all(seen_);
-    target = pick(seen_);
+    sight_all(a, seen_);
+    target = pick(a, seen_);
     return true;
   }
 
@@ -297,37 +526,46 @@ class Trial {
   // the ones seen, and the line is the approach (a blocked reward is not picked).
   // Without line of sight the blocked ones were sensed all the same: they are registered
   // (sight_all), then passed by.
-  void keep_visible(std::vector<Sighting>& v) {
+  void keep_visible(Member& a, std::vector<Sighting>& v) {
     if (!obstacles_) return;
-    if (!w_.search.line_of_sight) sight_all(v);
+    if (!a.w->search.line_of_sight) sight_all(a, v);
     std::erase_if(v, [&](const Sighting& x) {
-      if (obstacles_->visible(s_.p, field_.reward(x.id).position)) return false;
-      if (!w_.search.line_of_sight) pass(x.id);
+      if (obstacles_->visible(a.s.p, field_.reward(x.id).position)) return false;
+      if (!a.w->search.line_of_sight) pass(a, x.id);
       return true;
     });
   }
 
   // A reward sensed (line_of_sight: false) whose approach is blocked: undetectable until the
   // searcher is farther than r_d from it (Sensing::passed).
-  void pass(RewardId id) {
-    if (!hidden(id) && field_.alive(id)) sense_.passed.push_back(id);
+  void pass(Member& a, RewardId id) {
+    if (!hidden(a, id) && field_.alive(id)) a.sense.passed.push_back(id);
   }
 
   // Hidden by the restart rule (NDF) or passed by.
-  bool hidden(RewardId id) const {
-    return std::find(sense_.hidden.begin(), sense_.hidden.end(), id) != sense_.hidden.end() ||
-           std::find(sense_.passed.begin(), sense_.passed.end(), id) != sense_.passed.end();
+  static bool hidden(const Member& a, RewardId id) {
+    const auto& h = a.sense.hidden;
+    const auto& p = a.sense.passed;
+    return std::find(h.begin(), h.end(), id) != h.end() ||
+           std::find(p.begin(), p.end(), id) != p.end();
   }
 
-  // Collects (DF) or visits (NDF) a reward where the searcher is now.
-  void take(RewardId id) { take(id, s_.t, s_.p, s_.distance); }
+  // Collects (DF) or visits (NDF) a reward where the member is now.
+  void take(Member& a, RewardId id) { take(a, id, a.s.t, a.s.p, a.s.distance); }
 
   // The same at a given time, position and distance travelled (a pick-up on the way).
-  void take(RewardId id, double t, const Vec3& p, double distance) {
+  void take(Member& a, RewardId id, double t, const Vec3& p, double distance) {
     const auto i = static_cast<std::size_t>(id);
     bool first = true;
     if (destructive_) {
       field_.remove(id);
+      // A member on its way to this reward stops now and looks again there.
+      if (team_)
+        for (auto& b : members_)
+          if (b->next == Next::Approach && b->target == id && b->s.t > t) {
+            redo(*b, t);
+            b->cut = true;
+          }
     } else {
       first = !visited_[i];
       visited_[i] = 1;
@@ -335,11 +573,13 @@ class Trial {
     // Among obstacles a reward hidden from every look can still be collected on the way
     // (collect: path) or on arrival once its line is free: its cluster is then found there.
     // (Without obstacles a reward within c was within r_d of a look, and sighted there.)
-    if (obstacles_) sight(id, t, p, distance);
+    if (obstacles_) sight(a, id, t, p, distance);
     ++r_.visits;
-    event(destructive_ ? EventKind::Collect : EventKind::Visit, id, t, p);
+    ++r_.team[idx(a)].visits;
+    event(a, destructive_ ? EventKind::Collect : EventKind::Visit, id, t, p);
     if (!first) return;
     ++r_.rewards_collected;
+    ++r_.team[idx(a)].rewards;
     if (opt_.full_logs) r_.first_collected[i] = t;
     if (opt_.collection_times) r_.collection_times.push_back(t);
     const int c = field_.reward(id).cluster;
@@ -351,7 +591,7 @@ class Trial {
     }
     if (++cs.collected == cs.count) {
       cs.depleted_time = t;
-      event(EventKind::ClusterDepleted, id, t, p);
+      event(a, EventKind::ClusterDepleted, id, t, p);
     }
   }
 
@@ -361,16 +601,16 @@ class Trial {
 
   // A uniform pick among the sighted rewards, by rank of id: the same reward whatever the
   // grid layout or list order (nth_element, not a full sort).
-  RewardId pick(std::vector<Sighting>& v) {
-    const auto k = static_cast<std::ptrdiff_t>(rng_.below(v.size()));
+  static RewardId pick(Member& a, std::vector<Sighting>& v) {
+    const auto k = static_cast<std::ptrdiff_t>(a.rng.below(v.size()));
     std::nth_element(v.begin(), v.begin() + k, v.end(),
-                     [](const Sighting& a, const Sighting& b) { return a.id < b.id; });
+                     [](const Sighting& x, const Sighting& y) { return x.id < y.id; });
     return v[static_cast<std::size_t>(k)].id;
   }
 
   // sight() for each, in id order, but only the rewards of clusters not yet found can
   // change anything: just those are sorted (usually none).
-  void sight_all(const std::vector<Sighting>& v) {
+  void sight_all(Member& a, const std::vector<Sighting>& v) {
     if (static_cast<std::size_t>(found_clusters_) == r_.clusters.size()) return;
     fresh_.clear();
     for (const auto& s : v) {
@@ -379,50 +619,46 @@ class Trial {
         fresh_.push_back(s.id);
     }
     std::sort(fresh_.begin(), fresh_.end());
-    for (RewardId id : fresh_) sight(id);
+    for (RewardId id : fresh_) sight(a, id);
   }
 
   // A reward is within r_d: the first of its cluster marks the cluster's arrival.
-  void sight(RewardId id) { sight(id, s_.t, s_.p, s_.distance); }
-  void sight(RewardId id, double t, const Vec3& p, double distance) {
+  void sight(Member& a, RewardId id) { sight(a, id, a.s.t, a.s.p, a.s.distance); }
+  void sight(Member& a, RewardId id, double t, const Vec3& p, double distance) {
     const int c = field_.reward(id).cluster;
     if (c < 0) return;
     auto& cs = r_.clusters[static_cast<std::size_t>(c)];
     if (!std::isnan(cs.first_detection_time)) return;
     cs.first_detection_time = t;
     cs.first_detection_distance = distance;
+    cs.first_member = a.index;
     ++found_clusters_;
     r_.arrival_order.push_back(c);
-    event(EventKind::ClusterFound, id, t, p);
+    event(a, EventKind::ClusterFound, id, t, p);
   }
 
-  void event(EventKind k, RewardId id) { event(k, id, s_.t, s_.p); }
-  void event(EventKind k, RewardId id, double t, const Vec3& p) {
+  void event(Member& a, EventKind k, RewardId id) { event(a, k, id, a.s.t, a.s.p); }
+  void event(Member& a, EventKind k, RewardId id, double t, const Vec3& p) {
     if (!opt_.full_logs) return;
     const int c = id == kNone ? -1 : field_.reward(id).cluster;
-    r_.events.push_back({t, k, id, c, p});
+    r_.events.push_back({t, k, id, c, p, a.index});
   }
 
   const World& w_;
   TrialOptions opt_;
   std::unique_ptr<ObstacleQuery> obstacles_;  // null without obstacles
   RewardField field_;
-  SearchPolicy policy_;
-  std::unique_ptr<Agent> agent_;
+  bool destructive_;
+  bool team_;  // more than one member
+  std::vector<std::unique_ptr<Member>> members_;
   int found_clusters_ = 0;
   std::vector<RewardId> fresh_;  // sight_all's scratch
-  Rng rng_;
-  bool destructive_;
-  AgentState s_;
-  Sensing sense_;
   TrialResult r_;
-  std::vector<TrajectoryPoint>* traj_ = nullptr;
   std::vector<Sighting> seen_;
   std::vector<std::uint8_t> visited_;
   bool stopped_ = false;
   bool log_full_ = false;
   std::size_t sent_trajectory_ = 0, sent_events_ = 0;
-  double inv_min_flight_ = 1.0 / w_.search.min_flight;
 };
 
 }  // namespace

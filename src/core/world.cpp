@@ -9,6 +9,7 @@
 
 #include "levysim/core/agent.hpp"
 #include "levysim/core/rewards.hpp"
+#include "levysim/core/rng.hpp"
 
 namespace levysim {
 
@@ -223,6 +224,10 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
         break;
       }
   }
+  for (std::size_t i = 0; i < w.team.starts.size(); ++i)
+    if (const int k = q->inside(w.team.starts[i]); k >= 0)
+      c.fail(fmt::format("team.starts[{}]", i),
+             fmt::format("lies inside {}", (*q)[static_cast<std::size_t>(k)].name));
   for (std::size_t i = 0; i < w.rewards.points.size(); ++i)
     if (const int k = q->inside(w.rewards.points[i]); k >= 0)
       c.fail(fmt::format("rewards.points[{}]", i),
@@ -248,6 +253,87 @@ static void check_obstacles(const World& w, Checker& c, bool arena_ok) {
       c.fail(
           "rewards.poisson.density",
           "the obstacles fill almost the whole arena: its rewards cannot be placed outside them");
+  }
+}
+
+std::optional<Vec3> draw_spread_start(const World& w, const ObstacleQuery* obstacles, Rng& rng) {
+  const double r = w.team.spread;
+  Vec3 u = Vec3::Zero();
+  do {  // uniform in the unit disc or ball, by rejection from its square or cube
+    for (int i = 0; i < w.dimensions; ++i) u[i] = rng.uniform(-1.0, 1.0);
+  } while (u.squaredNorm() > 1.0);
+  const Vec3 p = w.start + r * u;
+  if (!inside_arena(w, p) || (obstacles && obstacles->inside(p) >= 0)) return std::nullopt;
+  return p;
+}
+
+// team: its size and starts, each member's own search keys (checked as the world's are,
+// and reported under team.members[k].search), and what teams do not support yet.
+static void check_team(World& w, Checker& c, bool arena_ok) {
+  auto& t = w.team;
+  if (t.size < 1 || t.size > kMaxTeam) {
+    c.fail("team.size", fmt::format("must be from 1 to {}, got {}", kMaxTeam, t.size));
+    return;
+  }
+  if (!t.starts.empty() && static_cast<int>(t.starts.size()) != t.size)
+    c.fail("team.starts", fmt::format("has {} positions but team.size is {}: give one per member",
+                                      t.starts.size(), t.size));
+  if (!(std::isfinite(t.spread) && t.spread >= 0))
+    c.fail("team.spread", fmt::format("must be a finite number >= 0, got {}", t.spread));
+  else if (t.spread > 0 && !t.starts.empty())
+    c.fail("team.spread", "cannot go with team.starts: give one or the other");
+  if (static_cast<int>(t.members.size()) > t.size)
+    c.fail("team.members",
+           fmt::format("has {} entries but team.size is {}", t.members.size(), t.size));
+  for (std::size_t i = 0; i < t.starts.size(); ++i) {
+    for (int a = w.dimensions; a < 3; ++a) t.starts[i][a] = 0.0;
+    if (arena_ok) c.inside(fmt::format("team.starts[{}]", i), t.starts[i], w);
+  }
+  for (std::size_t k = 0; k < t.members.size(); ++k) {
+    auto& m = t.members[k];
+    if (!m.own_search) continue;
+    // The member's keys are checked as the world's own: a copy of the world with them.
+    World one = w;
+    one.search = m.search;
+    one.team = TeamDef{};
+    const std::string key = fmt::format("team.members[{}].", k);
+    for (auto& pr : validate(one))
+      if (pr.key.rfind("search", 0) == 0) c.fail(key + pr.key, pr.message);
+    m.search = one.search;  // min_flight, restart_distance, step_length resolved
+    if (m.search.foraging != w.search.foraging)
+      c.fail(key + "search.foraging",
+             fmt::format("must be the world's ({}): the members share one reward field",
+                         to_string(w.search.foraging)));
+  }
+  if (t.size == 1) return;
+  if (w.agent.type != AgentType::Kinematic)
+    c.fail("team.size",
+           "a team of more than one flies the idealized searcher only (agent.type: kinematic); "
+           "quadrotor teams are not supported yet");
+  for (int k = 0; k < t.size; ++k) {
+    const SearchDef& s = w.member_search(k);
+    const std::string key =
+        &s == &w.search ? std::string("search") : fmt::format("team.members[{}].search", k);
+    if (&s == &w.search && k > 0) continue;  // reported once, for the world's keys
+    if (s.collect == CollectRule::Path)
+      c.fail(key + ".collect",
+             "path is not supported with teams yet (a pick-up on the way would have to wait "
+             "for the other members): use picked or arrival");
+    if (s.policy == Policy::Lawnmower)
+      c.fail(key + ".policy",
+             "lawnmower is not supported with teams (each member would sweep "
+             "the same lanes from the same corner)");
+  }
+  if (t.spread > 0 && arena_ok && std::isfinite(t.spread)) {
+    // Bounded effort, as for clusters: fewer than 8 of 8192 draws kept is refused.
+    const auto q = w.has_obstacles() && obstacles_available() ? make_obstacle_query(w) : nullptr;
+    Rng rng(0x5eed5b4ead, Stream::Team);
+    int kept = 0;
+    for (int i = 0; i < 8192; ++i) kept += draw_spread_start(w, q.get(), rng).has_value();
+    if (kept < 8)
+      c.fail("team.spread",
+             "almost all of its disc lies outside the arena or inside obstacles: members "
+             "cannot be placed there");
   }
 }
 
@@ -553,6 +639,7 @@ std::vector<Problem> validate(World& w) {
     c.fail("search.collect",
            "applies to destructive foraging only (non-destructive visits take the picked reward)");
   if (w.has_obstacles()) check_obstacles(w, c, arena_ok);
+  check_team(w, c, arena_ok);
   // Last, so every other problem is reported too: a build without the physics layer
   // (LEVYSIM_PHYSICS=OFF) refuses quadrotor worlds here, before any work.
   if (!agent_available(w.agent.type))

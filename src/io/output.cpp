@@ -116,9 +116,11 @@ const char* trajectory_header(bool vehicle, bool attitude) {
   // with navigation.attitude: imu, the estimated attitude and its error (degrees).
   if (attitude)
     return "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz,"
-           "est_qw,est_qx,est_qy,est_qz,attitude_error_deg\n";
-  return vehicle ? "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz\n"
-                 : "t,x,y,z,mode\n";
+           "est_qw,est_qx,est_qy,est_qz,attitude_error_deg,agent\n";
+  // `agent` last (the team member, 0 for a single searcher): readers of the columns before
+  // it are unchanged.
+  return vehicle ? "t,x,y,z,mode,qw,qx,qy,qz,vx,vy,vz,w1,w2,w3,w4,tracking_error,bx,by,bz,agent\n"
+                 : "t,x,y,z,mode,agent\n";
 }
 
 bool attitude_columns(const World& w) {
@@ -160,7 +162,7 @@ void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const Vehi
       b.append(std::string_view(",,,,,,,,,,,,,,,"));
       if (with_attitude) b.append(std::string_view(",,,,,"));
     }
-    b.push_back('\n');
+    fmt::format_to(std::back_inserter(b), ",{}\n", v.agent);
     spill(b, out);
   }
   spill(b, out, 0);
@@ -168,7 +170,7 @@ void trajectory_rows(std::span<const TrajectoryPoint> rows, std::span<const Vehi
 
 constexpr const char* kFlightsHeader =
     "index,t_start,x0,y0,z0,commanded_length,executed_length,end,"
-    "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz\n";
+    "commanded_dx,commanded_dy,commanded_dz,ground_dx,ground_dy,ground_dz,agent\n";
 
 template <class Out>
 void flight_rows(std::span<const FlightRecord> rows, Out& out) {
@@ -186,13 +188,13 @@ void flight_rows(std::span<const FlightRecord> rows, Out& out) {
     xyz(b, f.commanded);
     b.push_back(',');
     xyz(b, f.ground);
-    b.push_back('\n');
+    fmt::format_to(std::back_inserter(b), ",{}\n", f.agent);
     spill(b, out);
   }
   spill(b, out, 0);
 }
 
-constexpr const char* kEventsHeader = "t,kind,reward,cluster,x,y,z\n";
+constexpr const char* kEventsHeader = "t,kind,reward,cluster,x,y,z,agent\n";
 
 template <class Out>
 void event_rows(std::span<const Event> rows, Out& out) {
@@ -205,7 +207,7 @@ void event_rows(std::span<const Event> rows, Out& out) {
     if (e.cluster >= 0) fmt::format_to(std::back_inserter(b), "{}", e.cluster);
     b.push_back(',');
     xyz(b, e.p);
-    b.push_back('\n');
+    fmt::format_to(std::back_inserter(b), ",{}\n", e.agent);
     spill(b, out);
   }
   spill(b, out, 0);
@@ -243,13 +245,18 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
                         {"first_detection_distance", c.first_detection_distance},
                         {"first_collection_time", c.first_collection_time},
                         {"first_collection_distance", c.first_collection_distance},
-                        {"depleted_time", c.depleted_time}});
+                        {"depleted_time", c.depleted_time},
+                        {"first_member", c.first_member}});
   }
   J flights = {{"count", r.flights},
                {"mode_a_distance", r.executed_total},
                {"mean_executed_length", r.flights > 0 ? r.executed_total / r.flights : kNaN}};
   // A custom policy's lengths are not the world's power law: no estimate against it.
-  if (w.search.policy == Policy::Levy && r.custom_policy.empty() && r.finite_flights > 0) {
+  // Nor for a team whose members draw from laws of their own.
+  const bool one_law = std::none_of(w.team.members.begin(), w.team.members.end(),
+                                    [](const MemberDef& m) { return m.own_search; });
+  if (w.search.policy == Policy::Levy && r.custom_policy.empty() && r.finite_flights > 0 &&
+      one_law) {
     // From the commanded lengths (the law's samples), never the executed ones.
     const auto est = estimate_mu_from_log_mean(
         r.commanded_log.value() / static_cast<double>(r.finite_flights),
@@ -273,6 +280,24 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
             {"arrival_order", r.arrival_order},
             {"wall_time", r.wall_time}};
   if (!r.failure.empty()) out["failure"] = r.failure;
+  {
+    // Per member; the totals above are the team's (a single searcher: one member, the same).
+    J members = J::array();
+    for (std::size_t k = 0; k < r.team.size(); ++k) {
+      const auto& m = r.team[k];
+      J start = J::array();
+      for (int i = 0; i < w.dimensions; ++i) start.push_back(m.start[i]);
+      members.push_back({{"agent", k},
+                         {"start", start},
+                         {"distance", m.distance},
+                         {"flights", m.flights},
+                         {"rewards_collected", m.rewards},
+                         {"visits", m.visits},
+                         {"efficiency", m.efficiency()},
+                         {"status", to_string(r.status)}});
+    }
+    out["team"] = {{"size", r.team.size()}, {"stopped_by", r.stopped_by}, {"members", members}};
+  }
   // Flown by a policy from outside levysim: the world's search.policy did not draw them.
   if (!r.custom_policy.empty()) out["custom_policy"] = r.custom_policy;
   // Realised minus commanded displacement over the flights' duration (m/s).

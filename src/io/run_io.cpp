@@ -167,31 +167,47 @@ RunData load_run(const std::string& dir_text) {
   if (!fs::exists(tp))
     throw RunError(fmt::format("{}: missing; run with --logs full to render", tp.string()));
   // Quadrotor runs carry 12 more columns; the last is the tracking error.
-  const std::string head = slurp(tp).substr(0, 64);
+  const std::string text = slurp(tp);
+  const std::string head = text.substr(0, text.find('\n'));
   const bool vehicle = head.starts_with("t,x,y,z,mode,qw");
   if (!head.starts_with("t,x,y,z,mode"))
     throw RunError(fmt::format("{}:1: the header is not t,x,y,z,mode...", tp.string()));
-  for_csv_rows(tp, vehicle ? 17 : 5, [&](const std::vector<std::string_view>& f, std::size_t line) {
-    if (vehicle) {
-      d.tracking_error.push_back(to_double(f[16], tp, line));
-      const Eigen::Quaterniond q(to_double(f[5], tp, line), to_double(f[6], tp, line),
-                                 to_double(f[7], tp, line), to_double(f[8], tp, line));
-      if (!q.coeffs().allFinite() || std::abs(q.norm() - 1) > 1e-3)
-        throw RunError(fmt::format("{}:{}: the attitude qw,qx,qy,qz is not a unit quaternion",
-                                   tp.string(), line));
-      d.attitude.push_back(q.normalized());
-    }
-    if (f[4] != "forage" && f[4] != "collect")
-      throw RunError(fmt::format("{}:{}: mode '{}' is neither forage nor collect", tp.string(),
-                                 line, f[4].substr(0, 20)));
-    TrajectoryPoint v{
-        to_double(f[0], tp, line),
-        {to_double(f[1], tp, line), to_double(f[2], tp, line), to_double(f[3], tp, line)},
-        f[4] == "collect" ? Mode::Collect : Mode::Forage};
-    if (!std::isfinite(v.t) || !v.p.allFinite())
-      throw RunError(fmt::format("{}:{}: a time or position is not finite", tp.string(), line));
-    d.trajectory.push_back(v);
-  });
+  // The team member, last (runs written before teams have no such column: member 0).
+  const bool with_agent = head.ends_with(",agent");
+  const auto columns = static_cast<std::size_t>(std::count(head.begin(), head.end(), ',')) + 1;
+  for_csv_rows(
+      tp,
+      with_agent ? columns
+      : vehicle  ? 17
+                 : 5,
+      [&](const std::vector<std::string_view>& f, std::size_t line) {
+        if (vehicle) {
+          d.tracking_error.push_back(to_double(f[16], tp, line));
+          const Eigen::Quaterniond q(to_double(f[5], tp, line), to_double(f[6], tp, line),
+                                     to_double(f[7], tp, line), to_double(f[8], tp, line));
+          if (!q.coeffs().allFinite() || std::abs(q.norm() - 1) > 1e-3)
+            throw RunError(fmt::format("{}:{}: the attitude qw,qx,qy,qz is not a unit quaternion",
+                                       tp.string(), line));
+          d.attitude.push_back(q.normalized());
+        }
+        if (f[4] != "forage" && f[4] != "collect")
+          throw RunError(fmt::format("{}:{}: mode '{}' is neither forage nor collect", tp.string(),
+                                     line, f[4].substr(0, 20)));
+        TrajectoryPoint v{
+            to_double(f[0], tp, line),
+            {to_double(f[1], tp, line), to_double(f[2], tp, line), to_double(f[3], tp, line)},
+            f[4] == "collect" ? Mode::Collect : Mode::Forage};
+        if (with_agent) {
+          const double a = to_double(f[columns - 1], tp, line);
+          if (!(a >= 0 && a < kMaxTeam && a == std::floor(a)))
+            throw RunError(fmt::format("{}:{}: agent '{}' is not a team member's index",
+                                       tp.string(), line, f[columns - 1].substr(0, 20)));
+          v.agent = static_cast<std::int32_t>(a);
+        }
+        if (!std::isfinite(v.t) || !v.p.allFinite())
+          throw RunError(fmt::format("{}:{}: a time or position is not finite", tp.string(), line));
+        d.trajectory.push_back(v);
+      });
   const fs::path rp = dir / "rewards.csv";
   if (!slurp(rp).starts_with("index,cluster,x,y,z,collected_time"))
     throw RunError(

@@ -23,7 +23,9 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"",
        {"name", "seed", "dimensions", "arena", "start", "rewards", "obstacles", "search", "agent",
-        "wind", "navigation", "stop"}},
+        "wind", "navigation", "stop", "team"}},
+      {"team", {"size", "starts", "spread", "members"}},
+      {"team.members[]", {"search"}},
       {"obstacles[]", {"box", "cylinder", "terrain"}},
       {"obstacles[].box", {"center", "size", "yaw_deg"}},
       {"obstacles[].cylinder", {"center", "radius", "height", "base"}},
@@ -241,6 +243,49 @@ class Reader {
 // Fills a vehicle from a map: `preset` (a name) first, then the given fields over it.
 VehicleParams read_vehicle(Reader& r, const YAML::Node& n, const std::string& key,
                            const std::string& dir);
+
+// The search keys of map `s` over `d` (schema "search"): the world's `search`, or a team
+// member's overrides (`team.members[i].search`) over the world's.
+void read_search(Reader& r, const YAML::Node& s, const std::string& key, SearchDef& d, int dims) {
+  r.record(key, s);
+  r.check_map(s, key, "search");
+  if (auto n = s["policy"])
+    d.policy = r.choice(n, key + ".policy",
+                        {Policy::Levy, Policy::Brownian, Policy::Ballistic, Policy::Lawnmower});
+  if (auto n = s["mu"]) d.mu = r.number(n, key + ".mu");
+  if (auto n = s["min_flight"]) d.min_flight = r.number(n, key + ".min_flight");
+  if (auto n = s["max_flight"]) d.max_flight = r.number_or(n, key + ".max_flight", kInf);
+  if (auto n = s["detection_radius"]) d.detection_radius = r.number(n, key + ".detection_radius");
+  if (auto n = s["collect_radius"]) d.collect_radius = r.number(n, key + ".collect_radius");
+  if (auto n = s["restart_distance"]) d.restart_distance = r.number(n, key + ".restart_distance");
+  if (auto n = s["foraging"])
+    d.foraging = r.choice(n, key + ".foraging", {Foraging::Destructive, Foraging::NonDestructive});
+  if (auto n = s["collect"])
+    d.collect = r.choice(n, key + ".collect",
+                         {CollectRule::Picked, CollectRule::Arrival, CollectRule::Path});
+  if (auto n = s["speed"]) d.speed = r.number(n, key + ".speed");
+  if (auto n = s["line_of_sight"]) {
+    const std::string v = r.text(n, key + ".line_of_sight");
+    if (v != "true" && v != "false")
+      r.fail(key + ".line_of_sight", n, fmt::format("must be true or false, got '{}'", clip(v)));
+    d.line_of_sight = v == "true";
+  }
+  if (auto n = s["step_length"]) d.step_length = r.number(n, key + ".step_length");
+  if (auto n = s["step_distribution"])
+    d.step_distribution = r.choice(n, key + ".step_distribution",
+                                   {StepDistribution::Exponential, StepDistribution::Gaussian});
+  if (auto dr = s["drift"]) {
+    r.record(key + ".drift", dr);
+    r.check_map(dr, key + ".drift", "search.drift");
+    if (auto n = dr["velocity"]) d.drift_velocity = r.vector(n, key + ".drift.velocity", dims);
+    if (auto n = dr["noise"]) d.drift_noise = r.number(n, key + ".drift.noise");
+  }
+  // Negative sentinels mean "not set"; a user writing a negative value gets a range error.
+  for (auto [name, v] : {std::pair{"min_flight", &d.min_flight},
+                         {"restart_distance", &d.restart_distance},
+                         {"step_length", &d.step_length}})
+    if (s[name] && *v < 0) r.fail(key + "." + name, s[name], "must be > 0");
+}
 
 std::vector<double> numbers(Reader& r, const YAML::Node& n, const std::string& key) {
   r.record(key, n);
@@ -618,48 +663,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
     }
   }
 
-  if (auto s = root["search"]) {
-    r.record("search", s);
-    r.check_map(s, "search", "search");
-    auto& d = w.search;
-    if (auto n = s["policy"])
-      d.policy = r.choice(n, "search.policy",
-                          {Policy::Levy, Policy::Brownian, Policy::Ballistic, Policy::Lawnmower});
-    if (auto n = s["mu"]) d.mu = r.number(n, "search.mu");
-    if (auto n = s["min_flight"]) d.min_flight = r.number(n, "search.min_flight");
-    if (auto n = s["max_flight"]) d.max_flight = r.number_or(n, "search.max_flight", kInf);
-    if (auto n = s["detection_radius"]) d.detection_radius = r.number(n, "search.detection_radius");
-    if (auto n = s["collect_radius"]) d.collect_radius = r.number(n, "search.collect_radius");
-    if (auto n = s["restart_distance"]) d.restart_distance = r.number(n, "search.restart_distance");
-    if (auto n = s["foraging"])
-      d.foraging =
-          r.choice(n, "search.foraging", {Foraging::Destructive, Foraging::NonDestructive});
-    if (auto n = s["collect"])
-      d.collect = r.choice(n, "search.collect",
-                           {CollectRule::Picked, CollectRule::Arrival, CollectRule::Path});
-    if (auto n = s["speed"]) d.speed = r.number(n, "search.speed");
-    if (auto n = s["line_of_sight"]) {
-      const std::string v = r.text(n, "search.line_of_sight");
-      if (v != "true" && v != "false")
-        r.fail("search.line_of_sight", n, fmt::format("must be true or false, got '{}'", clip(v)));
-      d.line_of_sight = v == "true";
-    }
-    if (auto n = s["step_length"]) d.step_length = r.number(n, "search.step_length");
-    if (auto n = s["step_distribution"])
-      d.step_distribution = r.choice(n, "search.step_distribution",
-                                     {StepDistribution::Exponential, StepDistribution::Gaussian});
-    if (auto dr = s["drift"]) {
-      r.record("search.drift", dr);
-      r.check_map(dr, "search.drift", "search.drift");
-      if (auto n = dr["velocity"]) d.drift_velocity = r.vector(n, "search.drift.velocity", dims);
-      if (auto n = dr["noise"]) d.drift_noise = r.number(n, "search.drift.noise");
-    }
-    // Negative sentinels mean "not set"; a user writing a negative value gets a range error.
-    for (auto [key, v] : {std::pair{"min_flight", &d.min_flight},
-                          {"restart_distance", &d.restart_distance},
-                          {"step_length", &d.step_length}})
-      if (s[key] && *v < 0) r.fail(std::string("search.") + key, s[key], "must be > 0");
-  }
+  if (auto s = root["search"]) read_search(r, s, "search", w.search, dims);
   if (auto a = root["agent"]) {
     r.record("agent", a);
     r.check_map(a, "agent", "agent");
@@ -785,6 +789,56 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
           r.fail("navigation.estimator.compensate", n,
                  fmt::format("must be velocity or none, got '{}'", c));
         w.navigation.estimator.compensate = c == "velocity";
+      }
+    }
+  }
+  if (auto t = root["team"]) {
+    r.record("team", t);
+    r.check_map(t, "team", "team");
+    auto& team = w.team;
+    if (auto n = t["size"]) {
+      const auto v = r.integer(n, "team.size");
+      if (v < 1 || v > kMaxTeam)
+        r.fail("team.size", n, fmt::format("must be from 1 to {}, got {}", kMaxTeam, v));
+      team.size = static_cast<int>(v);
+    }
+    if (auto n = t["starts"]) {
+      r.record("team.starts", n);
+      if (!n.IsSequence()) r.fail("team.starts", n, "must be a list of positions, one per member");
+      r.at_most(n, "team.starts", kMaxTeam);
+      for (std::size_t i = 0; i < n.size(); ++i)
+        team.starts.push_back(r.vector(n[i], fmt::format("team.starts[{}]", i), dims));
+      if (static_cast<int>(team.starts.size()) != team.size)
+        r.fail("team.starts", n,
+               fmt::format("has {} positions but team.size is {}: give one start per member",
+                           team.starts.size(), team.size));
+    }
+    if (auto n = t["spread"]) {
+      team.spread = r.number(n, "team.spread");
+      if (!(std::isfinite(team.spread) && team.spread >= 0))
+        r.fail("team.spread", n, fmt::format("must be a finite number >= 0, got {}", team.spread));
+      if (t["starts"] && team.spread > 0)
+        r.fail("team.spread", n, "cannot go with team.starts: give one or the other");
+    }
+    if (auto n = t["members"]) {
+      r.record("team.members", n);
+      if (!n.IsSequence()) r.fail("team.members", n, "must be a list of maps, one per member");
+      if (static_cast<int>(n.size()) > team.size)
+        r.fail("team.members", n,
+               fmt::format("has {} entries but team.size is {}", n.size(), team.size));
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        const std::string key = fmt::format("team.members[{}]", i);
+        MemberDef m;
+        if (!n[i].IsNull()) {
+          r.record(key, n[i]);
+          r.check_map(n[i], key, "team.members[]");
+          if (auto s = n[i]["search"]) {
+            m.own_search = true;
+            m.search = w.search;  // the world's keys, then this member's over them
+            read_search(r, s, key + ".search", m.search, dims);
+          }
+        }
+        team.members.push_back(std::move(m));
       }
     }
   }
@@ -1158,7 +1212,23 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {{"terrain",
           {{"origin", {t->origin.x(), t->origin.y()}}, {"cell", t->cell}, {"heights", rows}}}});
   }
-  const auto& s = w.search;
+  auto search_json = [&](const SearchDef& s) {
+    J j{{"policy", to_string(s.policy)},
+        {"mu", s.mu},
+        {"min_flight", s.min_flight},
+        {"max_flight", num(s.max_flight)},
+        {"detection_radius", s.detection_radius},
+        {"collect_radius", s.collect_radius},
+        {"restart_distance", s.restart_distance},
+        {"foraging", to_string(s.foraging)},
+        {"collect", to_string(s.collect)},
+        {"speed", s.speed},
+        {"step_length", s.step_length},
+        {"step_distribution", to_string(s.step_distribution)},
+        {"drift", {{"velocity", vec(s.drift_velocity)}, {"noise", s.drift_noise}}}};
+    if (w.has_obstacles()) j["line_of_sight"] = s.line_of_sight;
+    return j;
+  };
   J out{
       {"name", w.name},
       {"seed", w.seed},
@@ -1174,20 +1244,7 @@ nlohmann::ordered_json world_to_json(const World& w) {
        {{"clusters", clusters},
         {"poisson", {{"density", w.rewards.poisson_density}}},
         {"points", points}}},
-      {"search",
-       {{"policy", to_string(s.policy)},
-        {"mu", s.mu},
-        {"min_flight", s.min_flight},
-        {"max_flight", num(s.max_flight)},
-        {"detection_radius", s.detection_radius},
-        {"collect_radius", s.collect_radius},
-        {"restart_distance", s.restart_distance},
-        {"foraging", to_string(s.foraging)},
-        {"collect", to_string(s.collect)},
-        {"speed", s.speed},
-        {"step_length", s.step_length},
-        {"step_distribution", to_string(s.step_distribution)},
-        {"drift", {{"velocity", vec(s.drift_velocity)}, {"noise", s.drift_noise}}}}},
+      {"search", search_json(w.search)},
       {"agent", agent_json(w)},
       {"wind", wind_json(w)},
       {"navigation",
@@ -1204,6 +1261,24 @@ nlohmann::ordered_json world_to_json(const World& w) {
         {"max_flights", w.stop.max_flights},
         {"when", to_string(w.stop.when)}}},
   };
+  // Only a team carries `team`, so a single searcher's JSON (summary.json, a sweep's
+  // identity) stays as it was.
+  const auto& tm = w.team;
+  if (tm.size > 1 || !tm.starts.empty() || tm.spread > 0 || !tm.members.empty()) {
+    J team{{"size", tm.size}, {"spread", tm.spread}};
+    if (!tm.starts.empty()) {
+      J starts = J::array();
+      for (const auto& p : tm.starts) starts.push_back(vec(p));
+      team["starts"] = starts;
+    }
+    if (!tm.members.empty()) {
+      J members = J::array();
+      for (const auto& m : tm.members)
+        members.push_back(m.own_search ? J{{"search", search_json(m.search)}} : J::object());
+      team["members"] = members;
+    }
+    out["team"] = team;
+  }
   // Only worlds with obstacles carry them, so every other world's JSON (summary.json, a
   // sweep's identity) stays as it was.
   if (w.has_obstacles()) {
@@ -1212,7 +1287,6 @@ nlohmann::ordered_json world_to_json(const World& w) {
       placed[k] = v;
       if (k == "rewards") placed["obstacles"] = obstacles;
     }
-    placed["search"]["line_of_sight"] = s.line_of_sight;
     placed["agent"]["obstacle_margin"] = w.agent.obstacle_margin;
     return placed;
   }

@@ -236,10 +236,10 @@ import numpy as np
 REL = 1e-9
 ROUND = 1e-12
 
-TRAJ_HEADER = ["t", "x", "y", "z", "mode"]
+TRAJ_HEADER = ["t", "x", "y", "z", "mode", "agent"]
 FLIGHT_HEADER = ["index", "t_start", "x0", "y0", "z0", "commanded_length",
                  "executed_length", "end"]
-EVENT_HEADER = ["t", "kind", "reward", "cluster", "x", "y", "z"]
+EVENT_HEADER = ["t", "kind", "reward", "cluster", "x", "y", "z", "agent"]
 REWARD_HEADER = ["index", "cluster", "x", "y", "z", "collected_time"]
 EVENT_KINDS = {"detect", "mode_collect", "approach", "collect", "visit",
                "cluster_found", "cluster_depleted", "mode_forage", "end"}
@@ -273,6 +273,9 @@ def _read_csv(path, header, prefix=False):
     for i, r in enumerate(rows[1:]):
         if len(r) != len(hdr):
             raise Malformed(f"{path} line {i + 2}: {len(r)} fields, header has {len(hdr)}")
+        # This audit is of a single searcher: the team member column (last) is 0 throughout.
+        if hdr[-1] == "agent" and r[-1] != "0":
+            raise Malformed(f"{path} line {i + 2}: agent {r[-1]!r}, a single searcher is 0")
     return rows[1:]
 
 

@@ -1219,8 +1219,8 @@ def approach_passed(d, delta=0.2):
     rw[r][5] = ev[i][0]
     wr(d, "rewards.csv", rw)
     cl = rw[r][1]
-    ins = [[ev[i][0], "approach", str(r - 1), cl] + ev[i][4:7],
-           [ev[i][0], "collect", str(r - 1), cl] + ev[i][4:7]]
+    ins = [[ev[i][0], "approach", str(r - 1), cl] + ev[i][4:],
+           [ev[i][0], "collect", str(r - 1), cl] + ev[i][4:]]
     wr(d, "events.csv", ev[:i] + ins + ev[i:])
 
     def f(s):
@@ -1261,7 +1261,7 @@ def unregister_at_start(d):
     cl = ev[i][3]
     row = ev.pop(i)
     j = min(j for j in range(1, len(ev)) if ev[j][1] == "detect" and ev[j][3] == cl)
-    row = [ev[j][0], "cluster_found", ev[j][2], cl] + ev[j][4:7]
+    row = [ev[j][0], "cluster_found", ev[j][2], cl] + ev[j][4:]
     ev.insert(j + 1, row)
     wr(d, "events.csv", ev)
     v = _world(d)["search"]["speed"]
@@ -1420,7 +1420,7 @@ def pk_unregister_at_look(d):
         if f and float(ev[f[0]][0]) > float(ev[i][0]) + 1e-3:
             cands.append((i, f[0]))
     i, j = middle(cands)
-    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:7]
+    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:]
     ev = ev[:i] + ev[i + 1:j] + [row] + ev[j:]
     wr(d, "events.csv", ev)
     _first_detection(d, row[3], row[0])
@@ -1443,7 +1443,7 @@ def pk_register_at_other(d):
             if ev[j][1] in ("mode_collect", "mode_forage"):
                 break
     i, j = middle(cands)
-    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:7]
+    row = [ev[j][0], "cluster_found", ev[i][2], ev[i][3]] + ev[j][4:]
     ev = ev[:j] + [row] + ev[j:i] + ev[i + 1:]
     wr(d, "events.csv", ev)
     _first_detection(d, row[3], row[0])

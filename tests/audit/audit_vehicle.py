@@ -423,9 +423,12 @@ class Audit:
     def audit_imu(self):
         T = "trajectory.csv"
         h = self.header
+        # The team member column, `agent`, comes last (after the estimator's).
+        if h and h[-1] == "agent":
+            h = h[:-1]
         if not self.check(h[-5:] == EST_COLS, T, 1,
-                          f"imu run: header must end with {','.join(EST_COLS)}, ends with "
-                          f"{','.join(h[-5:])}"):
+                          f"imu run: header must end with {','.join(EST_COLS)}[,agent], ends "
+                          f"with {','.join(h[-5:])}"):
             if not all(c in h for c in EST_COLS):
                 return
         for c in ATT_FIELDS:

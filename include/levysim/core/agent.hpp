@@ -43,9 +43,10 @@ const char* to_string(LegEnd e);
 /// One row of trajectory.csv: a vertex of the flown polyline. Two consecutive vertices
 /// with the same t and different positions mark a periodic wrap (no line between them).
 struct TrajectoryPoint {
-  double t;   ///< s
-  Vec3 p;     ///< m
-  Mode mode;  ///< the mode in which the searcher travelled to this vertex
+  double t;                ///< s
+  Vec3 p;                  ///< m
+  Mode mode;               ///< the mode in which the searcher travelled to this vertex
+  std::int32_t agent = 0;  ///< the team member (0 for a single searcher)
 };
 
 /// The agent's changing state.

@@ -21,6 +21,18 @@ class KinematicAgent final : public Agent {
   /// The ground speed of the next moves (m/s): search.speed unless a drift changes it.
   void set_ground_speed(double v) { speed_ = v; }
 
+  /// What a move changes in the agent itself (the drift stream, the ground speed): a team
+  /// keeps it from before a member's pending move, to fly that move again exactly.
+  struct Rewind {
+    Rng drift_rng;
+    double speed;
+  };
+  Rewind rewind_point() const { return {drift_rng_, speed_}; }
+  void rewind(const Rewind& r) {
+    drift_rng_ = r.drift_rng;
+    speed_ = r.speed;
+  }
+
   /// A flight with the idealized searcher's drift: ground velocity speed * d + u, with
   /// u = drift_velocity + N(0, drift_noise^2) per axis drawn once per flight, for the
   /// flight's commanded duration length / speed. Still a straight line, still exact.

@@ -63,6 +63,20 @@ struct ClusterStats {
   double first_collection_time = kNaN;
   double first_collection_distance = kNaN;  ///< m travelled by then
   double depleted_time = kNaN;              ///< s; last reward collected; NaN: never
+  /// The team member whose detection found it first (0 for a single searcher); -1: never.
+  /// Its first_detection_distance is that member's own distance.
+  std::int32_t first_member = -1;
+};
+
+/// One team member's totals (TrialResult::team; one entry for a single searcher).
+struct MemberResult {
+  Vec3 start = Vec3::Zero();  ///< m, where it started
+  double distance = 0;        ///< m it travelled
+  std::int64_t flights = 0;   ///< its Mode A flights
+  std::int64_t visits = 0;    ///< its collections (DF) or visits (NDF)
+  /// Rewards it collected (DF), or visited before any other member did (NDF).
+  std::int64_t rewards = 0;
+  double efficiency() const { return distance > 0 ? static_cast<double>(visits) / distance : 0.0; }
 };
 
 struct FlightRecord {
@@ -75,6 +89,7 @@ struct FlightRecord {
   double duration = 0;            ///< s
   Vec3 commanded = Vec3::Zero();  ///< displacement in the searcher's frame, m
   Vec3 ground = Vec3::Zero();     ///< true ground displacement, m
+  std::int32_t agent = 0;         ///< the team member that flew it
 };
 
 enum class EventKind {
@@ -93,9 +108,10 @@ const char* to_string(EventKind k);
 struct Event {
   double t;  ///< s
   EventKind kind;
-  RewardId reward;       ///< or kNone
-  std::int32_t cluster;  ///< or -1
-  Vec3 p;                ///< searcher position, m
+  RewardId reward;         ///< or kNone
+  std::int32_t cluster;    ///< or -1
+  Vec3 p;                  ///< searcher position, m
+  std::int32_t agent = 0;  ///< the team member it happened to (0 for a single searcher)
 };
 
 struct TrialResult {
@@ -107,7 +123,11 @@ struct TrialResult {
   std::int64_t rewards_total = 0;
   std::int64_t visits = 0;  ///< collections (DF) or visits (NDF)
   std::int64_t flights = 0;
-  double efficiency = 0;  ///< visits per metre travelled
+  double efficiency = 0;  ///< visits per metre travelled (by the whole team)
+  /// Per member, in index order (one for a single searcher). A team's time, distance,
+  /// visits and flights above are the team's: the time it stopped, the sums of the rest.
+  std::vector<MemberResult> team;
+  int stopped_by = 0;  ///< the member whose event ended the trial
   std::vector<ClusterStats> clusters;
   std::vector<std::int32_t> arrival_order;  ///< cluster indices by first detection
   LogSum commanded_log;  ///< sum of ln(commanded length / min_flight) over finite flights

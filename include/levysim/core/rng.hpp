@@ -30,6 +30,7 @@ enum class Stream : std::uint64_t {
   Sensors = 4,
   Imu = 5,     ///< the IMU's noise and bias walks
   Motors = 6,  ///< rotor-speed noise
+  Team = 7,    ///< members' starts under team.spread
 };
 
 /// The seed of stream `stream` of a trial: splitmix64 applied in turn to the trial seed
@@ -39,6 +40,14 @@ constexpr std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t a = splitmix64(s);
   s = a ^ (stream * 0xd1b54a32d192ed03ULL);
   return splitmix64(s);
+}
+
+/// The seed member k of a team draws its own streams (Search, Wind) from: the trial seed
+/// for member 0 (so a team of one is the single searcher), and for k >= 1 the trial seed
+/// passed through derive_seed with the id 2^32 + k, which no Stream uses.
+constexpr std::uint64_t member_seed(std::uint64_t seed, int k) {
+  return k == 0 ? seed
+                : derive_seed(seed, (std::uint64_t{1} << 32) + static_cast<std::uint64_t>(k));
 }
 
 /// xoshiro256**: 2^256 - 1 period, passes BigCrush; about 1 ns a draw.

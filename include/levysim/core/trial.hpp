@@ -57,9 +57,14 @@ struct TrialOptions {
   /// Keep the time of every first collection (a visit, in NDF) in
   /// TrialResult::collection_times, without full logs: what a sweep's `--curves` samples.
   bool collection_times = false;
+  /// For tests: run a single searcher through the team's machinery (each move kept
+  /// pending, its rows held until it is committed). The outputs must not change.
+  bool team_engine = false;
 };
 
-/// Runs one trial of a validated world. Deterministic: the same world and seed give the
+/// Runs one trial of a validated world: a single searcher, or a team (World::team) whose
+/// members share the reward field, advanced in one exact event queue ordered by time (ties
+/// by member index). Deterministic: the same world and seed give the
 /// same result (wall_time aside). Rewards use the seed's Rewards stream, the policy its
 /// Search stream.
 TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions& options = {});

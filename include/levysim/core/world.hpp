@@ -121,6 +121,26 @@ struct StopDef {
   StopWhen when = StopWhen::AllCollected;
 };
 
+/// Most members a team may have (team.size).
+inline constexpr int kMaxTeam = 256;
+
+/// One member's own settings (team.members[i]).
+struct MemberDef {
+  bool own_search = false;  ///< team.members[i].search was given
+  SearchDef search;         ///< the world's search with this member's keys over it
+};
+
+/// Several searchers sharing one reward field (`team:`). Size 1, the default, is the
+/// single searcher, exactly as without the key.
+struct TeamDef {
+  int size = 1;
+  std::vector<Vec3> starts;  ///< m, one per member; empty: every member at World::start
+  /// m: each member's start drawn uniformly within this distance of World::start (disc in
+  /// 2D, ball in 3D; inside the arena, outside obstacles), per trial; 0: none.
+  double spread = 0;
+  std::vector<MemberDef> members;  ///< at most `size`; a member beyond it has no overrides
+};
+
 struct World {
   std::string name = "world";
   std::uint64_t seed = 1;
@@ -139,6 +159,13 @@ struct World {
   WindDef wind;
   NavigationDef navigation;
   StopDef stop;
+  TeamDef team;
+
+  /// Member k's search settings (its own, or the world's).
+  const SearchDef& member_search(int k) const {
+    const auto i = static_cast<std::size_t>(k);
+    return i < team.members.size() && team.members[i].own_search ? team.members[i].search : search;
+  }
 
   /// Arena measure: area (2D, m^2) or volume (3D, m^3).
   double arena_measure() const;
@@ -154,6 +181,12 @@ struct Problem {
   std::string key;
   std::string message;
 };
+
+class Rng;
+/// One draw of a team member's start under team.spread: uniform in the disc (2D) or ball
+/// (3D) of that radius about `start`; none when it falls outside the arena or inside an
+/// obstacle (`obstacles` may be null), and the caller draws again.
+std::optional<Vec3> draw_spread_start(const World& world, const ObstacleQuery* obstacles, Rng& rng);
 
 /// Most rewards a world may hold (memory: about 40 bytes each).
 inline constexpr std::int64_t kMaxRewards = 50'000'000;
