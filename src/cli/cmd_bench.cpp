@@ -329,6 +329,59 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
   return 0;
 }
 
+// Cost per member-flight of a team of 16 against a single searcher, in this process: the
+// main benchmark's sparse Poisson field in NDF (members never interact: the engine's own
+// cost) and in DF (collections remove rewards under the others), with the same total
+// flights; and the paper's two clusters in DF, each run to completion (members meet in the
+// clusters, so approaches are cut and flights flown on).
+int cmd_team_bench(std::int64_t flights, int repeats) {
+  fmt::print(
+      "levysim bench --team: time per member-flight of a team of 16 against one searcher,\n"
+      "best of {}, one thread, summary logs\n",
+      repeats);
+  struct Timed {
+    double seconds;
+    TrialResult r;
+  };
+  auto best = [&](const World& w) {
+    Timed out{1e300, {}};
+    for (int rep = 0; rep < repeats; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      TrialResult r = run_trial(w, w.seed, TrialOptions{.full_logs = false});
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (t < out.seconds) out = {t, std::move(r)};
+    }
+    return out;
+  };
+  auto row = [&](const std::string& name, const World& one, const World& team) {
+    const Timed a = best(one), b = best(team);
+    const double pa = a.seconds / static_cast<double>(a.r.flights),
+                 pb = b.seconds / static_cast<double>(b.r.flights);
+    fmt::print(
+        "  {:<34} 1: {:>8} flights {:>7.3f} s, 16: {:>8} flights {:>7.3f} s; per member-flight "
+        "x{:.2f} ({} and {} visits)\n",
+        name, a.r.flights, a.seconds, b.r.flights, b.seconds, pb / pa, a.r.visits, b.r.visits);
+  };
+  for (const char* foraging : {"non_destructive", "destructive"}) {
+    // The team stops when its first member reaches its own flight budget: 1/16 each.
+    const World one = load_world_text(
+        bench_world_yaml(), "bench",
+        {fmt::format("stop.max_flights={}", flights), fmt::format("search.foraging={}", foraging)});
+    const World team = load_world_text(
+        bench_world_yaml(), "bench",
+        {fmt::format("stop.max_flights={}", flights / 16),
+         fmt::format("search.foraging={}", foraging), "team.size=16", "team.spread=1000"});
+    row(fmt::format("sparse Poisson field, {}",
+                    foraging == std::string("destructive") ? "DF" : "NDF"),
+        one, team);
+  }
+  const World one = load_world(default_world_named("paper_two_clusters"), {"stop.max_time=1e6"});
+  const World team =
+      load_world(default_world_named("paper_two_clusters"), {"stop.max_time=1e6", "team.size=16"});
+  row("paper_two_clusters, DF, to the end", one, team);
+  return 0;
+}
+
 class BenchCommand final : public Command {
  public:
   explicit BenchCommand(CLI::App& app)
@@ -350,6 +403,9 @@ class BenchCommand final : public Command {
     app_->add_flag("--obstacles", obstacles_,
                    "Time the searcher among obstacles (line of sight) against the same worlds "
                    "without them (--flights: per run; default 200000 here)");
+    app_->add_flag("--team", team_,
+                   "Time a team of 16 per member-flight against a single searcher "
+                   "(--flights: the total per run; default 1600000 here)");
     app_->add_flag("--startup", startup_,
                    "Time whole processes: validate and a short run against --help and /bin/true");
   }
@@ -361,13 +417,14 @@ class BenchCommand final : public Command {
     if (figures_) return cmd_figure_bench(o_.repeats);
     if (obstacles_)
       return cmd_obstacle_bench(app_->count("--flights") ? o_.flights : 200000, o_.repeats);
+    if (team_) return cmd_team_bench(app_->count("--flights") ? o_.flights : 1600000, o_.repeats);
     return cmd_bench(o_);
   }
 
  private:
   BenchOptions o_;
   bool render_ = false, quad_ = false, memory_ = false, startup_ = false, figures_ = false,
-       obstacles_ = false;
+       obstacles_ = false, team_ = false;
   std::string aa_ = "msaa";
 };
 

@@ -61,6 +61,7 @@ class Trial {
       members_.push_back(std::make_unique<Member>(*this, k, seed, start));
     }
     r_.team.resize(members_.size());
+    ends_.assign(members_.size(), kInf);
   }
 
   TrialResult run() {
@@ -83,6 +84,7 @@ class Trial {
       commit_rows(a);
       const Next n = a.next;
       a.next = Next::None;
+      pending(a);
       if (n == Next::Flight)
         after_flight(a);
       else
@@ -202,14 +204,19 @@ class Trial {
     a.rows.clear();
   }
 
-  // The member whose pending move ends first (ties: the lowest index).
+  // The member whose pending move ends first (ties: the lowest index). The end times sit
+  // in one array (+inf: nothing pending), so the scan reads a cache line or two.
   Member& earliest() {
-    Member* best = nullptr;
-    for (auto& a : members_)
-      if (a->next != Next::None && (!best || a->s.t < best->s.t)) best = a.get();
-    if (!best) throw std::logic_error("levysim bug: no member has a pending move");
-    return *best;
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < ends_.size(); ++k)
+      if (ends_[k] < ends_[best]) best = k;
+    if (members_[best]->next == Next::None)
+      throw std::logic_error("levysim bug: no member has a pending move");
+    return *members_[best];
   }
+
+  // Records when member a's pending move ends (after it is set, flown again or taken).
+  void pending(Member& a) { ends_[idx(a)] = a.next == Next::None ? kInf : a.s.t; }
 
   // Keeps what a member's next move changes, so that it can be flown again (a team only).
   void save(Member& a) {
@@ -232,6 +239,7 @@ class Trial {
     else
       a.m = a.agent->approach(a.s, field_.offset_to(a.s.p, a.target), a.radius, field_, a.sense,
                               t_limit, log(a));
+    pending(a);
   }
 
   void look_at_start(Member& a) {
@@ -324,6 +332,7 @@ class Trial {
     a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, w_.stop.max_time,
                           log(a));
     a.next = Next::Flight;
+    pending(a);
   }
 
   static std::size_t idx(const Member& a) { return static_cast<std::size_t>(a.index); }
@@ -403,6 +412,7 @@ class Trial {
     a.m = a.agent->approach(a.s, field_.offset_to(a.s.p, id), radius, field_, a.sense,
                             w_.stop.max_time, log(a));
     a.next = Next::Approach;
+    pending(a);
   }
 
   void fail(Member& a) {
@@ -651,6 +661,7 @@ class Trial {
   bool destructive_;
   bool team_;  // more than one member
   std::vector<std::unique_ptr<Member>> members_;
+  std::vector<double> ends_;  // per member, when its pending move ends (+inf: none)
   int found_clusters_ = 0;
   std::vector<RewardId> fresh_;  // sight_all's scratch
   TrialResult r_;

@@ -425,15 +425,28 @@ std::string format_summary(const World& w, const TrialResult& r) {
     if (std::isnan(c.first_detection_time))
       s += fmt::format("  cluster {}: not reached, {}/{} collected\n", k, c.collected, c.count);
     else
-      s += fmt::format("  cluster {}: arrival at {:.1f} s after {:.1f} m, {}/{} collected{}\n", k,
-                       c.first_detection_time, c.first_detection_distance, c.collected, c.count,
+      s += fmt::format("  cluster {}: arrival at {:.1f} s after {:.1f} m{}, {}/{} collected{}\n", k,
+                       c.first_detection_time, c.first_detection_distance,
+                       r.team.size() > 1 ? fmt::format(" (member {})", c.first_member) : "",
+                       c.collected, c.count,
                        std::isnan(c.depleted_time)
                            ? std::string()
                            : fmt::format(", depleted at {:.1f} s", c.depleted_time));
   }
+  if (r.team.size() > 1) {
+    // Per member, then the team's totals; at most 16 lines, then a count.
+    for (std::size_t k = 0; k < r.team.size() && k < 16; ++k) {
+      const auto& m = r.team[k];
+      s += fmt::format("  member {}: {} rewards, {:.1f} m, {} flights, {:.4g} rewards/m\n", k,
+                       m.rewards, m.distance, m.flights, m.efficiency());
+    }
+    if (r.team.size() > 16)
+      s += fmt::format("  ... {} more members in summary.json\n", r.team.size() - 16);
+  }
   s += fmt::format(
-      "  total: {}/{} rewards, {} visits, {:.1f} s, {:.1f} m, {} flights, {:.4g} rewards/m\n",
-      r.rewards_collected, r.rewards_total, r.visits, r.time, r.distance, r.flights, r.efficiency);
+      "  {}: {}/{} rewards, {} visits, {:.1f} s, {:.1f} m, {} flights, {:.4g} rewards/m\n",
+      r.team.size() > 1 ? fmt::format("team of {}", r.team.size()) : "total", r.rewards_collected,
+      r.rewards_total, r.visits, r.time, r.distance, r.flights, r.efficiency);
   if (r.quadrotor && r.vehicle.battery) {
     const double wh = r.vehicle.electrical_energy / 3600;
     s += fmt::format("  battery: {:.3g} Wh drawn, {:.0f}% left{}, {:.4g} rewards/Wh\n", wh,

@@ -15,6 +15,17 @@
 namespace levysim {
 namespace fs = std::filesystem;
 
+namespace {
+// A team's rows are in the order its moves happened: grouped by member (each member's in
+// time order), so that a path is one member's.
+void group_by_member(std::vector<TrajectoryPoint>& rows) {
+  if (std::any_of(rows.begin(), rows.end(), [](const TrajectoryPoint& v) { return v.agent != 0; }))
+    std::stable_sort(
+        rows.begin(), rows.end(),
+        [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.agent < b.agent; });
+}
+}  // namespace
+
 RunData run_data(const World& w, const TrialResult& r) {
   RunData d;
   d.world = w;
@@ -33,6 +44,13 @@ RunData run_data(const World& w, const TrialResult& r) {
     d.tracking_error.push_back(v.tracking_error);
     d.attitude.push_back(v.q_WB);
   }
+  d.collected_by.assign(d.rewards.size(), -1);
+  for (const auto& e : r.events)
+    if ((e.kind == EventKind::Collect || e.kind == EventKind::Visit) && e.reward >= 0 &&
+        static_cast<std::size_t>(e.reward) < d.collected_by.size() &&
+        d.collected_by[static_cast<std::size_t>(e.reward)] < 0)
+      d.collected_by[static_cast<std::size_t>(e.reward)] = e.agent;
+  group_by_member(d.trajectory);
   return d;
 }
 
@@ -208,6 +226,10 @@ RunData load_run(const std::string& dir_text) {
           throw RunError(fmt::format("{}:{}: a time or position is not finite", tp.string(), line));
         d.trajectory.push_back(v);
       });
+  if (!d.attitude.empty() && std::any_of(d.trajectory.begin(), d.trajectory.end(),
+                                         [](const TrajectoryPoint& v) { return v.agent != 0; }))
+    throw RunError(fmt::format("{}: a team of flown vehicles is not supported", tp.string()));
+  group_by_member(d.trajectory);
   const fs::path rp = dir / "rewards.csv";
   if (!slurp(rp).starts_with("index,cluster,x,y,z,collected_time"))
     throw RunError(
@@ -223,6 +245,19 @@ RunData load_run(const std::string& dir_text) {
     d.rewards.push_back({p, static_cast<std::int32_t>(c)});
     d.collected_time.push_back(to_double(f[5], rp, line));
   });
+  // Who collected each reward first, from events.csv (written since teams; optional).
+  d.collected_by.assign(d.rewards.size(), -1);
+  const fs::path ep = dir / "events.csv";
+  if (fs::exists(ep) && slurp(ep).starts_with("t,kind,reward,cluster,x,y,z,agent"))
+    for_csv_rows(ep, 8, [&](const std::vector<std::string_view>& f, std::size_t line) {
+      if (f[1] != "collect" && f[1] != "visit") return;
+      const double i = to_double(f[2], ep, line), a = to_double(f[7], ep, line);
+      if (!(i >= 0 && i < static_cast<double>(d.rewards.size()) && a >= 0 && a < kMaxTeam))
+        throw RunError(fmt::format("{}:{}: reward '{}' or agent '{}' out of range", ep.string(),
+                                   line, f[2].substr(0, 20), f[7].substr(0, 20)));
+      auto& by = d.collected_by[static_cast<std::size_t>(i)];
+      if (by < 0) by = static_cast<std::int32_t>(a);
+    });
   if (static_cast<std::int64_t>(d.rewards.size()) != d.rewards_total)
     throw RunError(fmt::format("{}: {} rewards, but summary.json says {}", rp.string(),
                                d.rewards.size(), d.rewards_total));

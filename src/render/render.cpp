@@ -68,6 +68,14 @@ Rgba cluster_color(std::size_t k) {
   return c[k % std::size(c)];
 }
 
+// Team members' paths: blue, vermillion and bluish green (Okabe-Ito), then sky blue,
+// dark red, teal, navy and olive; none is a cluster outline's colour.
+Rgba member_color(std::int32_t k) {
+  static const Rgba c[] = {{0, 114, 178}, {213, 94, 0},  {0, 158, 115}, {86, 180, 233},
+                           {153, 27, 30}, {0, 128, 128}, {40, 40, 120}, {128, 128, 0}};
+  return c[static_cast<std::size_t>(k) % std::size(c)];
+}
+
 // Viridis, piecewise linear through five of its stops.
 Rgba viridis(double u) {
   static const double s[5][3] = {
@@ -185,13 +193,41 @@ void clear(Rgba c) {
 }
 
 // A periodic wrap: two vertices at the same time on opposite edges.
+// Or the step from one team member's rows to the next's (run_io groups them by member).
 bool is_wrap(const TrajectoryPoint& a, const TrajectoryPoint& b) {
-  return a.t == b.t && a.p != b.p;
+  return a.agent != b.agent || (a.t == b.t && a.p != b.p);
 }
 
-Rgba trajectory_color(const TrajectoryPoint& v, const Palette& pal, ColorBy by, double t_end) {
+// A team's paths are coloured by member (mode A and B alike); a single searcher's by mode.
+Rgba trajectory_color(const TrajectoryPoint& v, const Palette& pal, ColorBy by, double t_end,
+                      bool team = false) {
   if (by == ColorBy::Time) return viridis(t_end > 0 ? v.t / t_end : 0);
+  if (team) return member_color(v.agent);
   return v.mode == Mode::Forage ? pal.forage : pal.collect;
+}
+
+// Members in a run's trajectory (1 for a single searcher).
+int team_size(const RunData& r) {
+  return r.trajectory.empty() ? 1 : r.trajectory.back().agent + 1;
+}
+
+// Each member's last row (where it ended), in member order.
+std::vector<const TrajectoryPoint*> member_ends(const RunData& r) {
+  std::vector<const TrajectoryPoint*> out;
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    if (i + 1 == r.trajectory.size() || r.trajectory[i + 1].agent != r.trajectory[i].agent)
+      out.push_back(&r.trajectory[i]);
+  return out;
+}
+
+// Each member's first row (its start), in member order.
+std::vector<Vec3> member_starts(const RunData& r) {
+  std::vector<Vec3> out;
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    if (i == 0 || r.trajectory[i - 1].agent != r.trajectory[i].agent)
+      out.push_back(r.trajectory[i].p);
+  if (out.empty()) out.push_back(r.world.start);
+  return out;
 }
 
 std::string title_of(const RunData& r) {
@@ -256,7 +292,14 @@ bool collected_by_end(const RunData& r, std::size_t i);
 // The 3D view's legend: exactly what it draws (no cluster outlines, no detection ring).
 std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, ColorBy by) {
   std::vector<LegendItem> items;
-  if (by == ColorBy::Mode) {
+  const int team = team_size(r);
+  if (by == ColorBy::Mode && team > 1) {
+    for (int k = 0; k < std::min(team, 8); ++k)
+      items.push_back({LegendItem::Line, member_color(k),
+                       team > 8 && k == 7
+                           ? fmt::format("members 7 to {} (colours repeat)", team - 1)
+                           : fmt::format("member {}", k)});
+  } else if (by == ColorBy::Mode) {
     items.push_back({LegendItem::Line, pal.forage, "Lévy flight (mode A)"});
     items.push_back({LegendItem::Line, pal.collect, "collection (mode B)"});
   }
@@ -268,8 +311,9 @@ std::vector<LegendItem> legend_items(const RunData& r, const Palette& pal, Color
     items.push_back({LegendItem::Square, pal.obstacle,
                      r.world.obstacles.size() == 1 ? "obstacle" : "obstacles"});
   if (r.world.terrain) items.push_back({LegendItem::Square, terrain_colour(pal, 0.5), "terrain"});
-  items.push_back({LegendItem::Dot, pal.start, "start"});
-  if (!r.trajectory.empty()) items.push_back({LegendItem::Square, pal.end, "end"});
+  items.push_back({LegendItem::Dot, pal.start, team > 1 ? "starts" : "start"});
+  if (!r.trajectory.empty())
+    items.push_back({LegendItem::Square, pal.end, team > 1 ? "ends" : "end"});
   return items;
 }
 
@@ -483,6 +527,7 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   pts.clear();
 
   const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  const bool team = team_size(r) > 1;
   // An animation draws the path up to t_now, and its last piece up to the searcher.
   const Whereabouts now =
       r.trajectory.empty() ? Whereabouts{r.world.start} : where_at(r, animated ? t_now : t_end);
@@ -490,7 +535,7 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   for (std::size_t i = 1; i < rows; ++i) {
     const auto &u = r.trajectory[i - 1], &v = r.trajectory[i];
     if (is_wrap(u, v)) continue;
-    const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end);
+    const Rgba c = trajectory_color(v, pal, opt_.color_by, t_end, team);
     lines.add(u.p.x(), u.p.y(), u.p.z(), c), lines.add(v.p.x(), v.p.y(), v.p.z(), c);
   }
   if (animated && now.row > 0 && now.row < r.trajectory.size()) {
@@ -501,13 +546,18 @@ Image Renderer::perspective_at(const RunData& r, const Camera& cam, int W, int H
   glLineWidth(static_cast<float>(1.5 * s));
   lines.draw(GL_LINES);
   lines.clear();
-  pts.add(r.world.start.x(), r.world.start.y(), r.world.start.z(), pal.start);
+  for (const Vec3& p : member_starts(r)) pts.add(p.x(), p.y(), p.z(), pal.start);
   // A flown vehicle in an animation: its body, arms and rotors at the logged attitude
   // (slerped between rows), drawn `body_scale` times its size so that it shows.
   const bool body = animated && !r.attitude.empty() && r.attitude.size() == r.trajectory.size();
   const double arm_drawn = 0.03 * (hi - lo).head<2>().maxCoeff();
   const double body_scale = arm_drawn / std::max(r.world.agent.vehicle.arm, 1e-6);
-  if (!r.trajectory.empty() && !body) pts.add(now.p.x(), now.p.y(), now.p.z(), pal.end);
+  if (!r.trajectory.empty() && !body) {
+    if (team)
+      for (const auto* e : member_ends(r)) pts.add(e->p.x(), e->p.y(), e->p.z(), pal.end);
+    else
+      pts.add(now.p.x(), now.p.y(), now.p.z(), pal.end);
+  }
   glPointSize(static_cast<float>(14.0 * s));
   pts.draw(GL_POINTS);
   if (body) {
@@ -1126,6 +1176,7 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
   const auto& a = r.world.arena;
   const double tp = fo.tick_pt, lp = fo.label_pt, gap = 0.5 * tp;
   const double t_end = r.trajectory.empty() ? 0 : r.trajectory.back().t;
+  const bool team = team_size(r) > 1;
   const bool by_time = opt_.color_by == ColorBy::Time;
   // Drift runs show what carried the searcher: the quadrotor's mean wind, or the idealized
   // searcher's drift velocity (search.drift).
@@ -1153,7 +1204,16 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
          "t = 0 s",
          {},
          fmt::format("t = {} s  ·  {}/{} rewards", t_room, r.rewards_total, r.rewards_total)});
-  if (!by_time) {
+  const int members = team_size(r);
+  if (!by_time && team) {
+    for (int k = 0; k < std::min(members, 8); ++k)
+      items.push_back({Item::Line,
+                       member_color(k),
+                       members > 8 && k == 7
+                           ? fmt::format("members 7 to {} (colours repeat)", members - 1)
+                           : fmt::format("member {}", k),
+                       {}});
+  } else if (!by_time) {
     items.push_back({Item::Line, pal.forage, "Lévy flight (mode A)", {}});
     items.push_back({Item::Line, pal.collect, "collection (mode B)", {}});
   }
@@ -1182,12 +1242,14 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
                      {},
                      anim ? fmt::format("cluster {}: reached at {} s", k, t_room) : "",
                      static_cast<int>(k)});
-  items.push_back({Item::Dot, pal.start, "start", {}});
+  items.push_back({Item::Dot, pal.start, team ? "starts" : "start", {}});
   if (!r.trajectory.empty()) {
-    items.push_back({Item::Square, pal.end, anim ? "searcher" : "end", {}});
+    items.push_back({Item::Square, pal.end, anim ? "searcher" : team ? "ends" : "end", {}});
     items.push_back({Item::Ring,
                      pal.detection,
-                     anim ? "detection radius" : "detection radius (end)",
+                     anim   ? "detection radius"
+                     : team ? "detection radius (ends)"
+                            : "detection radius (end)",
                      {2, 1.5}});
   }
   if (wind_speed > 0)
@@ -1383,7 +1445,7 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
         path.breaks.push_back(path.points.size());
       }
       path.points.push_back({x, y});
-      path.colors.push_back(trajectory_color(v, pal, opt_.color_by, t_end));
+      path.colors.push_back(trajectory_color(v, pal, opt_.color_by, t_end, team));
       if (anim) anim->path_t.push_back(v.t);
       last = &v;
       lx = x, ly = y;
@@ -1406,13 +1468,27 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
     if (anim) anim->ring.push_back(f.circles.size());
     f.circles.push_back(ring);
   }
-  {
+  for (const Vec3& p : member_starts(r)) {
     FigureCircle st;
-    st.c = {X(r.world.start.x()), Y(r.world.start.y())};
+    st.c = {X(p.x()), Y(p.y())};
     st.r = 2.4, st.fill = pal.start, st.layer = 1, st.clip = true;
     f.circles.push_back(st);
   }
-  if (!r.trajectory.empty()) {
+  // A team: every member's end (an animation draws one searcher: teams are refused there).
+  for (const auto* end : team && !anim ? member_ends(r) : std::vector<const TrajectoryPoint*>{}) {
+    const auto& e = end->p;
+    FigureCircle det;
+    det.c = {X(e.x()), Y(e.y())};
+    det.r = r.world.search.detection_radius * scale, det.stroke = pal.detection, det.width = 0.8;
+    det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
+    f.circles.push_back(det);
+    FigurePath sq;
+    const double h = 2.0, ex = X(e.x()), ey = Y(e.y());
+    sq.points = {{ex - h, ey - h}, {ex + h, ey - h}, {ex + h, ey + h}, {ex - h, ey + h}};
+    sq.closed = true, sq.fill = pal.end, sq.layer = 1, sq.clip = true;
+    f.paths.push_back(sq);
+  }
+  if (!r.trajectory.empty() && !(team && !anim)) {
     const auto& e = r.trajectory.back().p;
     FigureCircle det;
     det.c = {X(e.x()), Y(e.y())};
@@ -1602,16 +1678,72 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
       alt.emplace_back(r.trajectory[i].t, r.trajectory[i].p.z());
     }
   }
+  // A team: the curves above are the team's (its rewards; its distance summed over members
+  // at each moment), and each member's own is drawn in its colour (at most 8).
+  const int members = team_size(r);
+  std::vector<std::vector<std::pair<double, double>>> m_rewards, m_dist;
+  if (members > 1) {
+    const auto shown = static_cast<std::size_t>(std::min(members, 8));
+    m_rewards.resize(shown), m_dist.resize(shown);
+    std::vector<std::vector<double>> got(shown);
+    for (std::size_t i = 0; i < r.collected_time.size() && i < r.collected_by.size(); ++i)
+      if (!std::isnan(r.collected_time[i]) && r.collected_by[i] >= 0 &&
+          static_cast<std::size_t>(r.collected_by[i]) < shown)
+        got[static_cast<std::size_t>(r.collected_by[i])].push_back(r.collected_time[i]);
+    for (std::size_t k = 0; k < shown; ++k) {
+      std::sort(got[k].begin(), got[k].end());
+      m_rewards[k].emplace_back(0, 0);
+      for (std::size_t i = 0; i < got[k].size(); ++i)
+        m_rewards[k].emplace_back(got[k][i], static_cast<double>(i + 1));
+      m_rewards[k].emplace_back(t_max, static_cast<double>(got[k].size()));
+    }
+    // Each member's distance at its own vertices; the team's at every vertex time, each
+    // member's interpolated there (a long flight counts as it goes, not at its end).
+    std::vector<std::vector<std::pair<double, double>>> all(static_cast<std::size_t>(members));
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      const auto& v = r.trajectory[i];
+      auto& m = all[static_cast<std::size_t>(v.agent)];
+      const bool joined = i > 0 && !is_wrap(r.trajectory[i - 1], v);
+      const double d0 = m.empty() ? 0.0 : m.back().second;
+      m.emplace_back(v.t, d0 + (joined ? (v.p - r.trajectory[i - 1].p).norm() : 0.0));
+    }
+    for (std::size_t k = 0; k < shown; ++k) m_dist[k] = all[k];
+    std::vector<double> times;
+    for (const auto& v : r.trajectory) times.push_back(v.t);
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end()), times.end());
+    std::vector<std::size_t> at(all.size(), 0);
+    dist.clear();
+    for (double t : times) {
+      double d = 0;
+      for (std::size_t k = 0; k < all.size(); ++k) {
+        const auto& m = all[k];
+        if (m.empty()) continue;
+        while (at[k] + 1 < m.size() && m[at[k] + 1].first <= t) ++at[k];
+        const auto& u = m[at[k]];
+        if (t <= m.front().first || at[k] + 1 == m.size()) {
+          d += t < m.front().first ? 0.0 : u.second;
+        } else {
+          const auto& w = m[at[k] + 1];
+          d += u.second + (t - u.first) / (w.first - u.first) * (w.second - u.second);
+        }
+      }
+      dist.emplace_back(t, d);
+    }
+    if (dist.empty()) dist.emplace_back(0.0, 0.0);
+  }
   struct Spec {
     std::string title, ylabel;
     const std::vector<std::pair<double, double>>* series;
     double v_lo, v_hi;
     bool step;
+    const std::vector<std::vector<std::pair<double, double>>>* members = nullptr;
   };
-  std::vector<Spec> specs = {{"Rewards collected over time", "rewards", &rewards, 0,
-                              std::max(1.0, static_cast<double>(r.rewards_total)), true},
-                             {"Distance travelled over time", "distance (m)", &dist, 0,
-                              std::max(1.0, dist.back().second * 1.05), false}};
+  std::vector<Spec> specs = {
+      {"Rewards collected over time", members > 1 ? "rewards (team, members)" : "rewards", &rewards,
+       0, std::max(1.0, static_cast<double>(r.rewards_total)), true, &m_rewards},
+      {"Distance travelled over time", members > 1 ? "distance (m, team, members)" : "distance (m)",
+       &dist, 0, std::max(1.0, dist.back().second * 1.05), false, &m_dist}};
   if (altitude) {
     double lo = r.world.arena.min.z(), hi = r.world.arena.max.z();
     if (r.world.dimensions == 2) {
@@ -1640,6 +1772,14 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
     std::vector<double> dash;
   };
   std::vector<Entry> legend;
+  if (members > 1) {
+    legend.push_back({fmt::format("team of {}", members), pal.text, {}});
+    for (int k = 0; k < std::min(members, 8); ++k)
+      legend.push_back({members > 8 && k == 7 ? fmt::format("member 7 (of {} in all)", members)
+                                              : fmt::format("member {}", k),
+                        member_color(k),
+                        {}});
+  }
   for (const int ci : r.arrival_order) {
     const auto c = static_cast<std::size_t>(ci);
     const double td = r.clusters[c].first_detection_time, tc = r.clusters[c].first_collection_time;
@@ -1738,38 +1878,46 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
           if (!std::isnan(t)) f.data_boxes.push_back(segment_box({X(t), P.y0}, {X(t), P.y1}, 0.5));
       }
       // The curve, decimated to four samples a point of width (each column's first,
-      // lowest, highest and last), so a million samples stay a few thousand.
-      const auto& pts = *sp.series;
+      // lowest, highest and last), so a million samples stay a few thousand. A team's
+      // members first, under the team's.
       const double cols = 4 * P.width();
-      FigurePath curve;
-      curve.stroke = pal.text, curve.width = 1.0;
-      std::size_t i = 0;
-      auto add = [&](double t, double v) {
-        const Pt q{X(t), Y(std::clamp(v, sp.v_lo, sp.v_hi))};
-        if (!curve.points.empty()) {
-          if (sp.step) {
-            const Pt corner{q.x, curve.points.back().y};
-            f.data_boxes.push_back(segment_box(curve.points.back(), corner, 0.6));
-            curve.points.push_back(corner);
+      std::vector<std::pair<const std::vector<std::pair<double, double>>*, Rgba>> curves;
+      if (sp.members)
+        for (std::size_t m = 0; m < sp.members->size(); ++m)
+          curves.emplace_back(&(*sp.members)[m], member_color(static_cast<std::int32_t>(m)));
+      curves.emplace_back(sp.series, pal.text);
+      for (const auto& [series, colour] : curves) {
+        const auto& pts = *series;
+        FigurePath curve;
+        curve.stroke = colour, curve.width = 1.0;
+        std::size_t i = 0;
+        auto add = [&](double t, double v) {
+          const Pt q{X(t), Y(std::clamp(v, sp.v_lo, sp.v_hi))};
+          if (!curve.points.empty()) {
+            if (sp.step) {
+              const Pt corner{q.x, curve.points.back().y};
+              f.data_boxes.push_back(segment_box(curve.points.back(), corner, 0.6));
+              curve.points.push_back(corner);
+            }
+            f.data_boxes.push_back(segment_box(curve.points.back(), q, 0.6));
           }
-          f.data_boxes.push_back(segment_box(curve.points.back(), q, 0.6));
+          curve.points.push_back(q);
+        };
+        while (i < pts.size()) {
+          const long col = static_cast<long>(pts[i].first / t_max * cols);
+          std::size_t j = i, lo = i, hi = i;
+          while (j < pts.size() && static_cast<long>(pts[j].first / t_max * cols) == col) {
+            if (pts[j].second < pts[lo].second) lo = j;
+            if (pts[j].second > pts[hi].second) hi = j;
+            ++j;
+          }
+          const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
+          for (int q = 0; q < 4; ++q)
+            if (q == 0 || keep[q] != keep[q - 1]) add(pts[keep[q]].first, pts[keep[q]].second);
+          i = j;
         }
-        curve.points.push_back(q);
-      };
-      while (i < pts.size()) {
-        const long col = static_cast<long>(pts[i].first / t_max * cols);
-        std::size_t j = i, lo = i, hi = i;
-        while (j < pts.size() && static_cast<long>(pts[j].first / t_max * cols) == col) {
-          if (pts[j].second < pts[lo].second) lo = j;
-          if (pts[j].second > pts[hi].second) hi = j;
-          ++j;
-        }
-        const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
-        for (int q = 0; q < 4; ++q)
-          if (q == 0 || keep[q] != keep[q - 1]) add(pts[keep[q]].first, pts[keep[q]].second);
-        i = j;
+        f.paths.push_back(curve);
       }
-      f.paths.push_back(curve);
     }
     const Box& P = first;
     f.text({(L + R) / 2, fo.height_pt - 0.5 * lp}, "time (s)", lp, pal.text, Align::Center, false,
@@ -2304,6 +2452,10 @@ class Renderer::FrameMaker {
     if (r.trajectory.size() < 2 || !(r.trajectory.back().t > 0))
       throw RenderError(
           "the run has nothing to animate (its trajectory has fewer than two rows, or lasts 0 s)");
+    if (team_size(r) > 1)
+      throw RenderError(
+          "animations follow one searcher: a team's run is not supported yet (its still "
+          "pictures are: levysim render without --video)");
     t_end_ = r.trajectory.back().t;
     // The top view as a figure W x H px: 5.4 inches high at 1080 px (200 dpi), so its
     // type keeps the proportions of a 1080p frame at any size.

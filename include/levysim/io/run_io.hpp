@@ -23,6 +23,11 @@ struct RunData {
   std::vector<TrajectoryPoint> trajectory;
   std::vector<Reward> rewards;
   std::vector<double> collected_time;  ///< per reward, s; NaN: never
+  /// Per reward, the team member that first collected (visited) it; -1: none. From
+  /// events.csv; all 0 or -1 for a single searcher, or when events.csv is missing.
+  std::vector<std::int32_t> collected_by;
+  /// A team's trajectory is grouped by member (each member's rows in time order, member 0
+  /// first); a single searcher's is as written.
   std::vector<double> tracking_error;  ///< quadrotor runs: per trajectory row, m
   /// Quadrotor runs: per trajectory row, the body-to-world rotation q_WB (the 3D view
   /// and the animation draw the vehicle at it); empty otherwise.
