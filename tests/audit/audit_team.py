@@ -617,13 +617,9 @@ class Auditor:
                        int(m.line[0]), "team-start",
                        f"member {k}'s first row is t={fmt(m.t[0])} at {m.P[0][:self.D].tolist()}, "
                        f"expected t=0 at its start {st[:self.D].tolist()}")
-        for k, m in enumerate(self.members):
-            if m.rows:
-                continue
-            self.check(False, "events.csv", None, "member-missing", f"member {k} has no events") \
-                if not m.events else None
-            self.check(False, "flights.csv", None, "member-missing", f"member {k} has no flights") \
-                if not m.flights and self.S["team"]["members"][k].get("flights", 0) else None
+        for k, m in enumerate(self.members):      # a member with no path: its other rows
+            if not m.rows:
+                self.check(bool(m.events), "events.csv", None, "member-missing", f"member {k} has no events")
 
     def check_trajectories(self):
         for m in self.members:
@@ -1079,7 +1075,8 @@ class Auditor:
                     self.check(False, "trajectory.csv", int(m.pline[g]), "missed-detection",
                                f"member {m.k}'s forage segment enters the r_d={fmt(m.rd)} ball of reward {j} "
                                f"at t={fmt(t_in)} (closest {fmt(math.sqrt(mind2[q, j]))} m) while it is "
-                               f"available (DF: collected at {fmt(self.coll_time.get(j))}) and detects nothing")
+                               f"available to it ({'collected at ' + fmt(self.coll_time.get(j)) if self.df else 'not hidden'})"
+                               f" and detects nothing")
 
     # ------------------------------------------------------------ flights
     def check_flights(self):
@@ -1087,7 +1084,6 @@ class Auditor:
         for m in self.members:
             tt = self.TT(m)
             fl = m.flights
-            det = {round(t, 9): (t, ln, j) for (t, ln, j) in self.detects[m.k]}
             used_det = set()
             exp_starts = []
             if not self.mode_b_at_start(m):

@@ -1,0 +1,440 @@
+#!/usr/bin/env bash
+# audit_team_test.sh BUILD_DIR
+#
+# Team runs (docs/model.md 9a) audited by the independent brute-force auditor
+# audit_team.py: generates team run folders with BUILD_DIR/levysim over the paper's
+# worlds (2D, 3D), Viswanathan's fields shrunk (periodic, DF and NDF, 2D and 3D), reflect
+# arenas, team.size 1..16, team.spread, team.starts, members with their own search
+# keys (a hand-written world), collect picked and arrival, brownian and ballistic
+# policies, runs that complete (all_collected, all_clusters_found) or stop at
+# max_flights; audits them all (they must be clean), checks that NDF member 0 flies the
+# single searcher's path (--solo); then injects one fault into a copy of a real run
+# folder at a time and checks each is reported, with exit 1 and the expected rule.
+# Exit status: 0 when every real folder is clean and every fault caught; 1 otherwise.
+set -euo pipefail
+
+if [[ $# -ne 1 ]]; then
+    echo "usage: $0 BUILD_DIR" >&2
+    exit 2
+fi
+BIN=$(readlink -f "$1")/levysim
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+SRC=$(cd "$HERE/../.." && pwd)
+W="$SRC/worlds"
+PY=/usr/bin/python3            # Debian's Python with numpy
+AUDIT="$HERE/audit_team.py"
+[[ -x $BIN ]] || { echo "no levysim binary at $BIN" >&2; exit 2; }
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+START=$(date +%s.%N)
+RUNS="$TMP/runs"
+mkdir -p "$RUNS"
+: > "$TMP/list"
+
+# run NAME WORLD [levysim run options...]: one run folder, appended to the audit list
+# (LIST=known: to the list of runs with a known disagreement, below).
+run() {
+    local name=$1 world=$2
+    shift 2
+    [[ $world == /* ]] || world="$W/$world"
+    "$BIN" run "$world" --out "$RUNS/$name" --force -q "$@"
+    echo "$RUNS/$name" >> "$TMP/${LIST:-list}"
+}
+
+# --- Worlds ------------------------------------------------------------------------
+# DF, the paper's two clusters (r_d 10, c 0.5, 1500 rewards); entry in a corner.
+TWO=(paper_two_clusters.yaml --set stop.max_time=1500)
+# Starting inside the dense cluster: many members in one cluster, many cut approaches.
+IN2=(paper_two_clusters.yaml --set 'start=[40,50]' --set stop.max_time=500)
+# DF 3D: the paper's four clusters (3500 rewards).
+FOUR=(paper_four_clusters_3d.yaml --set stop.max_time=600)
+# DF periodic Poisson field, shrunk: r_d 1, c 0.3, ~1000 rewards.
+DFP=(viswanathan_destructive.yaml --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]'
+     --set rewards.poisson.density=0.4 --set search.collect_radius=0.3 --set stop.max_time=300)
+DFP3=(viswanathan_destructive.yaml --set dimensions=3 --set 'start=[0,0,0]'
+      --set 'arena.min=[-10,-10,-10]' --set 'arena.max=[10,10,10]'
+      --set rewards.poisson.density=0.15 --set search.collect_radius=0.3 --set stop.max_time=300)
+# NDF periodic Poisson field, r_d 1, r_o 2: many hidden rewards and revisits.
+NDF=(viswanathan_nondestructive.yaml --set 'arena.min=[-25,-25]' --set 'arena.max=[25,25]'
+     --set rewards.poisson.density=0.4 --set search.restart_distance=2 --set stop.max_time=300)
+NDF3=(viswanathan_nondestructive.yaml --set dimensions=3 --set 'start=[0,0,0]'
+      --set 'arena.min=[-12,-12,-12]' --set 'arena.max=[12,12,12]'
+      --set rewards.poisson.density=0.15 --set search.restart_distance=1.5 --set stop.max_time=300)
+
+for n in 2 4 8 16; do
+    run "two_n$n" "${TWO[@]}" --set team.size=$n --seed $n
+done
+run two_n4_arrival "${TWO[@]}" --set team.size=4 --set search.collect=arrival --seed 11
+run two_n4_reflect "${TWO[@]}" --set team.size=4 --set arena.boundary=reflect --seed 12
+run two_n3_periodic "${TWO[@]}" --set team.size=3 --set arena.boundary=periodic --seed 13
+run two_n1 "${TWO[@]}" --seed 14
+run in2_n16_spread "${IN2[@]}" --set team.size=16 --set team.spread=15 --seed 4
+run in2_n8_arrival "${IN2[@]}" --set team.size=8 --set search.collect=arrival --seed 5
+run in2_n6_spread_reflect "${IN2[@]}" --set team.size=6 --set team.spread=30 --set arena.boundary=reflect --seed 6
+run single_n4_spread paper_single_cluster.yaml --set stop.max_time=1200 --set team.size=4 --set team.spread=40 --seed 2
+run single_n3_starts paper_single_cluster.yaml --set stop.max_time=1200 --set team.size=3 \
+    --set 'team.starts=[[-100,100],[0,-90],[95,95]]' --seed 3
+run four_n4_starts "${FOUR[@]}" --set team.size=4 \
+    --set 'team.starts=[[0,0,0],[30,30,0],[-50,-50,30],[90,-90,90]]' --seed 2
+run four_n8_spread "${FOUR[@]}" --set team.size=8 --set team.spread=30 --set search.collect=arrival --seed 3
+run dfp_n4 "${DFP[@]}" --set team.size=4 --seed 1
+run dfp_n8_arrival "${DFP[@]}" --set team.size=8 --set search.collect=arrival --set team.spread=10 --seed 2
+run dfp3_n4_arrival "${DFP3[@]}" --set team.size=4 --set search.collect=arrival --seed 3
+run dfp_n4_brownian "${DFP[@]}" --set team.size=4 --set search.policy=brownian --set arena.boundary=reflect --seed 4
+run dfp_n3_ballistic "${DFP[@]}" --set team.size=3 --set search.policy=ballistic --seed 5
+run ndf_n4 "${NDF[@]}" --set team.size=4 --seed 2
+run ndf_n1 "${NDF[@]}" --seed 2
+run ndf_n8_spread "${NDF[@]}" --set team.size=8 --set team.spread=5 --seed 3
+run ndf3_n4 "${NDF3[@]}" --set team.size=4 --seed 4
+run ndf3_n1 "${NDF3[@]}" --seed 4
+run ndf_clusters_n4 paper_two_clusters.yaml --set search.foraging=non_destructive \
+    --set stop.max_time=1500 --set team.size=4 --seed 5
+run ndf_truncate_n3_brownian "${NDF[@]}" --set arena.boundary=truncate --set search.policy=brownian \
+    --set team.size=3 --seed 6
+# Runs that end by the stop rule: every reward collected, every cluster found, max_flights.
+run done_n4 paper_two_clusters.yaml --set 'rewards.clusters[0].count=20' \
+    --set 'rewards.clusters[1].count=30' --set team.size=4 --seed 3
+run done_n3_arrival paper_two_clusters.yaml --set 'rewards.clusters[0].count=20' \
+    --set 'rewards.clusters[1].count=30' --set team.size=3 --set search.collect=arrival --seed 4
+run ndf_done_n3 paper_two_clusters.yaml --set search.foraging=non_destructive \
+    --set 'rewards.clusters[0].count=5' --set 'rewards.clusters[1].count=5' --set team.size=3 --seed 6
+run flights_n3 paper_two_clusters.yaml --set stop.max_flights=25 --set team.size=3 --seed 7
+
+# Mixed members: own speed, radii, mu, policy; collect arrival; spread starts.
+cat > "$TMP/mixed.yaml" <<'YAML'
+name: mixed
+seed: 5
+dimensions: 2
+arena: {min: [-30, -30], max: [30, 30], boundary: truncate}
+start: [0, 0]
+rewards:
+  clusters:
+    - {center: [-15, -10], radius: 6, count: 40}
+    - {center: [12, 14], radius: 5, count: 30}
+  poisson: {density: 0.01}
+search: {detection_radius: 3, collect_radius: 0.5, speed: 1.0, collect: arrival}
+stop: {max_time: 600}
+team:
+  size: 4
+  spread: 5
+  members:
+    - {search: {speed: 2.0}}
+    - {}
+    - {search: {mu: 1.5, detection_radius: 4, collect_radius: 1.0}}
+    - {search: {speed: 0.5, collect_radius: 2.0, policy: brownian}}
+YAML
+run mixed_s5 "$TMP/mixed.yaml"
+run mixed_s6 "$TMP/mixed.yaml" --seed 6 --set search.collect=picked
+# NDF mixed, periodic: own r_o, speed, r_d.
+cat > "$TMP/mixed_ndf.yaml" <<'YAML'
+name: mixed_ndf
+seed: 7
+dimensions: 2
+arena: {min: [-20, -20], max: [20, 20], boundary: periodic}
+start: [0, 0]
+rewards: {poisson: {density: 0.3}}
+search: {detection_radius: 1, collect_radius: 0.1, restart_distance: 1, speed: 1.0,
+         foraging: non_destructive, min_flight: 1}
+stop: {max_time: 300, when: max_time}
+team:
+  size: 3
+  starts: [[0, 0], [19.5, -19.5], [-10, 10]]
+  members:
+    - {}
+    - {search: {speed: 3.0, restart_distance: 2.5}}
+    - {search: {detection_radius: 1.5, restart_distance: 1.5, min_flight: 1.5, mu: 2.5}}
+YAML
+run mixed_ndf "$TMP/mixed_ndf.yaml"
+# stop.when all_clusters_found. KNOWN DISAGREEMENT with docs/model.md 9a ("The trial
+# stops at the first moment the stop rule is met by the team ... `time` is that moment";
+# size 1 "is the single searcher ... exactly"): levysim ends these trials when the next
+# move of any member ends after the last cluster is registered (the finder's approach
+# for a single searcher, 4.75 s = (r_d - c) / v later on paper_two_clusters), with
+# stopped_by that member. The audit keeps the model's rule; these folders must show
+# that `status` violation and nothing else. (If levysim is fixed they come out clean.)
+: > "$TMP/known"
+LIST=known run found_n1 paper_two_clusters.yaml --set stop.when=all_clusters_found --seed 1
+LIST=known run found_n4 paper_four_clusters_3d.yaml --set stop.when=all_clusters_found --set team.size=4 --seed 5
+LIST=known run found_n8 paper_two_clusters.yaml --set stop.when=all_clusters_found --set team.size=8 --seed 3
+GEN=$(date +%s.%N)
+NRUNS=$(( $(wc -l < "$TMP/list") + $(wc -l < "$TMP/known") ))
+
+# --- Audit every real folder (2 processes) ------------------------------------------
+fail=0
+split -n l/2 "$TMP/list" "$TMP/part."
+for p in "$TMP"/part.a?; do
+    ( mapfile -t L < "$p"; rc=0; "$PY" "$AUDIT" --stats "${L[@]}" > "$p.out" 2>&1 || rc=$?
+      echo $rc > "$p.rc" ) &
+done
+wait
+for p in "$TMP"/part.a?; do
+    if [[ $(cat "$p.rc") != 0 ]]; then
+        echo "FAIL: audit of real runs reported (exit $(cat "$p.rc")):"
+        grep -v '^audit_team' "$p.out" | head -40
+        fail=1
+    fi
+    grep '^audit_team' "$p.out"
+done
+# The known disagreement: only `status` violations (time and stopped_by) allowed.
+mapfile -t KNOWN < "$TMP/known"
+rc=0; out=$("$PY" "$AUDIT" "${KNOWN[@]}" 2>&1) || rc=$?
+other=$(grep -v '^audit_team' <<< "$out" | grep -v ': status: ' || true)
+if [[ $rc == 0 ]]; then
+    echo "note: the all_clusters_found stop disagreement is gone (known runs clean)"
+elif [[ $rc == 1 && -z $other ]]; then
+    echo "KNOWN DISAGREEMENT (docs/model.md 9a, stop at the first moment the rule is met):"
+    grep ': status: ' <<< "$out" | sed "s|$RUNS/||; s/^/  /"
+else
+    echo "FAIL: audit of the all_clusters_found runs (exit $rc):"; echo "$other" | head -20; fail=1
+fi
+# NDF: member 0 of a team flies the single searcher's path (model 9a, Streams).
+for pair in "ndf_n1 ndf_n4" "ndf_n1 ndf_n8_spread" "ndf3_n1 ndf3_n4"; do
+    set -- $pair
+    if [[ $2 == ndf_n8_spread ]]; then continue; fi     # its member 0 starts elsewhere
+    if ! out=$("$PY" "$AUDIT" --solo "$RUNS/$1" "$RUNS/$2"); then
+        echo "FAIL: $out"; fail=1
+    fi
+done
+AUD=$(date +%s.%N)
+
+# --- Faults -------------------------------------------------------------------------
+# fault NAME SOURCE_RUN RULE 'python code' : copy the run, apply the edit, expect RULE.
+# The code sees `d` (the copy's folder) and helpers rows(f)/save(f, rows) on CSV rows
+# (header first) and js()/save_js(s) on summary.json.
+caught=0
+missed=0
+fault() {
+    local name=$1 src=$2 rule=$3 code=$4
+    local dst="$TMP/faults/$name"
+    mkdir -p "$TMP/faults"
+    rm -rf "$dst"
+    cp -r "$RUNS/$src" "$dst"
+    "$PY" - "$dst" <<PYEOF
+import csv, json, sys
+d = sys.argv[1]
+def rows(f):
+    return list(csv.reader(open(f"{d}/{f}", newline="")))
+def save(f, r):
+    with open(f"{d}/{f}", "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(r)
+def js():
+    return json.load(open(f"{d}/summary.json"))
+def save_js(s):
+    json.dump(s, open(f"{d}/summary.json", "w"), indent=1)
+def ev():
+    return rows("events.csv")
+def fl(x):
+    return float(x)
+$code
+PYEOF
+    local out rc=0
+    out=$("$PY" "$AUDIT" "$dst" 2>&1) || rc=$?
+    if [[ $rc == 1 ]] && grep -q ": $rule: " <<< "$out"; then
+        caught=$((caught + 1))
+        printf '  caught %-28s %s\n' "$name" "$(grep -m1 ": $rule: " <<< "$out" | sed "s|$TMP/faults/||")"
+    else
+        missed=$((missed + 1))
+        echo "  MISSED $name (exit $rc, expected rule $rule):"
+        head -5 <<< "$out" | sed 's/^/      /'
+    fi
+}
+# Helpers for the edits (python, prepended to each fault's code): the copy's folder `d`;
+# rows(f)/save(f, rows) on a CSV (header first); js()/save_js(s) on summary.json;
+# E columns t,kind,reward,cluster,x,y,z,agent; cuts(E) lists the approaches another
+# member's collect cut: (member, approach row, collect row, the member's next row).
+HELPERS='
+import csv, json, math, sys
+d = sys.argv[1]
+def rows(f):
+    return list(csv.reader(open(f"{d}/{f}", newline="")))
+def save(f, r):
+    with open(f"{d}/{f}", "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(r)
+def js():
+    return json.load(open(f"{d}/summary.json"))
+def save_js(s):
+    json.dump(s, open(f"{d}/summary.json", "w"), indent=1)
+def cuts(E):
+    appr, out = {}, []
+    for i, r in enumerate(E[1:], 1):
+        k = r[7]
+        if r[1] == "approach":
+            appr[k] = (i, r[2])
+        elif r[1] in ("collect", "mode_forage") and k in appr and (r[1] == "mode_forage" or appr[k][1] == r[2]):
+            del appr[k]
+        if r[1] == "collect":
+            for k2, (ia, j) in list(appr.items()):
+                if k2 != k and j == r[2]:
+                    nxt = next(q for q in range(i + 1, len(E)) if E[q][7] == k2)
+                    out.append((k2, ia, i, nxt))
+                    del appr[k2]
+    return out
+'
+caught=0
+missed=0
+# fault NAME SOURCE_RUN RULE 'python edit': copy the run, edit it, expect exit 1 and RULE.
+fault() {
+    local name=$1 src=$2 rule=$3 code=$4
+    local dst="$TMP/faults/$name" out rc=0
+    mkdir -p "$TMP/faults"
+    cp -r "$RUNS/$src" "$dst"
+    "$PY" -c "$HELPERS
+$code" "$dst"
+    out=$("$PY" "$AUDIT" "$dst" 2>&1) || rc=$?
+    if [[ $rc == 1 ]] && grep -q ": $rule: " <<< "$out"; then
+        caught=$((caught + 1))
+        printf '  caught %-22s %s\n' "$name" "$(grep -m1 ": $rule: " <<< "$out" | sed "s|$TMP/faults/||" | cut -c1-150)"
+    else
+        missed=$((missed + 1))
+        echo "  MISSED $name (exit $rc, expected rule $rule):"
+        head -5 <<< "$out" | sed 's/^/      /'
+    fi
+}
+echo "faults:"
+# Shared field (DF)
+fault dup_collect two_n4 collect-twice '
+E = rows("events.csv"); i = next(i for i, r in enumerate(E) if r[1] == "collect")
+E.insert(i + 1, list(E[i])); save("events.csv", E)'
+fault collect_by_other in2_n8_arrival collect-twice '
+E = rows("events.csv"); c = cuts(E)[0]   # the cut member collects the target too
+k, ia, ic, nx = c; r = list(E[ic]); r[7] = k; E.insert(ic + 1, r); save("events.csv", E)'
+fault collect_far two_n4 collect-distance '
+R = rows("rewards.csv"); E = rows("events.csv")
+j = int(next(r for r in E if r[1] == "collect")[2]); R[j + 1][2] = repr(float(R[j + 1][2]) + 1.0)
+save("rewards.csv", R)'
+fault collect_moved in2_n16_spread event-position '
+E = rows("events.csv"); i = next(i for i, r in enumerate(E) if r[1] == "collect" and r[7] == "3")
+E[i][4] = repr(float(E[i][4]) + 0.01); save("events.csv", E)'
+fault collect_wrong_member in2_n16_spread collect-target '
+E = rows("events.csv"); i = next(i for i, r in enumerate(E) if r[1] == "collect" and r[7] == "3")
+E[i][7] = "5"; save("events.csv", E)'
+fault cut_delayed in2_n16_spread approach-cut '
+E = rows("events.csv"); k, ia, ic, nx = cuts(E)[0]
+E[nx][0] = repr(float(E[nx][0]) + 0.25); save("events.csv", E)'
+fault cut_overshoot in2_n8_arrival approach-cut '
+E = rows("events.csv"); R = rows("rewards.csv"); Tr = rows("trajectory.csv")
+k, ia, ic, nx = cuts(E)[0]; tc = E[ic][0]; j = int(E[ia][2])
+p0 = [float(x) for x in E[ia][4:7]]; q = [float(x) for x in R[j + 1][2:5]]
+u = [b - a for a, b in zip(p0, q)]; n = math.sqrt(sum(x * x for x in u))
+for r in Tr[1:] + E[1:]:
+    if r[-1] == k and r[0] == tc:          # the stop point, 0.05 m further along the line
+        i0 = 1 if len(r) == 6 else 4
+        for a in range(3):
+            r[i0 + a] = repr(float(r[i0 + a]) + 0.05 * u[a] / n)
+save("trajectory.csv", Tr); save("events.csv", E)'
+fault approach_collected two_n8 approach-dead '
+E = rows("events.csv"); done = []
+for i, r in enumerate(E[1:], 1):
+    if r[1] == "collect": done.append(r[2])
+    if r[1] == "approach" and E[i - 1][1] == "collect" and len(done) > 3:
+        r[2] = done[0]; r[3] = E[[q for q in range(1, i) if E[q][2] == done[0]][0]][3]; break
+save("events.csv", E)'
+fault detect_collected two_n16 detect-dead '
+E = rows("events.csv"); done = []
+for i, r in enumerate(E[1:], 1):
+    if r[1] == "collect": done.append((r[2], r[3]))
+    if r[1] == "detect" and done:
+        r[2], r[3] = done[0]; break
+save("events.csv", E)'
+fault missed_detection two_n4 missed-detection '
+Tr = rows("trajectory.csv"); R = rows("rewards.csv")
+last = {}
+for i, r in enumerate(Tr[1:], 1):
+    k = r[5]
+    if k in last and r[4] == "forage":
+        a = [float(x) for x in Tr[last[k]][1:3]]; b = [float(x) for x in r[1:3]]
+        L = math.dist(a, b)
+        if L > 60 and float(r[0]) > 100 and abs(b[0]) < 90 and abs(b[1]) < 90:
+            break
+    last[k] = i
+j = next(q for q in range(1, len(R)) if R[q][5] == "")
+n = [(a[1] - b[1]) / L, (b[0] - a[0]) / L]
+R[j][2] = repr((a[0] + b[0]) / 2 + 3 * n[0]); R[j][3] = repr((a[1] + b[1]) / 2 + 3 * n[1])
+save("rewards.csv", R)'
+fault forage_in_range dfp_n4 forage-in-range '
+E = rows("events.csv"); R = rows("rewards.csv")
+i = [i for i, r in enumerate(E) if r[1] == "mode_forage"][40]
+j = next(q for q in range(1, len(R)) if R[q][5] == "")
+R[j][2] = repr(float(E[i][4]) + 0.5); R[j][3] = E[i][5]; save("rewards.csv", R)'
+fault arrival_missed in2_n8_arrival collect-missed '
+E = rows("events.csv")
+i = next(i for i in range(2, len(E)) if E[i][1] == "collect" and E[i - 1][1] == "collect"
+         and E[i][0] == E[i - 1][0] and E[i][7] == E[i - 1][7])
+del E[i]; save("events.csv", E)'
+fault picked_extra in2_n8_arrival collect-target '
+s = js(); s["world"]["search"]["collect"] = "picked"; save_js(s)'
+# Members
+fault member_rows_dropped two_n4 member-missing '
+Tr = rows("trajectory.csv"); save("trajectory.csv", [r for r in Tr if r[5] != "2"])'
+fault member_flights_dropped two_n8 summary-member '
+F = rows("flights.csv"); save("flights.csv", [r for r in F if r[-1] != "1"])'
+fault member_speed mixed_s5 traj-speed '
+s = js(); s["world"]["team"]["members"][1] = {"search": {"speed": 1.5}}; save_js(s)'
+fault member_end_early two_n2 traj-end '
+Tr = rows("trajectory.csv"); i = max(i for i, r in enumerate(Tr) if r[5] == "1"); del Tr[i]
+save("trajectory.csv", Tr)'
+fault member_start single_n3_starts team-start '
+s = js(); s["team"]["members"][1]["start"][0] += 0.5; save_js(s)'
+fault events_out_of_order two_n4 event-order '
+E = rows("events.csv"); i = next(i for i in range(1, len(E) - 1) if float(E[i + 1][0]) > float(E[i][0]) + 1)
+E[i], E[i + 1] = E[i + 1], E[i]; save("events.csv", E)'
+fault flight_length four_n4_starts flight-path '
+F = rows("flights.csv"); F[5][6] = repr(float(F[5][6]) + 0.01); save("flights.csv", F)'
+# Summary totals
+fault total_distance two_n4 summary-total '
+s = js(); s["distance"] += 1.0; save_js(s)'
+fault total_visits dfp_n8_arrival summary-total '
+s = js(); s["visits"] += 1; save_js(s)'
+fault member_collected two_n8 summary-member '
+s = js(); m = s["team"]["members"]; m[0]["rewards_collected"] += 1; m[1]["rewards_collected"] -= 1; save_js(s)'
+fault efficiency mixed_s6 summary-total '
+s = js(); s["efficiency"] *= 1.001; save_js(s)'
+fault collected_time dfp3_n4_arrival rewards-csv '
+R = rows("rewards.csv"); j = next(q for q in range(1, len(R)) if R[q][5] != "")
+R[j][5] = repr(float(R[j][5]) + 1e-3); save("rewards.csv", R)'
+fault status done_n4 status '
+s = js(); s["status"] = "max_time"; [m.update(status="max_time") for m in s["team"]["members"]]; save_js(s)'
+fault stopped_by done_n3_arrival status '
+s = js(); s["team"]["stopped_by"] = (s["team"]["stopped_by"] + 1) % 3; save_js(s)'
+# Clusters
+fault first_member two_n4 cluster-found '
+s = js(); c = s["clusters"][0]; c["first_member"] = (c["first_member"] + 1) % 4; save_js(s)'
+fault first_detection_late two_n8 cluster-registration '
+s = js(); s["clusters"][1]["first_detection_time"] += 50; save_js(s)'
+fault first_detection_distance four_n8_spread cluster-summary '
+s = js(); c = next(c for c in s["clusters"] if c["first_detection_distance"]); c["first_detection_distance"] += 1
+save_js(s)'
+# Non-destructive foraging
+fault ndf_collect ndf_n4 ndf-remove '
+E = rows("events.csv"); i = next(i for i, r in enumerate(E) if r[1] == "visit"); E[i][1] = "collect"
+save("events.csv", E)'
+fault ndf_hidden_pick ndf_n4 approach-hidden '
+E = rows("events.csv")
+i = next(i for i in range(2, len(E)) if E[i][1] == "approach" and E[i - 1][1] == "visit" and E[i][7] == E[i - 1][7])
+E[i][2] = E[i - 1][2]; save("events.csv", E)'
+fault ndf_visit_off ndf3_n4 ndf-remove '
+R = rows("rewards.csv"); E = rows("events.csv"); j = int(next(r for r in E if r[1] == "visit")[2])
+R[j + 1][2] = repr(float(R[j + 1][2]) + 0.01); save("rewards.csv", R)'
+fault ndf_first_visitor ndf_n4 summary-member '
+s = js(); m = s["team"]["members"]; m[2]["rewards_collected"] += 1; m[3]["rewards_collected"] -= 1; save_js(s)'
+# NDF: member 0 of a team is the single searcher (the --solo comparison).
+mkdir -p "$TMP/faults"; cp -r "$RUNS/ndf_n4" "$TMP/faults/solo_path"
+"$PY" -c "$HELPERS
+Tr = rows('trajectory.csv'); i = [i for i, r in enumerate(Tr) if r[5] == '0'][50]
+Tr[i][1] = repr(float(Tr[i][1]) + 1e-6); save('trajectory.csv', Tr)" "$TMP/faults/solo_path"
+rc=0; out=$("$PY" "$AUDIT" --solo "$RUNS/ndf_n1" "$TMP/faults/solo_path") || rc=$?
+if [[ $rc == 1 ]] && grep -q ": solo-path: " <<< "$out"; then
+    caught=$((caught + 1)); echo "  caught solo_path              $(head -1 <<< "$out" | sed "s|$TMP/faults/||" | cut -c1-150)"
+else
+    missed=$((missed + 1)); echo "  MISSED solo_path (exit $rc)"
+fi
+# A malformed folder exits 2.
+mkdir -p "$TMP/faults/malformed"; cp -r "$RUNS/two_n2" "$TMP/faults/malformed/m"; rm "$TMP/faults/malformed/m/events.csv"
+rc=0; "$PY" "$AUDIT" "$TMP/faults/malformed/m" > /dev/null || rc=$?
+if [[ $rc == 2 ]]; then caught=$((caught + 1)); echo "  caught malformed               (exit 2, events.csv missing)"
+else missed=$((missed + 1)); echo "  MISSED malformed (exit $rc, expected 2)"; fi
+END=$(date +%s.%N)
+printf 'audit_team_test: %d runs (%.1f s), audit %.1f s, %d faults caught, %d missed, total %.1f s\n' \
+    "$NRUNS" "$(echo "$GEN - $START" | bc)" "$(echo "$AUD - $GEN" | bc)" "$caught" "$missed" \
+    "$(echo "$END - $START" | bc)"
+[[ $fail == 0 && $missed == 0 ]]
