@@ -297,7 +297,7 @@ class Run:
 
     @property
     def trajectory(self) -> _pd.DataFrame:
-        """trajectory.csv: t, x, y, z, mode (and the quadrotor's vehicle columns)."""
+        """trajectory.csv: t, x, y, z, mode (and the quadrotor's vehicle columns), agent."""
         return self._frame("trajectory")
 
     @property

@@ -429,3 +429,18 @@ def test_sweep_curves_are_the_clis(cli, worlds, tmp_path):
         levysim.sweep(w, trials=2, curves=1, out=tmp_path / "x")
     with pytest.raises(ValueError, match="needs curves"):
         levysim.sweep(w, trials=2, curves_until=100.0, out=tmp_path / "y")
+
+
+def test_a_team_runs_from_python_with_its_members_in_the_logs(worlds):
+    w = levysim.load_world(worlds / "team_two_clusters.yaml", {"stop.max_time": 500})
+    run = levysim.run(w)
+    team = run.summary["team"]
+    assert team["size"] == 4
+    assert sum(m["rewards_collected"] for m in team["members"]) == run.summary["rewards_collected"]
+    assert sorted(run.trajectory["agent"].unique()) == [0, 1, 2, 3]
+    # Each member's rows are in time order; every member ends at the team's time.
+    for _, rows in run.trajectory.groupby("agent"):
+        assert rows["t"].is_monotonic_increasing
+        assert rows["t"].iloc[-1] == pytest.approx(run.summary["time"])
+    collected = run.events[run.events["kind"] == "collect"]
+    assert collected["reward"].is_unique
