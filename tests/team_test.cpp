@@ -149,9 +149,10 @@ Audit check_team_run(const World& w, const TrialResult& r) {
         EXPECT_FALSE(gone_by(e.reward, e.t - 1e-12)) << "approached a collected reward";
         const auto it = collected.find(e.reward);
         // Collected by someone, unless the trial ended on the way.
-        if (it == collected.end())
+        if (it == collected.end()) {
           EXPECT_TRUE(i + 1 < ev.size() && ev[i + 1]->kind == EventKind::End)
               << "reward " << e.reward << " approached, never collected";
+        }
         if (it != collected.end() && it->second.second != k && i + 1 < ev.size()) {
           // The next thing this member does happens when the other collected it.
           ++out.cut_approaches;
@@ -365,6 +366,29 @@ team:
   EXPECT_EQ(back.team.starts[2], Vec3(0, 10, 0));
   // A single searcher's JSON has no `team`: a sweep's identity is unchanged.
   EXPECT_FALSE(world_to_json(shipped("paper_two_clusters")).contains("team"));
+}
+
+}  // namespace
+}  // namespace levysim
+
+namespace levysim {
+namespace {
+
+// all_clusters_found is met when the last cluster is registered: the trial stops at that
+// moment, by that member (it used to stop after the finder's next move, an approach later).
+TEST(Team, AllClustersFoundStopsWhenTheLastClusterIsFound) {
+  for (int size : {1, 4}) {
+    const World w = shipped("paper_two_clusters",
+                            {"stop.when=all_clusters_found", fmt::format("team.size={}", size)});
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      const TrialResult r = run_trial(w, seed);
+      ASSERT_EQ(r.status, Status::Completed);
+      const auto& last = r.clusters[static_cast<std::size_t>(r.arrival_order.back())];
+      EXPECT_EQ(r.time, last.first_detection_time) << "size " << size << " seed " << seed;
+      EXPECT_EQ(r.stopped_by, last.first_member);
+      EXPECT_EQ(r.events.back().kind, EventKind::End);
+    }
+  }
 }
 
 }  // namespace

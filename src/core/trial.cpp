@@ -397,6 +397,7 @@ class Trial {
 
   // Mode B: sets out for reward id until within `radius` of it; after_approach follows.
   void approach(Member& a, RewardId id, double radius, After after) {
+    if (stopped_) return;  // a look (or a collection's sighting) met the stop rule
     // Mode B picks only visible rewards, and a detection is where one becomes visible:
     // the line is free. Were it not, going on would pass through a wall silently.
     if (obstacles_ && !obstacles_->visible(a.s.p, field_.reward(id).position))
@@ -425,6 +426,7 @@ class Trial {
 
   // Mode B, entered with `target` within r_d.
   void enter_collect(Member& a, RewardId target) {
+    if (stopped_) return;  // the detection met the stop rule
     event(a, EventKind::ModeCollect, target);
     // A flown vehicle detects on a physics step and stands at the step's end: if the line of
     // sight closed within the rest of the step (a gap between obstacles narrower than a
@@ -645,6 +647,11 @@ class Trial {
     ++found_clusters_;
     r_.arrival_order.push_back(c);
     event(a, EventKind::ClusterFound, id, t, p);
+    // `all_clusters_found` is met at this moment: the trial stops here, not after the
+    // member's next move.
+    if (w_.stop.when == StopWhen::AllClustersFound &&
+        static_cast<std::size_t>(found_clusters_) == r_.clusters.size() && !stopped_)
+      stop(a, Status::Completed);
   }
 
   void event(Member& a, EventKind k, RewardId id) { event(a, k, id, a.s.t, a.s.p); }

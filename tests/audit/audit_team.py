@@ -26,7 +26,8 @@ Rules (the RULE names printed)
 ------------------------------
 Files and team
   malformed-team   team.size, team.members, agents 0..size-1; every agent column
-                   in range; each member has trajectory rows (else member-missing).
+                   in range (exit 2: the folder is malformed).
+  member-missing   each member has trajectory rows (and events).
   team-start       starts: team.starts[k] if given; else within team.spread of start
                    and inside the arena if spread > 0; else start. Trajectory's
                    first row of each member at t = 0 at its start.
@@ -134,7 +135,10 @@ Tolerances (derived; one place)
   vertices on their line, x0 of a flight. A double of magnitude <= 1e3 m carries
   ulp <= 1.1e-13 m; each of these quantities is a handful of operations away from the
   stored numbers, so our and levysim's rounding stay below ~1e-12 m (measured on the
-  runs of audit_team_test.sh: see the numbers printed with --stats).
+  runs of audit_team_test.sh, printed with --stats: |d - r_d| at detects <= 4.4e-13 m,
+  |d - c| at arrivals <= 9.3e-15 m, | |segment| - v dt | <= 4.6e-13 m, event
+  positions identical to the path's (0 m); every injected fault is >= 1e-3 m, 6
+  orders above POS).
 * TT(v) = POS / v + 4 ulp(time): the time to move POS at the member's speed, plus
   the rounding of a clock that has reached `time` (durations are differences of
   such clocks).
@@ -446,7 +450,6 @@ class Auditor:
                 step[m.wrap] = w[m.wrap]
             m.seglen = np.linalg.norm(step, axis=1)
             m.s = np.concatenate([[0.0], np.cumsum(m.seglen)])
-            m.U = np.concatenate([np.zeros((1, 3)), np.cumsum(step, axis=0)])
             # Geometry pieces: segments with dt > 0, cut to piece_max in periodic arenas.
             ta, tb, pa, pb, fg, ln = [], [], [], [], [], []
             for i in np.nonzero(dt > 0)[0]:
@@ -878,7 +881,7 @@ class Auditor:
                               "approach-cut" if cut else "approach-path",
                               lambda: f"member {m.k}'s approach to reward {a['j']} (events.csv:{a['line']}) "
                                       f"is {fmt(err)} m off its straight line at t={fmt(float(tau))}"
-                                      + (f" (it must stop where it is when the target is collected)" if cut else "")):
+                                      + (" (it must stop where it is when the target is collected)" if cut else "")):
                 break
         if cut:
             dleft = self.dist(self.pos(m, t1), self.R[a["j"]])
@@ -1202,7 +1205,6 @@ class Auditor:
     def check_summary(self):
         S = self.S
         mem = S["team"]["members"]
-        T, tt0 = self.T, self.tclock
 
         def eq(a, b, rel=REL_SUM, abs_=POS):
             return abs(a - b) <= rel * max(abs(a), abs(b)) + abs_

@@ -145,17 +145,13 @@ team:
     - {search: {detection_radius: 1.5, restart_distance: 1.5, min_flight: 1.5, mu: 2.5}}
 YAML
 run mixed_ndf "$TMP/mixed_ndf.yaml"
-# stop.when all_clusters_found. KNOWN DISAGREEMENT with docs/model.md 9a ("The trial
-# stops at the first moment the stop rule is met by the team ... `time` is that moment";
-# size 1 "is the single searcher ... exactly"): levysim ends these trials when the next
-# move of any member ends after the last cluster is registered (the finder's approach
-# for a single searcher, 4.75 s = (r_d - c) / v later on paper_two_clusters), with
-# stopped_by that member. The audit keeps the model's rule; these folders must show
-# that `status` violation and nothing else. (If levysim is fixed they come out clean.)
+# stop.when all_clusters_found: the trial stops at the moment the last cluster is
+# registered (docs/model.md 9a), by the member that registered it. (This audit found that
+# levysim stopped at the end of that member's next move; fixed.)
 : > "$TMP/known"
-LIST=known run found_n1 paper_two_clusters.yaml --set stop.when=all_clusters_found --seed 1
-LIST=known run found_n4 paper_four_clusters_3d.yaml --set stop.when=all_clusters_found --set team.size=4 --seed 5
-LIST=known run found_n8 paper_two_clusters.yaml --set stop.when=all_clusters_found --set team.size=8 --seed 3
+run found_n1 paper_two_clusters.yaml --set stop.when=all_clusters_found --seed 1
+run found_n4 paper_four_clusters_3d.yaml --set stop.when=all_clusters_found --set team.size=4 --seed 5
+run found_n8 paper_two_clusters.yaml --set stop.when=all_clusters_found --set team.size=8 --seed 3
 GEN=$(date +%s.%N)
 NRUNS=$(( $(wc -l < "$TMP/list") + $(wc -l < "$TMP/known") ))
 
@@ -175,69 +171,17 @@ for p in "$TMP"/part.a?; do
     fi
     grep '^audit_team' "$p.out"
 done
-# The known disagreement: only `status` violations (time and stopped_by) allowed.
-mapfile -t KNOWN < "$TMP/known"
-rc=0; out=$("$PY" "$AUDIT" "${KNOWN[@]}" 2>&1) || rc=$?
-other=$(grep -v '^audit_team' <<< "$out" | grep -v ': status: ' || true)
-if [[ $rc == 0 ]]; then
-    echo "note: the all_clusters_found stop disagreement is gone (known runs clean)"
-elif [[ $rc == 1 && -z $other ]]; then
-    echo "KNOWN DISAGREEMENT (docs/model.md 9a, stop at the first moment the rule is met):"
-    grep ': status: ' <<< "$out" | sed "s|$RUNS/||; s/^/  /"
-else
-    echo "FAIL: audit of the all_clusters_found runs (exit $rc):"; echo "$other" | head -20; fail=1
-fi
 # NDF: member 0 of a team flies the single searcher's path (model 9a, Streams).
-for pair in "ndf_n1 ndf_n4" "ndf_n1 ndf_n8_spread" "ndf3_n1 ndf3_n4"; do
-    set -- $pair
-    if [[ $2 == ndf_n8_spread ]]; then continue; fi     # its member 0 starts elsewhere
-    if ! out=$("$PY" "$AUDIT" --solo "$RUNS/$1" "$RUNS/$2"); then
+for pair in ndf_n1:ndf_n4 ndf3_n1:ndf3_n4; do
+    if ! out=$("$PY" "$AUDIT" --solo "$RUNS/${pair%%:*}" "$RUNS/${pair##*:}"); then
         echo "FAIL: $out"; fail=1
+    else
+        echo "$out (${pair##*:})"
     fi
 done
 AUD=$(date +%s.%N)
 
 # --- Faults -------------------------------------------------------------------------
-# fault NAME SOURCE_RUN RULE 'python code' : copy the run, apply the edit, expect RULE.
-# The code sees `d` (the copy's folder) and helpers rows(f)/save(f, rows) on CSV rows
-# (header first) and js()/save_js(s) on summary.json.
-caught=0
-missed=0
-fault() {
-    local name=$1 src=$2 rule=$3 code=$4
-    local dst="$TMP/faults/$name"
-    mkdir -p "$TMP/faults"
-    rm -rf "$dst"
-    cp -r "$RUNS/$src" "$dst"
-    "$PY" - "$dst" <<PYEOF
-import csv, json, sys
-d = sys.argv[1]
-def rows(f):
-    return list(csv.reader(open(f"{d}/{f}", newline="")))
-def save(f, r):
-    with open(f"{d}/{f}", "w", newline="") as fh:
-        csv.writer(fh, lineterminator="\n").writerows(r)
-def js():
-    return json.load(open(f"{d}/summary.json"))
-def save_js(s):
-    json.dump(s, open(f"{d}/summary.json", "w"), indent=1)
-def ev():
-    return rows("events.csv")
-def fl(x):
-    return float(x)
-$code
-PYEOF
-    local out rc=0
-    out=$("$PY" "$AUDIT" "$dst" 2>&1) || rc=$?
-    if [[ $rc == 1 ]] && grep -q ": $rule: " <<< "$out"; then
-        caught=$((caught + 1))
-        printf '  caught %-28s %s\n' "$name" "$(grep -m1 ": $rule: " <<< "$out" | sed "s|$TMP/faults/||")"
-    else
-        missed=$((missed + 1))
-        echo "  MISSED $name (exit $rc, expected rule $rule):"
-        head -5 <<< "$out" | sed 's/^/      /'
-    fi
-}
 # Helpers for the edits (python, prepended to each fault's code): the copy's folder `d`;
 # rows(f)/save(f, rows) on a CSV (header first); js()/save_js(s) on summary.json;
 # E columns t,kind,reward,cluster,x,y,z,agent; cuts(E) lists the approaches another
@@ -363,6 +307,48 @@ i = next(i for i in range(2, len(E)) if E[i][1] == "collect" and E[i - 1][1] == 
 del E[i]; save("events.csv", E)'
 fault picked_extra in2_n8_arrival collect-target '
 s = js(); s["world"]["search"]["collect"] = "picked"; save_js(s)'
+fault detect_off_ball two_n8 detect-distance '
+R = rows("rewards.csv"); E = rows("events.csv"); r = next(r for r in E if r[1] == "detect")
+j = int(r[2]); p = [float(x) for x in r[4:6]]; q = [float(x) for x in R[j + 1][2:4]]
+for a in range(2):                    # 0.01 m farther from the detection point
+    R[j + 1][2 + a] = repr(q[a] + 0.001 * (q[a] - p[a]))
+save("rewards.csv", R)'
+fault approach_other two_n4 approach-range '
+E = rows("events.csv")
+i = next(i for i in range(1, len(E)) if E[i][1] == "approach" and E[i - 1][1] == "mode_collect")
+E[i][2] = str(int(E[i][2]) + 1); save("events.csv", E)'
+fault arrival_not_c_short two_n2 approach-path '
+s = js(); s["world"]["search"]["collect_radius"] = 0.4; save_js(s)'
+fault mode_forage_dropped dfp_n4 sequence '
+E = rows("events.csv"); i = [i for i, r in enumerate(E) if r[1] == "mode_forage"][10]; del E[i]
+save("events.csv", E)'
+fault forage_as_collect two_n4 traj-mode '
+Tr = rows("trajectory.csv"); i = [i for i, r in enumerate(Tr) if r[4] == "forage" and float(r[0]) > 50][5]
+Tr[i][4] = "collect"; save("trajectory.csv", Tr)'
+fault depleted_dropped done_n4 cluster-summary '
+E = rows("events.csv"); save("events.csv", [r for r in E if r[1] != "cluster_depleted"])'
+fault wrap_moved ndf_n4 traj-jump '
+Tr = rows("trajectory.csv")
+i = next(i for i in range(2, len(Tr)) if Tr[i][0] == Tr[i - 1][0] and Tr[i][5] == Tr[i - 1][5]
+         and max(abs(float(Tr[i][a]) - float(Tr[i - 1][a])) for a in (1, 2)) > 40)
+a = 2 if abs(float(Tr[i][1]) - float(Tr[i - 1][1])) > 40 else 1    # along the face
+Tr[i][a] = repr(float(Tr[i][a]) + 0.01); save("trajectory.csv", Tr)'
+fault ndf_restart_ignored ndf_n4 detect-hidden '
+s = js(); s["world"]["search"]["restart_distance"] = 8.0; save_js(s)'
+fault ndf_missed_detection ndf_clusters_n4 missed-detection '
+Tr = rows("trajectory.csv"); R = rows("rewards.csv"); last = {}
+for i, r in enumerate(Tr[1:], 1):
+    k = r[5]
+    if k in last and r[4] == "forage":
+        a = [float(x) for x in Tr[last[k]][1:3]]; b = [float(x) for x in r[1:3]]
+        L = math.dist(a, b)
+        if L > 60 and abs(b[0]) < 90 and abs(b[1]) < 90:
+            break
+    last[k] = i
+j = next(q for q in range(1, len(R)) if R[q][5] == "")
+n = [(a[1] - b[1]) / L, (b[0] - a[0]) / L]
+R[j][2] = repr((a[0] + b[0]) / 2 + 3 * n[0]); R[j][3] = repr((a[1] + b[1]) / 2 + 3 * n[1])
+save("rewards.csv", R)'
 # Members
 fault member_rows_dropped two_n4 member-missing '
 Tr = rows("trajectory.csv"); save("trajectory.csv", [r for r in Tr if r[5] != "2"])'
