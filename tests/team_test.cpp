@@ -338,6 +338,13 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
       {"team: {size: 2, members: [{}, {serch: {}}]}\n", "team.members[1].serch", "did you mean"},
       {"team: {size: 2}\nsearch: {collect: path}\n", "search.collect", "not supported with teams"},
       {"team: {size: 2}\nagent: {type: quadrotor}\n", "team.size", "quadrotor teams"},
+      // The world's keys are checked when any member uses them, not only member 0.
+      {"team: {size: 2, members: [{search: {collect: picked}}]}\nsearch: {collect: path}\n",
+       "search.collect", "not supported with teams"},
+      {"team: {size: 2, members: [{}, {search: {collect: path}}]}\n",
+       "team.members[1].search.collect", "not supported with teams"},
+      // A team of one is drawn within its spread too.
+      {"team: {size: 1, spread: 1e13}\n", "team.spread", "cannot be placed"},
       {"team: {size: 2, starts: [[0, 0], [50, 50]]}\n"
        "obstacles: [{box: {center: [50, 50], size: [4, 4]}}]\n",
        "team.starts[1]", "lies inside"},
@@ -389,6 +396,39 @@ TEST(Team, AllClustersFoundStopsWhenTheLastClusterIsFound) {
       EXPECT_EQ(r.events.back().kind, EventKind::End);
     }
   }
+}
+
+}  // namespace
+}  // namespace levysim
+
+namespace levysim {
+namespace {
+
+// A cluster registered by a pick-up on the way (collect: path among obstacles) meets
+// all_clusters_found inside a move: the trial ends when that move ends, with its rows and
+// its end where the searcher is (a stop raised inside the move once re-flew it from the
+// origin).
+TEST(Team, AStopRuleMetInsideAMoveEndsTheTrialWhereTheSearcherIs) {
+  const World w = load_world_text(R"(
+arena: {min: [-50, -50], max: [50, 50]}
+start: [10, 10]
+rewards: {clusters: [{center: [18, 10], radius: 0.01, count: 1}, {center: [12, 14], radius: 0.01, count: 1}]}
+obstacles: [{box: {center: [10.5, 11.2], size: [0.4, 0.4]}}]
+search: {detection_radius: 10, collect_radius: 5, collect: path, speed: 2}
+stop: {max_time: 1000, when: all_clusters_found}
+)",
+                                  "w.yaml");
+  const TrialResult r = run_trial(w, 1);
+  EXPECT_EQ(r.status, Status::Completed);
+  ASSERT_GE(r.trajectory.size(), 2u);
+  for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+    EXPECT_GE(r.trajectory[i].t, r.trajectory[i - 1].t);
+    EXPECT_NEAR((r.trajectory[i].p - r.trajectory[i - 1].p).norm(),
+                2 * (r.trajectory[i].t - r.trajectory[i - 1].t), 1e-9);
+  }
+  EXPECT_EQ(r.events.back().kind, EventKind::End);
+  EXPECT_EQ(r.events.back().p, r.trajectory.back().p);
+  EXPECT_EQ(r.time, r.trajectory.back().t);
 }
 
 }  // namespace

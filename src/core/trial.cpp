@@ -54,8 +54,9 @@ class Trial {
       if (spread) {
         // validate() refused a spread whose draws are almost never kept.
         std::optional<Vec3> p;
-        while (!(p = draw_spread_start(w, obstacles_.get(), *spread))) {
-        }
+        for (int tries = 0; !(p = draw_spread_start(w, obstacles_.get(), *spread)); ++tries)
+          if (tries > 10'000'000)
+            throw std::runtime_error("team.spread: no start found in 10 million draws");
         start = *p;
       }
       members_.push_back(std::make_unique<Member>(*this, k, seed, start));
@@ -94,7 +95,8 @@ class Trial {
     const double end = members_[static_cast<std::size_t>(r_.stopped_by)]->s.t;
     for (auto& a : members_) {
       if (a->next == Next::None) continue;
-      redo(*a, end);
+      // (Only a team has moves pending here: a single searcher stops between moves.)
+      if (team_) redo(*a, end);
       commit_rows(*a);
       if (a->next == Next::Flight) record_flight(*a);
       a->next = Next::None;
@@ -158,7 +160,11 @@ class Trial {
       inv_min_flight = 1.0 / w->search.min_flight;
       if (t.destructive_ && w->search.collect == CollectRule::Path)
         agent->set_pickup(w->search.collect_radius, [&t, this](const Pickup& p) {
+          // Inside a move: a stop rule met here is noticed when the move ends (the move
+          // cannot be cut here, its later pick-ups being made already).
+          t.in_pickup_ = true;
           t.take(*this, p.id, p.t, p.p, p.distance);
+          t.in_pickup_ = false;
         });
     }
 
@@ -650,7 +656,7 @@ class Trial {
     // `all_clusters_found` is met at this moment: the trial stops here, not after the
     // member's next move.
     if (w_.stop.when == StopWhen::AllClustersFound &&
-        static_cast<std::size_t>(found_clusters_) == r_.clusters.size() && !stopped_)
+        static_cast<std::size_t>(found_clusters_) == r_.clusters.size() && !stopped_ && !in_pickup_)
       stop(a, Status::Completed);
   }
 
@@ -675,6 +681,7 @@ class Trial {
   std::vector<Sighting> seen_;
   std::vector<std::uint8_t> visited_;
   bool stopped_ = false;
+  bool in_pickup_ = false;  // take() called from a path pick-up, inside a move
   bool log_full_ = false;
   std::size_t sent_trajectory_ = 0, sent_events_ = 0;
 };

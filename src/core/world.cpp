@@ -305,27 +305,9 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
              fmt::format("must be the world's ({}): the members share one reward field",
                          to_string(w.search.foraging)));
   }
-  if (t.size == 1) return;
-  if (w.agent.type != AgentType::Kinematic)
-    c.fail("team.size",
-           "a team of more than one flies the idealized searcher only (agent.type: kinematic); "
-           "quadrotor teams are not supported yet");
-  for (int k = 0; k < t.size; ++k) {
-    const SearchDef& s = w.member_search(k);
-    const std::string key =
-        &s == &w.search ? std::string("search") : fmt::format("team.members[{}].search", k);
-    if (&s == &w.search && k > 0) continue;  // reported once, for the world's keys
-    if (s.collect == CollectRule::Path)
-      c.fail(key + ".collect",
-             "path is not supported with teams yet (a pick-up on the way would have to wait "
-             "for the other members): use picked or arrival");
-    if (s.policy == Policy::Lawnmower)
-      c.fail(key + ".policy",
-             "lawnmower is not supported with teams (each member would sweep "
-             "the same lanes from the same corner)");
-  }
   if (t.spread > 0 && arena_ok && std::isfinite(t.spread)) {
-    // Bounded effort, as for clusters: fewer than 8 of 8192 draws kept is refused.
+    // Bounded effort, as for clusters: fewer than 8 of 8192 draws kept is refused (for any
+    // size: a team of one is drawn too).
     const auto q = w.has_obstacles() && obstacles_available() ? make_obstacle_query(w) : nullptr;
     Rng rng(0x5eed5b4ead, Stream::Team);
     int kept = 0;
@@ -335,6 +317,29 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
              "almost all of its disc lies outside the arena or inside obstacles: members "
              "cannot be placed there");
   }
+  if (t.size == 1) return;
+  if (w.agent.type != AgentType::Kinematic)
+    c.fail("team.size",
+           "a team of more than one flies the idealized searcher only (agent.type: kinematic); "
+           "quadrotor teams are not supported yet");
+  // What teams do not support, in the world's keys (when any member uses them) and in each
+  // member's own.
+  auto unsupported = [&](const SearchDef& s, const std::string& key) {
+    if (s.collect == CollectRule::Path)
+      c.fail(key + ".collect",
+             "path is not supported with teams yet (a pick-up on the way would have to wait "
+             "for the other members): use picked or arrival");
+    if (s.policy == Policy::Lawnmower)
+      c.fail(key + ".policy",
+             "lawnmower is not supported with teams (each member would sweep "
+             "the same lanes from the same corner)");
+  };
+  bool world_keys_used = false;
+  for (int k = 0; k < t.size; ++k) world_keys_used |= &w.member_search(k) == &w.search;
+  if (world_keys_used) unsupported(w.search, "search");
+  for (std::size_t k = 0; k < t.members.size(); ++k)
+    if (t.members[k].own_search)
+      unsupported(t.members[k].search, fmt::format("team.members[{}].search", k));
 }
 
 bool inside_arena(const World& w, const Vec3& p) {

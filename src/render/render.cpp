@@ -1479,7 +1479,8 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
     const auto& e = end->p;
     FigureCircle det;
     det.c = {X(e.x()), Y(e.y())};
-    det.r = r.world.search.detection_radius * scale, det.stroke = pal.detection, det.width = 0.8;
+    det.r = r.world.member_search(end->agent).detection_radius * scale;
+    det.stroke = pal.detection, det.width = 0.8;
     det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
     f.circles.push_back(det);
     FigurePath sq;
