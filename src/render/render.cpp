@@ -1474,26 +1474,19 @@ Figure Renderer::top_figure_impl(const RunData& r, const FigureOptions& fo, TopA
     st.r = 2.4, st.fill = pal.start, st.layer = 1, st.clip = true;
     f.circles.push_back(st);
   }
-  // A team: every member's end (an animation draws one searcher: teams are refused there).
-  for (const auto* end : team && !anim ? member_ends(r) : std::vector<const TrajectoryPoint*>{}) {
+  // Where each searcher ended, with its detection ring: every member of a team (an
+  // animation draws one searcher, and refuses teams), or the single searcher.
+  std::vector<const TrajectoryPoint*> ends;
+  if (team && !anim)
+    ends = member_ends(r);
+  else if (!r.trajectory.empty())
+    ends = {&r.trajectory.back()};
+  for (const auto* end : ends) {
     const auto& e = end->p;
     FigureCircle det;
     det.c = {X(e.x()), Y(e.y())};
     det.r = r.world.member_search(end->agent).detection_radius * scale;
     det.stroke = pal.detection, det.width = 0.8;
-    det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
-    f.circles.push_back(det);
-    FigurePath sq;
-    const double h = 2.0, ex = X(e.x()), ey = Y(e.y());
-    sq.points = {{ex - h, ey - h}, {ex + h, ey - h}, {ex + h, ey + h}, {ex - h, ey + h}};
-    sq.closed = true, sq.fill = pal.end, sq.layer = 1, sq.clip = true;
-    f.paths.push_back(sq);
-  }
-  if (!r.trajectory.empty() && !(team && !anim)) {
-    const auto& e = r.trajectory.back().p;
-    FigureCircle det;
-    det.c = {X(e.x()), Y(e.y())};
-    det.r = r.world.search.detection_radius * scale, det.stroke = pal.detection, det.width = 0.8;
     det.dash = {2, 1.5}, det.layer = 1, det.clip = true;
     if (anim) anim->detection = f.circles.size(), anim->searcher = f.paths.size();
     if (anim) anim->searcher_at = det.c;
