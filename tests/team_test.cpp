@@ -356,6 +356,8 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
     EXPECT_NE(msg.find(text), std::string::npos) << yaml << " -> " << msg;
   }
   EXPECT_EQ(error_of(base + "team: {size: 4, spread: 5}\n"), "");
+  // An empty starts list is the default, as written in the README's key list.
+  EXPECT_EQ(error_of(base + "team: {size: 4, starts: [], spread: 0, members: []}\n"), "");
 }
 
 TEST(Team, ATeamsWorldRoundTripsThroughItsJson) {

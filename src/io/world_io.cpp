@@ -808,7 +808,8 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
       r.at_most(n, "team.starts", kMaxTeam);
       for (std::size_t i = 0; i < n.size(); ++i)
         team.starts.push_back(r.vector(n[i], fmt::format("team.starts[{}]", i), dims));
-      if (static_cast<int>(team.starts.size()) != team.size)
+      // An empty list is the default (every member at `start`), as if the key were absent.
+      if (!team.starts.empty() && static_cast<int>(team.starts.size()) != team.size)
         r.fail("team.starts", n,
                fmt::format("has {} positions but team.size is {}: give one start per member",
                            team.starts.size(), team.size));
@@ -817,7 +818,7 @@ World read_world(const YAML::Node& root, Reader& r, const std::string& source_di
       team.spread = r.number(n, "team.spread");
       if (!(std::isfinite(team.spread) && team.spread >= 0))
         r.fail("team.spread", n, fmt::format("must be a finite number >= 0, got {}", team.spread));
-      if (t["starts"] && team.spread > 0)
+      if (!team.starts.empty() && team.spread > 0)
         r.fail("team.spread", n, "cannot go with team.starts: give one or the other");
     }
     if (auto n = t["members"]) {

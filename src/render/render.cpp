@@ -2449,7 +2449,7 @@ class Renderer::FrameMaker {
     if (team_size(r) > 1)
       throw RenderError(
           "animations follow one searcher: a team's run is not supported yet (its still "
-          "pictures are: levysim render without --video)");
+          "pictures are: levysim render without --animate)");
     t_end_ = r.trajectory.back().t;
     // The top view as a figure W x H px: 5.4 inches high at 1080 px (200 dpi), so its
     // type keeps the proportions of a 1080p frame at any size.
