@@ -240,6 +240,12 @@ class Trial {
     a.sense = a.sense0;
     if (a.kinematic && a.agent0) a.kinematic->rewind(*a.agent0);
     a.rows.clear();
+    fly(a, t_limit);
+  }
+
+  // Flies member a's move (a.next: the flight a.plan, or the approach to a.target) from
+  // where it stands, ending by time t_limit at the latest, and leaves it pending.
+  void fly(Member& a, double t_limit) {
     if (a.next == Next::Flight)
       a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, t_limit, log(a));
     else
@@ -335,10 +341,8 @@ class Trial {
     ++r_.team[idx(a)].flights;
     ++r_.flights;
     save(a);
-    a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, w_.stop.max_time,
-                          log(a));
     a.next = Next::Flight;
-    pending(a);
+    fly(a, w_.stop.max_time);
   }
 
   static std::size_t idx(const Member& a) { return static_cast<std::size_t>(a.index); }
@@ -416,10 +420,8 @@ class Trial {
     a.after = after;
     a.cut = false;
     save(a);
-    a.m = a.agent->approach(a.s, field_.offset_to(a.s.p, id), radius, field_, a.sense,
-                            w_.stop.max_time, log(a));
     a.next = Next::Approach;
-    pending(a);
+    fly(a, w_.stop.max_time);
   }
 
   void fail(Member& a) {
