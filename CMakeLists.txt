@@ -101,7 +101,7 @@ levysim_layer(vehicle src/vehicle/vehicle.cpp src/vehicle/controller.cpp src/veh
   src/vehicle/reference.cpp src/vehicle/wind.cpp)
 target_link_libraries(levysim_vehicle PUBLIC Eigen3::Eigen)
 levysim_layer(core src/core/agent_kinematic.cpp src/core/levy.cpp src/core/metrics.cpp
-  src/core/obstacles.cpp src/core/rewards.cpp src/core/search.cpp src/core/trial.cpp src/core/world.cpp)
+  src/core/obstacles.cpp src/core/rewards.cpp src/core/search.cpp src/core/trial.cpp src/core/lockstep.cpp src/core/world.cpp)
 target_link_libraries(levysim_core PUBLIC levysim_vehicle fmt::fmt)
 # io: world files (YAML), run folders, CSV, durable writes, the logger (spdlog).
 levysim_layer(io src/io/csv.cpp src/io/durable.cpp src/io/log.cpp src/io/output.cpp

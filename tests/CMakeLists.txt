@@ -27,6 +27,7 @@ add_executable(levysim_tests
   search_test.cpp
   sweep_test.cpp
   team_test.cpp
+  fleet_test.cpp
   trial_test.cpp
   vehicle_test.cpp
   wind_test.cpp

@@ -129,6 +129,26 @@ TEST(Sweep, TeamSizeIsAnAxisAndTeamsDoNotDependOnThreadCount) {
   EXPECT_NE(text.find("point,trial,seed,team.size,"), std::string::npos);
 }
 
+// A team of quadrotors runs in lockstep on the trial's own thread: the same rows on 1 and
+// 2 threads.
+TEST(Sweep, QuadrotorTeamsDoNotDependOnThreadCount) {
+  TmpDir a, b;
+  auto sweep = [](const fs::path& out, int threads) {
+    SweepOptions o;
+    o.world = world("quadrotor_two_clusters");
+    o.sets = {"stop.max_time=12", "team.spread=6"};
+    o.axes = {parse_grid_axis("team.size=2,3")};
+    o.trials = 2;
+    o.threads = threads;
+    o.out = out.string();
+    return run_sweep(o);
+  };
+  EXPECT_EQ(sweep(a.path, 1).total, 4);
+  sweep(b.path, 2);
+  EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
+  EXPECT_EQ(slurp(a.path / "summary.csv"), slurp(b.path / "summary.csv"));
+}
+
 TEST(Sweep, AnyTrialReRunsAloneToTheSameRow) {
   TmpDir d;
   run_sweep(two_cluster_sweep(d.path, 2));

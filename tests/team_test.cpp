@@ -337,7 +337,7 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
        "team.members[1].search.foraging", "share one reward field"},
       {"team: {size: 2, members: [{}, {serch: {}}]}\n", "team.members[1].serch", "did you mean"},
       {"team: {size: 2}\nsearch: {collect: path}\n", "search.collect", "not supported with teams"},
-      {"team: {size: 2}\nagent: {type: quadrotor}\n", "team.size", "quadrotor teams"},
+      {"team: {size: 2}\nagent: {type: quadrotor}\n", "team.starts", "needs team.starts"},
       // The world's keys are checked when any member uses them, not only member 0.
       {"team: {size: 2, members: [{search: {collect: picked}}]}\nsearch: {collect: path}\n",
        "search.collect", "not supported with teams"},

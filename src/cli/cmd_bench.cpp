@@ -336,8 +336,9 @@ int cmd_obstacle_bench(std::int64_t flights, int repeats) {
 // clusters, so approaches are cut and flights flown on).
 int cmd_team_bench(std::int64_t flights, int repeats) {
   fmt::print(
-      "levysim bench --team: time per member-flight of a team of 16 against one searcher,\n"
-      "best of {}, one thread, summary logs\n",
+      "levysim bench --team: time per member-flight of a team of 16 against one searcher\n"
+      "(and per member physics step of 4 quadrotors against one), best of {}, one thread,\n"
+      "summary logs\n",
       repeats);
   struct Timed {
     double seconds;
@@ -379,6 +380,23 @@ int cmd_team_bench(std::int64_t flights, int repeats) {
   const World team =
       load_world(default_world_named("paper_two_clusters"), {"stop.max_time=1e6", "team.size=16"});
   row("paper_two_clusters, DF, to the end", one, team);
+  {
+    // A team of quadrotors (one Bullet world, in lockstep) against one vehicle: time per
+    // member physics step over 120 s of flight, four vehicles from the corners.
+    const std::vector<std::string> q = {"stop.max_time=120"};
+    std::vector<std::string> q4 = q;
+    q4.push_back("team.size=4");
+    q4.push_back("team.starts=[[-100, 100], [100, 100], [-100, -100], [100, -100]]");
+    const Timed a = best(load_world(default_world_named("quadrotor_two_clusters"), q));
+    const Timed b = best(load_world(default_world_named("quadrotor_two_clusters"), q4));
+    const double pa = a.seconds / static_cast<double>(a.r.vehicle.physics_steps),
+                 pb = b.seconds / static_cast<double>(b.r.vehicle.physics_steps);
+    fmt::print(
+        "  {:<34} 1: {:>8} steps {:>7.3f} s, 4: {:>8} steps {:>7.3f} s; per member-step x{:.2f} "
+        "({})\n",
+        "quadrotor_two_clusters, 120 s", a.r.vehicle.physics_steps, a.seconds,
+        b.r.vehicle.physics_steps, b.seconds, pb / pa, to_string(b.r.status));
+  }
   return 0;
 }
 
@@ -403,9 +421,11 @@ class BenchCommand final : public Command {
     app_->add_flag("--obstacles", obstacles_,
                    "Time the searcher among obstacles (line of sight) against the same worlds "
                    "without them (--flights: per run; default 200000 here)");
-    app_->add_flag("--team", team_,
-                   "Time a team of 16 per member-flight against a single searcher "
-                   "(--flights: the total per run; default 1600000 here)");
+    app_->add_flag(
+        "--team", team_,
+        "Time a team of 16 per member-flight against a single searcher, and 4 quadrotors "
+        "per member physics step against one "
+        "(--flights: the total per run; default 1600000 here)");
     app_->add_flag("--startup", startup_,
                    "Time whole processes: validate and a short run against --help and /bin/true");
   }

@@ -39,6 +39,22 @@ std::unique_ptr<Agent> make_agent(const World& world, std::uint64_t seed) {
   return f(world, seed);
 }
 
+namespace {
+std::array<std::atomic<FleetFactory>, 2>& fleets() {
+  static std::array<std::atomic<FleetFactory>, 2> f{};
+  return f;
+}
+}  // namespace
+
+void register_fleet(AgentType type, FleetFactory make) {
+  fleets()[slot(type)].store(make);
+}
+
+std::unique_ptr<Fleet> make_fleet(const World& world, std::function<bool()> sync) {
+  const FleetFactory f = fleets()[slot(world.agent.type)].load();
+  return f ? f(world, std::move(sync)) : nullptr;
+}
+
 const char* to_string(Mode m) {
   return m == Mode::Forage ? "forage" : "collect";
 }

@@ -10,6 +10,7 @@
 #include "levysim/core/agent.hpp"
 #include "levysim/core/agent_kinematic.hpp"
 #include "levysim/core/search.hpp"
+#include "lockstep.hpp"
 
 namespace levysim {
 
@@ -25,6 +26,13 @@ namespace {
 // up) and an approach whose target was (cut at the moment of the collection, where the
 // member looks again). A single searcher commits each move at once: its run is the same
 // sequence of operations as it always was.
+//
+// A team of flown vehicles (a Fleet: one physical world, where they can touch) cannot
+// compute a move ahead: each member runs the single searcher's sequence, committing each
+// move at once, on a stack of its own (detail::Lockstep), and every physics step of every
+// member hands over between its forces and its new state. The world steps once all have;
+// then each member in index order reads its state and runs what follows, up to its next
+// step. Events at one step are thus ordered by member index, as in the event-driven team.
 class Trial {
  public:
   Trial(const World& w, std::uint64_t seed, const TrialOptions& opt)
@@ -34,6 +42,9 @@ class Trial {
         field_(w, place_rewards(w, seed)),
         destructive_(w.search.foraging == Foraging::Destructive),
         team_(w.team.size > 1 || opt.team_engine) {
+    if (w.team.size > 1) fleet_ = make_fleet(w, [this] { return lockstep_.sync(); });
+    flown_ = fleet_ != nullptr;
+    lazy_ = team_ && !flown_;
     r_.seed = seed;
     if (opt.policy) r_.custom_policy = opt.policy_name.empty() ? "custom" : opt.policy_name;
     if (opt.policy && w.team.size > 1)
@@ -58,6 +69,12 @@ class Trial {
           if (tries > 10'000'000)
             throw std::runtime_error("team.spread: no start found in 10 million draws");
         start = *p;
+        // Vehicles of a team start apart (validate() checked that such draws are found).
+        for (int tries = 0; flown_ && too_close(w, start, k); ++tries) {
+          if (tries > 10'000'000)
+            throw std::runtime_error("team.spread: no start found in 10 million draws");
+          if (const auto q = draw_spread_start(w, obstacles_.get(), *spread)) start = *q;
+        }
       }
       members_.push_back(std::make_unique<Member>(*this, k, seed, start));
     }
@@ -67,6 +84,59 @@ class Trial {
 
   TrialResult run() {
     const auto t0 = std::chrono::steady_clock::now();
+    if (flown_) {
+      for (auto& a : members_) lockstep_.add([this, m = a.get()] { fly_member(*m); });
+      lockstep_.run([this] { fleet_->step(); });
+      if (!stopped_) throw std::logic_error("levysim bug: a flown team ended without a stop");
+    } else {
+      run_events();
+    }
+    // The others stop where they are at that moment.
+    const double end = members_[static_cast<std::size_t>(r_.stopped_by)]->s.t;
+    for (auto& a : members_) {
+      if (a->next == Next::None) continue;
+      // (Only a team has moves pending here: a single searcher stops between moves.)
+      if (lazy_) redo(*a, end);
+      commit_rows(*a);
+      if (a->next == Next::Flight) record_flight(*a);
+      a->next = Next::None;
+    }
+    for (auto& a : members_) event(*a, EventKind::End, kNone);
+
+    r_.time = end;
+    for (std::size_t k = 0; k < members_.size(); ++k) {
+      const Member& a = *members_[k];
+      r_.distance += a.s.distance;
+      r_.team[k].start = a.start;
+      r_.team[k].distance = a.s.distance;
+      if (a.failed) {
+        r_.team[k].failed = a.failed;
+        r_.team[k].failure = a.failure;
+      }
+    }
+    r_.efficiency = r_.distance > 0 ? static_cast<double>(r_.visits) / r_.distance : 0.0;
+    if (opt_.full_logs) {
+      r_.rewards.reserve(field_.size());
+      for (std::size_t i = 0; i < field_.size(); ++i)
+        r_.rewards.push_back(field_.reward(static_cast<RewardId>(i)));
+    }
+    r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (const auto v = members_[0]->agent->vehicle_metrics()) {
+      r_.quadrotor = true;
+      r_.vehicle = *v;
+      if (members_.size() > 1) r_.vehicle = team_metrics();
+    }
+    return std::move(r_);
+  }
+
+ private:
+  enum class Next { None, Flight, Approach };  // a member's pending move
+  enum class After { Visit, Collect };         // what follows its approach (NDF, DF)
+  struct Member;
+
+  // A single searcher, or a team of independent agents: event by event, the earliest
+  // pending move first.
+  void run_events() {
     for (auto& a : members_) {
       a->agent->begin(a->s, log(*a));
       commit_rows(*a);
@@ -77,7 +147,7 @@ class Trial {
     while (!stopped_) {
       Member& a = earliest();
       // A detection another member collected meanwhile: the flight goes on past it.
-      if (team_ && a.next == Next::Flight && a.m.end == LegEnd::Detection &&
+      if (lazy_ && a.next == Next::Flight && a.m.end == LegEnd::Detection &&
           !field_.alive(a.m.hit.id)) {
         redo(a, w_.stop.max_time);
         continue;
@@ -91,42 +161,66 @@ class Trial {
       else
         after_approach(a);
     }
-    // The others stop where they are at that moment.
-    const double end = members_[static_cast<std::size_t>(r_.stopped_by)]->s.t;
-    for (auto& a : members_) {
-      if (a->next == Next::None) continue;
-      // (Only a team has moves pending here: a single searcher stops between moves.)
-      if (team_) redo(*a, end);
-      commit_rows(*a);
-      if (a->next == Next::Flight) record_flight(*a);
-      a->next = Next::None;
-    }
-    for (auto& a : members_) event(*a, EventKind::End, kNone);
-
-    r_.time = end;
-    for (std::size_t k = 0; k < members_.size(); ++k) {
-      const Member& a = *members_[k];
-      r_.distance += a.s.distance;
-      r_.team[k].start = a.start;
-      r_.team[k].distance = a.s.distance;
-    }
-    r_.efficiency = r_.distance > 0 ? static_cast<double>(r_.visits) / r_.distance : 0.0;
-    if (opt_.full_logs) {
-      r_.rewards.reserve(field_.size());
-      for (std::size_t i = 0; i < field_.size(); ++i)
-        r_.rewards.push_back(field_.reward(static_cast<RewardId>(i)));
-    }
-    r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (const auto v = members_[0]->agent->vehicle_metrics()) {
-      r_.quadrotor = true;
-      r_.vehicle = *v;
-    }
-    return std::move(r_);
   }
 
- private:
-  enum class Next { None, Flight, Approach };  // a member's pending move
-  enum class After { Visit, Collect };         // what follows its approach (NDF, DF)
+  // A flown member's whole run, on its own stack (run()'s lockstep): the single searcher's
+  // sequence, each move committed as it ends.
+  void fly_member(Member& a) {
+    a.agent->begin(a.s, log(a));
+    commit_rows(a);
+    if (!stopped_) look_at_start(a);
+    while (a.next != Next::None) {
+      commit_rows(a);
+      const Next n = a.next;
+      a.next = Next::None;
+      if (n == Next::Flight)
+        after_flight(a);
+      else
+        after_approach(a);
+    }
+    commit_rows(a);
+  }
+
+  // A spread start of a flown team closer to an earlier member's than two vehicle
+  // diameters (4 collision radii): the vehicles would start touching, or nearly.
+  bool too_close(const World& w, const Vec3& p, int k) const {
+    const double min = 4 * w.agent.vehicle.collision_radius;
+    for (int j = 0; j < k; ++j)
+      if ((members_[static_cast<std::size_t>(j)]->start - p).norm() < min) return true;
+    return false;
+  }
+
+  // A team of vehicles' totals: sums of energy and steps, the worst of the maxima, the
+  // means weighted by each member's steps, the lowest remaining charge and voltage.
+  QuadrotorMetrics team_metrics() const {
+    QuadrotorMetrics t;
+    double track = 0, nav = 0, att = 0;
+    t.remaining_charge = 1;
+    t.battery_voltage = kInf;
+    for (const auto& a : members_) {
+      const QuadrotorMetrics m = *a->agent->vehicle_metrics();
+      const auto n = static_cast<double>(m.physics_steps);
+      t.energy += m.energy;
+      t.physics_steps += m.physics_steps;
+      track += m.mean_tracking_error * n;
+      nav += m.mean_navigation_error * n;
+      att += m.mean_attitude_error * n;
+      t.max_tracking_error = std::max(t.max_tracking_error, m.max_tracking_error);
+      t.max_tilt = std::max(t.max_tilt, m.max_tilt);
+      t.max_attitude_error = std::max(t.max_attitude_error, m.max_attitude_error);
+      t.attitude_estimated = m.attitude_estimated;
+      t.battery = m.battery;
+      t.electrical_energy += m.electrical_energy;
+      t.remaining_charge = std::min(t.remaining_charge, m.remaining_charge);
+      t.battery_voltage = std::min(t.battery_voltage, m.battery_voltage);
+    }
+    const double n = std::max<double>(1, static_cast<double>(t.physics_steps));
+    t.mean_tracking_error = track / n;
+    t.mean_navigation_error = nav / n;
+    t.mean_attitude_error = att / n;
+    if (!t.battery) t.battery_voltage = 0;
+    return t;
+  }
 
   struct Member {
     Member(Trial& t, int k, std::uint64_t trial_seed, const Vec3& at)
@@ -138,8 +232,13 @@ class Trial {
         own->team = TeamDef{};
       }
       w = own ? own.get() : &tw;
-      agent = make_agent(*w, member_seed(trial_seed, k));
-      if (t.team_) kinematic = dynamic_cast<KinematicAgent*>(agent.get());
+      if (t.flown_) {
+        agent = t.fleet_->member(*w, member_seed(trial_seed, k), k, at);
+        agent->set_abort([&t, this] { return t.stopped_ || cut; });
+      } else {
+        agent = make_agent(*w, member_seed(trial_seed, k));
+      }
+      if (t.lazy_) kinematic = dynamic_cast<KinematicAgent*>(agent.get());
       policy = std::make_unique<SearchPolicy>(*w);
       s.p = at;
       if (t.obstacles_) {
@@ -149,7 +248,7 @@ class Trial {
         });
         if (agent->keeps_clearance()) policy->set_at_obstacle(0);
       }
-      if (t.opt_.full_logs && !t.team_) agent->set_vehicle_log(&t.r_.vehicle_log);
+      if (t.opt_.full_logs) agent->set_vehicle_log(t.team_ ? &vrows : &t.r_.vehicle_log);
       agent->set_cancel(t.opt_.cancel);
       if (t.opt_.full_logs) agent->set_log_check([&t] { return t.check_logs(); });
       sense.radius = w->search.detection_radius;
@@ -194,6 +293,10 @@ class Trial {
     Sensing sense0;
     std::optional<KinematicAgent::Rewind> agent0;
     std::vector<TrajectoryPoint> rows;
+    std::vector<VehicleSample> vrows;  // a flown member's samples, one per row
+    // A flown member that failed itself, or was hit by one that did.
+    std::optional<Status> failed;
+    std::string failure;
   };
 
   // Where a member's moves log their rows: the trial's log for a single searcher, the
@@ -208,6 +311,8 @@ class Trial {
     for (auto& row : a.rows) row.agent = a.index;
     r_.trajectory.insert(r_.trajectory.end(), a.rows.begin(), a.rows.end());
     a.rows.clear();
+    r_.vehicle_log.insert(r_.vehicle_log.end(), a.vrows.begin(), a.vrows.end());
+    a.vrows.clear();
   }
 
   // The member whose pending move ends first (ties: the lowest index). The end times sit
@@ -226,7 +331,7 @@ class Trial {
 
   // Keeps what a member's next move changes, so that it can be flown again (a team only).
   void save(Member& a) {
-    if (!team_) return;
+    if (!lazy_) return;
     a.s0 = a.s;
     a.sense0 = a.sense;
     if (a.kinematic) a.agent0 = a.kinematic->rewind_point();
@@ -312,7 +417,7 @@ class Trial {
       }
     }
     std::size_t pending = 0;
-    if (team_)
+    if (lazy_)
       for (const auto& a : members_) pending += a->rows.size();
     log_full_ = log_full_ ||
                 sent_trajectory_ + r_.trajectory.size() + pending >= opt_.max_log_rows ||
@@ -321,6 +426,8 @@ class Trial {
   }
 
   bool stop(Member& a, Status s) {
+    if (stopped_) return true;     // the first stop holds (a flown team's members go on to it)
+    if (flown_) lockstep_.halt();  // no more physics steps: the others stop where they are
     r_.status = s;
     r_.stopped_by = a.index;
     stopped_ = true;
@@ -426,10 +533,24 @@ class Trial {
 
   void fail(Member& a) {
     const Failure f = a.agent->failure();
-    r_.failure = f.message;
-    stop(a, f.kind == FailureKind::Crashed           ? Status::Crashed
-            : f.kind == FailureKind::BatteryDepleted ? Status::BatteryDepleted
-                                                     : Status::LostControl);
+    const Status s = f.kind == FailureKind::Crashed           ? Status::Crashed
+                     : f.kind == FailureKind::BatteryDepleted ? Status::BatteryDepleted
+                                                              : Status::LostControl;
+    if (!stopped_)
+      r_.failure = team_ ? fmt::format("member {}: {}", a.index, f.message) : f.message;
+    if (team_) {
+      a.failed = s;
+      a.failure = f.message;
+    }
+    // Two vehicles that touch both crash, at the same step.
+    if (f.other >= 0 && static_cast<std::size_t>(f.other) < members_.size()) {
+      Member& b = *members_[static_cast<std::size_t>(f.other)];
+      if (!b.failed) {
+        b.failed = Status::Crashed;
+        b.failure = fmt::format("crashed: hit member {} at {:.2f} m/s", a.index, f.speed);
+      }
+    }
+    stop(a, s);
   }
 
   // Mode B, entered with `target` within r_d.
@@ -497,6 +618,7 @@ class Trial {
     }
     if (a.cut) {
       // Another member collected the target on the way: look again from here.
+      a.cut = false;
       look_on(a, target);
       return;
     }
@@ -580,12 +702,16 @@ class Trial {
     if (destructive_) {
       field_.remove(id);
       // A member on its way to this reward stops now and looks again there.
-      if (team_)
+      if (lazy_)
         for (auto& b : members_)
           if (b->next == Next::Approach && b->target == id && b->s.t > t) {
             redo(*b, t);
             b->cut = true;
           }
+      // A flown member ends its approach at its next physics step (Agent::set_abort).
+      if (flown_)
+        for (auto& b : members_)
+          if (b.get() != &a && b->next == Next::Approach && b->target == id) b->cut = true;
     } else {
       first = !visited_[i];
       visited_[i] = 1;
@@ -674,7 +800,11 @@ class Trial {
   std::unique_ptr<ObstacleQuery> obstacles_;  // null without obstacles
   RewardField field_;
   bool destructive_;
-  bool team_;  // more than one member
+  bool team_;           // more than one member
+  bool flown_ = false;  // a team of vehicles in one physical world (fleet_), in lockstep
+  bool lazy_ = false;   // a team of independent agents: moves computed ahead, left pending
+  detail::Lockstep lockstep_;
+  std::unique_ptr<Fleet> fleet_;  // before members_: their vehicles are bodies of its world
   std::vector<std::unique_ptr<Member>> members_;
   std::vector<double> ends_;  // per member, when its pending move ends (+inf: none)
   int found_clusters_ = 0;

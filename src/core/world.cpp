@@ -318,14 +318,48 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
              "cannot be placed there");
   }
   if (t.size == 1) return;
-  if (w.agent.type != AgentType::Kinematic)
-    c.fail("team.size",
-           "a team of more than one flies the idealized searcher only (agent.type: kinematic); "
-           "quadrotor teams are not supported yet");
+  const bool flown = w.agent.type != AgentType::Kinematic;
+  if (flown) {
+    // The vehicles share one physical world: they must not start touching (two vehicle
+    // diameters apart, centre to centre; a 2D world flies them all at arena.altitude).
+    const double min = 4 * w.agent.vehicle.collision_radius;
+    if (t.starts.empty() && !(t.spread > 0))
+      c.fail("team.starts",
+             "a team of quadrotors needs team.starts or team.spread: every vehicle at `start` "
+             "would start inside the others");
+    for (std::size_t i = 0; i < t.starts.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if ((t.starts[i] - t.starts[j]).norm() < min) {
+          c.fail(fmt::format("team.starts[{}]", i),
+                 fmt::format("is {:.3g} m from team.starts[{}]: quadrotors must start at least "
+                             "{:.3g} m apart (4 vehicle.collision_radius)",
+                             (t.starts[i] - t.starts[j]).norm(), j, min));
+          break;
+        }
+    if (t.spread > 0 && arena_ok && std::isfinite(t.spread)) {
+      // A trial placement of the whole team, bounded: the disc must hold them apart.
+      const auto q = w.has_obstacles() && obstacles_available() ? make_obstacle_query(w) : nullptr;
+      Rng rng(0x5eed5b4ead, Stream::Team);
+      std::vector<Vec3> placed;
+      for (int draws = 0; static_cast<int>(placed.size()) < t.size && draws < 1000 * t.size;
+           ++draws) {
+        const auto p = draw_spread_start(w, q.get(), rng);
+        if (p && std::none_of(placed.begin(), placed.end(),
+                              [&](const Vec3& o) { return (o - *p).norm() < min; }))
+          placed.push_back(*p);
+      }
+      if (static_cast<int>(placed.size()) < t.size)
+        c.fail("team.spread",
+               fmt::format("{} quadrotors do not fit {:.3g} m apart (4 vehicle.collision_radius) "
+                           "within {} m of start: make it larger",
+                           t.size, min, t.spread));
+    }
+  }
   // What teams do not support, in the world's keys (when any member uses them) and in each
   // member's own.
   auto unsupported = [&](const SearchDef& s, const std::string& key) {
-    if (s.collect == CollectRule::Path)
+    // A flown team runs in lockstep, so a pick-up on the way is an event at its step.
+    if (s.collect == CollectRule::Path && !flown)
       c.fail(key + ".collect",
              "path is not supported with teams yet (a pick-up on the way would have to wait "
              "for the other members): use picked or arrival");

@@ -287,14 +287,23 @@ nlohmann::ordered_json summary_json(const World& w, const TrialResult& r) {
       const auto& m = r.team[k];
       J start = J::array();
       for (int i = 0; i < w.dimensions; ++i) start.push_back(m.start[i]);
-      members.push_back({{"agent", k},
-                         {"start", start},
-                         {"distance", m.distance},
-                         {"flights", m.flights},
-                         {"rewards_collected", m.rewards},
-                         {"visits", m.visits},
-                         {"efficiency", m.efficiency()},
-                         {"status", to_string(r.status)}});
+      // A member's own failure; `stopped` for one that was flying when another's failure
+      // ended the trial; otherwise the trial's status.
+      const bool others_failure = r.status == Status::Crashed || r.status == Status::LostControl ||
+                                  r.status == Status::BatteryDepleted;
+      const std::string status = m.failed                              ? to_string(*m.failed)
+                                 : others_failure && r.team.size() > 1 ? "stopped"
+                                                                       : to_string(r.status);
+      J member = {{"agent", k},
+                  {"start", start},
+                  {"distance", m.distance},
+                  {"flights", m.flights},
+                  {"rewards_collected", m.rewards},
+                  {"visits", m.visits},
+                  {"efficiency", m.efficiency()},
+                  {"status", status}};
+      if (!m.failure.empty()) member["failure"] = m.failure;
+      members.push_back(member);
     }
     out["team"] = {{"size", r.team.size()}, {"stopped_by", r.stopped_by}, {"members", members}};
   }
@@ -437,8 +446,9 @@ std::string format_summary(const World& w, const TrialResult& r) {
     // Per member, then the team's totals; at most 16 lines, then a count.
     for (std::size_t k = 0; k < r.team.size() && k < 16; ++k) {
       const auto& m = r.team[k];
-      s += fmt::format("  member {}: {} rewards, {:.1f} m, {} flights, {:.4g} rewards/m\n", k,
-                       m.rewards, m.distance, m.flights, m.efficiency());
+      s += fmt::format("  member {}: {} rewards, {:.1f} m, {} flights, {:.4g} rewards/m{}\n", k,
+                       m.rewards, m.distance, m.flights, m.efficiency(),
+                       m.failure.empty() ? std::string() : ", " + m.failure);
     }
     if (r.team.size() > 16)
       s += fmt::format("  ... {} more members in summary.json\n", r.team.size() - 16);

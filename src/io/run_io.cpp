@@ -18,11 +18,23 @@ namespace fs = std::filesystem;
 namespace {
 // A team's rows are in the order its moves happened: grouped by member (each member's in
 // time order), so that a path is one member's.
-void group_by_member(std::vector<TrajectoryPoint>& rows) {
-  if (std::any_of(rows.begin(), rows.end(), [](const TrajectoryPoint& v) { return v.agent != 0; }))
-    std::stable_sort(
-        rows.begin(), rows.end(),
-        [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.agent < b.agent; });
+void group_by_member(RunData& d) {
+  auto& rows = d.trajectory;
+  if (std::none_of(rows.begin(), rows.end(), [](const TrajectoryPoint& v) { return v.agent != 0; }))
+    return;
+  // A stable order by member; a flown team's vehicle columns follow their rows.
+  std::vector<std::size_t> order(rows.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return rows[a].agent < rows[b].agent; });
+  auto permute = [&](auto& v) {
+    if (v.size() != order.size()) return;
+    auto copy = v;
+    for (std::size_t i = 0; i < order.size(); ++i) v[i] = copy[order[i]];
+  };
+  permute(rows);
+  permute(d.attitude);
+  permute(d.tracking_error);
 }
 }  // namespace
 
@@ -50,7 +62,7 @@ RunData run_data(const World& w, const TrialResult& r) {
         static_cast<std::size_t>(e.reward) < d.collected_by.size() &&
         d.collected_by[static_cast<std::size_t>(e.reward)] < 0)
       d.collected_by[static_cast<std::size_t>(e.reward)] = e.agent;
-  group_by_member(d.trajectory);
+  group_by_member(d);
   return d;
 }
 
@@ -226,10 +238,7 @@ RunData load_run(const std::string& dir_text) {
           throw RunError(fmt::format("{}:{}: a time or position is not finite", tp.string(), line));
         d.trajectory.push_back(v);
       });
-  if (!d.attitude.empty() && std::any_of(d.trajectory.begin(), d.trajectory.end(),
-                                         [](const TrajectoryPoint& v) { return v.agent != 0; }))
-    throw RunError(fmt::format("{}: a team of flown vehicles is not supported", tp.string()));
-  group_by_member(d.trajectory);
+  group_by_member(d);
   const fs::path rp = dir / "rewards.csv";
   if (!slurp(rp).starts_with("index,cluster,x,y,z,collected_time"))
     throw RunError(

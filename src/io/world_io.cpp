@@ -19,6 +19,32 @@
 namespace levysim {
 namespace {
 
+// yaml-cpp keeps a map's repeated key and answers lookups with the first: the second
+// `search:` of a file would be ignored without a word. Every map, at any depth, is checked.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
+                           const std::string& path) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      refuse_duplicate_keys(node[i], source, fmt::format("{}[{}]", path, i));
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> seen;  // key -> its first line
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;
+    const std::string& key = kv.first.Scalar();
+    const std::string full = path.empty() ? key : path + "." + key;
+    const auto m = kv.first.Mark();
+    const auto [it, fresh] = seen.emplace(key, m.line + 1);
+    if (!fresh)
+      throw WorldError(
+          fmt::format("{}:{}:{}: {}: the key is given twice (first at line {}): "
+                      "write it once",
+                      source, m.line + 1, m.column + 1, full, it->second));
+    refuse_duplicate_keys(kv.second, source, full);
+  }
+}
+
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"",
@@ -408,6 +434,7 @@ VehicleParams preset(Reader& r, const YAML::Node& n, const std::string& key,
       throw WorldError(fmt::format("{}:{}:{}: malformed YAML: {}", path, e.mark.line + 1,
                                    e.mark.column + 1, e.msg));
     }
+    refuse_duplicate_keys(file, path, "");
     Reader fr;
     try {
       VehicleParams v = vehicle_fields(fr, file, "", VehicleParams{});
@@ -990,6 +1017,7 @@ World load_world_text(const std::string& text, const std::string& source,
     throw WorldError(fmt::format(
         "{}: the world file is empty; a world is a YAML map of keys (see worlds/ for examples)",
         source));
+  refuse_duplicate_keys(root, source, "");
 
   std::vector<Override> overrides;
   for (const auto& t : override_texts) {

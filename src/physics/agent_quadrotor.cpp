@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace levysim {
 namespace {
@@ -31,8 +32,8 @@ QuadrotorConfig config_of(const World& w, std::uint64_t seed) {
   return c;
 }
 
-Vec3 physical_start(const World& w) {
-  Vec3 p = w.start;
+Vec3 physical_start(const World& w, const Vec3& start) {
+  Vec3 p = start;
   if (w.dimensions == 2) p.z() = w.arena.altitude;
   return p;
 }
@@ -41,7 +42,19 @@ Vec3 physical_start(const World& w) {
 
 QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed)
     : world_(w),
-      sim_(config_of(w, seed), physical_start(w)),
+      sim_(config_of(w, seed), physical_start(w, w.start)),
+      log_every_(
+          std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
+      nav_rng_(seed, Stream::Sensors),
+      cos_lost_tilt_(std::cos(w.agent.lost_tilt)) {
+  if (w.wind.any()) wind_.emplace(w.wind, seed);
+  nav_ = sim_.state();
+}
+
+QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed, const Vec3& start,
+                               PhysicsWorld& shared, std::function<bool()> sync)
+    : world_(w),
+      sim_(config_of(w, seed), physical_start(w, start), shared, std::move(sync)),
       log_every_(
           std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
       nav_rng_(seed, Stream::Sensors),
@@ -100,10 +113,40 @@ namespace {
 std::unique_ptr<Agent> make_quadrotor(const World& w, std::uint64_t seed) {
   return std::make_unique<QuadrotorAgent>(w, seed);
 }
+
+// A team's vehicles: one Bullet world with the ground, the obstacles (once) and a body per
+// member, stepped once all members have applied their forces.
+class QuadrotorFleet final : public Fleet {
+ public:
+  QuadrotorFleet(const World& w, std::function<bool()> sync) : sync_(std::move(sync)) {
+    const QuadrotorConfig c = config_of(w, 0);
+    world_ = std::make_unique<PhysicsWorld>(c.gravity, c.ground_z);
+    if (!c.obstacles.empty()) world_->add_obstacles(c.obstacles);
+    dt_ = 1.0 / c.physics_rate;
+  }
+  std::unique_ptr<Agent> member(const World& w, std::uint64_t seed, int k,
+                                const Vec3& start) override {
+    auto a = std::make_unique<QuadrotorAgent>(w, seed, start, *world_, sync_);
+    if (a->sim().body() != k)
+      throw std::logic_error("levysim bug: a fleet's members must be made in index order");
+    return a;
+  }
+  void step() override { world_->step(dt_); }
+
+ private:
+  std::function<bool()> sync_;
+  std::unique_ptr<PhysicsWorld> world_;
+  double dt_ = 0;
+};
+
+std::unique_ptr<Fleet> make_quadrotor_fleet(const World& w, std::function<bool()> sync) {
+  return std::make_unique<QuadrotorFleet>(w, std::move(sync));
+}
 }  // namespace
 
 void register_quadrotor_agent() {
   register_agent(AgentType::Quadrotor, make_quadrotor);
+  register_fleet(AgentType::Quadrotor, make_quadrotor_fleet);
 }
 
 void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s, Mode mode) {
@@ -164,6 +207,14 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
     return fail(FailureKind::Crashed,
                 fmt::format("hit the ground descending at {:.2f} m/s", sim_.descent_before_step()));
   }
+  // Two vehicles of a team that touch both crash, at any speed: rotors meet (the other
+  // one is told by the trial, from `other`).
+  if (const auto hit = sim_.vehicle_impact()) {
+    fail(FailureKind::Crashed, fmt::format("hit member {} at {:.2f} m/s", hit->other, hit->speed));
+    failure_.other = hit->other;
+    failure_.speed = hit->speed;
+    return false;
+  }
   // Touching an obstacle is judged the same way, on the speed into its surface.
   if (const auto hit = sim_.obstacle_impact(); hit && hit->speed > a.crash_speed) {
     const std::size_t k = static_cast<std::size_t>(hit->obstacle);
@@ -205,12 +256,18 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     const Vec3 prev = s.p;
     const Vec3 wind = wind_ ? wind_->step(sim_.time(), sim_.dt()) : Vec3::Zero();
     sim_.step(ref, wind, believed ? &nav_ : nullptr);
+    if (sim_.halted()) return LegOutcome::Stopped;  // the team's trial ended before this step
     update_navigation(wind);
     nav_error_sum_ += (nav_.p_W - sim_.state().p_W).norm();
     s.t = sim_.time();
     s.p = search_position(sim_.state().p_W);
     const double step_len = (s.p - prev).norm();
     s.distance += step_len;
+    // In a team: the trial stopped at this step, or the target was collected by another.
+    if (aborted()) {
+      log(traj, s, mode);
+      return LegOutcome::Stopped;
+    }
     if (!healthy(ref, believed)) {
       log(traj, s, mode);
       return LegOutcome::Failed;

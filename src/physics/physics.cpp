@@ -10,8 +10,10 @@
 namespace levysim {
 namespace {
 
-// User indices of the obstacle tiles' bodies start here (the ground is -2, vehicles -1).
+// User indices of the obstacle tiles' bodies start here (the ground is -2); the vehicles'
+// bodies are kBody + their index.
 constexpr int kObstacleTile = 1 << 20;
+constexpr int kBody = 1 << 28;
 
 btVector3 bt(const Vec3& v) {
   return {v.x(), v.y(), v.z()};
@@ -35,6 +37,7 @@ struct PhysicsWorld::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> obstacle_shapes;
   std::vector<std::unique_ptr<btRigidBody>> obstacles;  // one per tile
   std::vector<std::vector<int>> tiles;                  // per tile: its obstacles
+  std::vector<Vec3> v_before;  // with several bodies: their velocities before the last step
 
   // f(other body, normal out of the other body towards b, the other's compound child or
   // -1) for each of b's contact points this step.
@@ -91,6 +94,7 @@ int PhysicsWorld::add_body(double mass, const Vec3& inertia_B, double radius, co
   auto body = std::make_unique<btRigidBody>(info);
   body->setActivationState(DISABLE_DEACTIVATION);
   body->setSleepingThresholds(0, 0);
+  body->setUserIndex(kBody + static_cast<int>(impl_->bodies.size()));
   body->setLinearVelocity(bt(s.v_W));
   body->setAngularVelocity(tf.getBasis() * bt(s.omega_B));
   impl_->world.addRigidBody(body.get());
@@ -106,6 +110,12 @@ void PhysicsWorld::apply(int i, const Vec3& F_W, const Vec3& tau_B) {
 }
 
 void PhysicsWorld::step(double dt) {
+  // Bodies that touch report how fast they closed, from the velocities before the step.
+  if (impl_->bodies.size() > 1) {
+    impl_->v_before.resize(impl_->bodies.size());
+    for (std::size_t i = 0; i < impl_->bodies.size(); ++i)
+      impl_->v_before[i] = eig(impl_->bodies[i]->getLinearVelocity());
+  }
   // maxSubSteps = 0: one step of exactly dt, no fixed-step accumulator, no interpolation.
   impl_->world.stepSimulation(dt, 0, dt);
 }
@@ -195,6 +205,27 @@ void PhysicsWorld::contacts(int i, std::vector<Contact>& out) const {
                        if (child < 0 || static_cast<std::size_t>(child) >= m.size()) return;
                        out.push_back({m[static_cast<std::size_t>(child)], eig(n).normalized()});
                      });
+}
+
+void PhysicsWorld::body_contacts(int i, std::vector<BodyContact>& out) const {
+  out.clear();
+  if (impl_->bodies.size() < 2) return;
+  const auto ui = static_cast<std::size_t>(i);
+  impl_->contacts_of(
+      impl_->bodies[ui].get(), [&](const btCollisionObject* other, const btVector3& n, int) {
+        const int j = other->getUserIndex() - kBody;
+        if (j < 0 || static_cast<std::size_t>(j) >= impl_->bodies.size()) return;
+        // n points out of the other body towards this one: closing is the
+        // other's velocity relative to this one, along n.
+        const Vec3 rel = impl_->v_before[static_cast<std::size_t>(j)] - impl_->v_before[ui];
+        const double v = std::max(0.0, rel.dot(eig(n).normalized()));
+        for (auto& c : out)
+          if (c.other == j) {
+            c.speed = std::max(c.speed, v);
+            return;
+          }
+        out.push_back({j, v});
+      });
 }
 
 std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {

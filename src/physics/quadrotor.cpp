@@ -8,13 +8,31 @@ namespace levysim {
 QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
     : cfg_(c),
       mixer_(c.vehicle),
-      physics_(c.gravity, c.ground_z),
+      own_(std::make_unique<PhysicsWorld>(c.gravity, c.ground_z)),
+      physics_(own_.get()),
       dt_(1.0 / c.physics_rate),
       outer_every_(std::max(1, static_cast<int>(std::lround(c.physics_rate / c.control_rate)))),
       motor_rng_(c.seed, Stream::Motors) {
+  init(p);
+  if (!c.obstacles.empty()) physics_->add_obstacles(c.obstacles);
+}
+
+QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p, PhysicsWorld& shared,
+                           std::function<bool()> sync)
+    : cfg_(c),
+      mixer_(c.vehicle),
+      physics_(&shared),
+      sync_(std::move(sync)),
+      dt_(1.0 / c.physics_rate),
+      outer_every_(std::max(1, static_cast<int>(std::lround(c.physics_rate / c.control_rate)))),
+      motor_rng_(c.seed, Stream::Motors) {
+  init(p);
+}
+
+void QuadrotorSim::init(const Vec3& p) {
+  const QuadrotorConfig& c = cfg_;
   state_.p_W = p;
-  body_ = physics_.add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
-  if (!c.obstacles.empty()) physics_.add_obstacles(c.obstacles);
+  body_ = physics_->add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
   w_ = w_model_ = Vec4::Constant(c.vehicle.hover_speed(c.gravity));
   motor_factor_ = motor_factor(dt_, c.vehicle);
   // Rotor drag linearised at hover, per unit mass (1/s): the controller's feed-forward.
@@ -43,13 +61,23 @@ std::optional<QuadrotorSim::ObstacleImpact> QuadrotorSim::obstacle_impact() cons
   // The fastest impact among every contact point (a corner, a seam of the terrain, a stale
   // point of a sliding contact): ties go to the lower index.
   std::vector<PhysicsWorld::Contact> all;
-  physics_.contacts(body_, all);
+  physics_->contacts(body_, all);
   std::optional<ObstacleImpact> best;
   for (const auto& c : all) {
     const double v = std::max(0.0, -v_before_.dot(c.normal));
     if (!best || v > best->speed || (v == best->speed && c.obstacle < best->obstacle))
       best = ObstacleImpact{c.obstacle, v};
   }
+  return best;
+}
+
+std::optional<PhysicsWorld::BodyContact> QuadrotorSim::vehicle_impact() const {
+  if (!sync_) return std::nullopt;
+  std::vector<PhysicsWorld::BodyContact> all;
+  physics_->body_contacts(body_, all);
+  std::optional<PhysicsWorld::BodyContact> best;
+  for (const auto& c : all)
+    if (!best || c.other < best->other) best = c;
   return best;
 }
 
@@ -112,15 +140,20 @@ void QuadrotorSim::advance(const Vec4& w_cmd, const Vec3& wind_W) {
     diverged_ = true;  // NaN or inf must never reach Bullet
     return;
   }
-  physics_.apply(body_, force_W, torque_B);
+  physics_->apply(body_, force_W, torque_B);
   descent_before_ = -state_.v_W.z();
   v_before_ = state_.v_W;
-  physics_.step(dt_);
+  if (!sync_) {
+    physics_->step(dt_);
+  } else if (!sync_()) {
+    halted_ = true;  // the team's trial ended: this step is not taken
+    return;
+  }
   const double shaft = rotor_power(w_, v);
   energy_ += shaft * dt_;
   if (battery_) battery_->draw(shaft, dt_);
   ++steps_;
-  state_ = physics_.state(body_);
+  state_ = physics_->state(body_);
   if (estimator_ && steps_ % imu_every_ == 0) {
     // The accelerometer feels thrust and drag (not gravity, not ground contact).
     specific_force_ = state_.q_WB.conjugate() * (force_W / v.mass);

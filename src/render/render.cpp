@@ -1675,7 +1675,8 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
   // A team: the curves above are the team's (its rewards; its distance summed over members
   // at each moment), and each member's own is drawn in its colour (at most 8).
   const int members = team_size(r);
-  std::vector<std::vector<std::pair<double, double>>> m_rewards, m_dist;
+  std::vector<std::vector<std::pair<double, double>>> m_rewards, m_dist, m_alt, m_err;
+  const std::vector<std::pair<double, double>> none;
   if (members > 1) {
     const auto shown = static_cast<std::size_t>(std::min(members, 8));
     m_rewards.resize(shown), m_dist.resize(shown);
@@ -1725,6 +1726,16 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
       dist.emplace_back(t, d);
     }
     if (dist.empty()) dist.emplace_back(0.0, 0.0);
+    // Altitude and tracking error have no team total: each member's alone (rows grouped by
+    // member, so each in time order).
+    m_alt.resize(shown), m_err.resize(shown);
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      const auto k = static_cast<std::size_t>(r.trajectory[i].agent);
+      if (k >= shown) continue;
+      m_alt[k].push_back(alt[i]);
+      if (r.tracking_error.size() == r.trajectory.size())
+        m_err[k].emplace_back(r.trajectory[i].t, r.tracking_error[i]);
+    }
   }
   struct Spec {
     std::string title, ylabel;
@@ -1746,7 +1757,8 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
       if (alt.empty()) lo = hi = 0;
       lo = std::floor(lo - 0.5), hi = std::ceil(hi + 0.5);
     }
-    specs.push_back({"Altitude over time", "z (m)", &alt, lo, hi, false});
+    specs.push_back({"Altitude over time", members > 1 ? "z (m, members)" : "z (m)",
+                     members > 1 ? &none : &alt, lo, hi, false, &m_alt});
   }
   if (r.tracking_error.size() == r.trajectory.size() && !r.tracking_error.empty()) {
     double hi = 0;
@@ -1754,8 +1766,8 @@ Figure Renderer::run_charts_figure(const RunData& r, const FigureOptions& fo) {
       err.emplace_back(r.trajectory[i].t, r.tracking_error[i]);
       hi = std::max(hi, r.tracking_error[i]);
     }
-    specs.push_back(
-        {"Tracking error over time", "error (m)", &err, 0, std::max(0.01, hi * 1.1), false});
+    specs.push_back({"Tracking error over time", members > 1 ? "error (m, members)" : "error (m)",
+                     members > 1 ? &none : &err, 0, std::max(0.01, hi * 1.1), false, &m_err});
   }
   // The legend of the first panel: each cluster's first arrival, in arrival order, in the
   // cluster's colour (dashed: first collected; dotted: first detected). Colours mean

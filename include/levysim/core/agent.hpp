@@ -122,6 +122,9 @@ enum class FailureKind {
 struct Failure {
   FailureKind kind = FailureKind::None;
   std::string message;  ///< "lost_control: tilted 95 degrees", "crashed: ..." (summary.json)
+  /// In a team of flown vehicles: the member this one touched (both crashed), or -1.
+  int other = -1;
+  double speed = 0;  ///< m/s: with `other`, the closing speed of the two just before
 };
 
 /// A flown vehicle's state at one trajectory row (trajectory.csv's vehicle columns).
@@ -228,8 +231,13 @@ class Agent {
   /// the trial hands the rows logged so far to its sink there, and answers true when the
   /// logs have reached their limit (the move then ends Stopped).
   void set_log_check(std::function<bool()> check) { log_check_ = std::move(check); }
+  /// A flown vehicle of a team asks this after every physics step: true ends the move
+  /// there, LegEnd::Stopped (the trial stopped, or another member collected the target of
+  /// this approach). The idealized searcher's moves are never flown in steps and ignore it.
+  void set_abort(std::function<bool()> abort) { abort_ = std::move(abort); }
 
  protected:
+  bool aborted() const { return abort_ && abort_(); }
   bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
   bool log_at_limit() { return log_check_ && log_check_(); }
   const std::atomic<bool>* cancel_ = nullptr;
@@ -265,6 +273,7 @@ class Agent {
 
  private:
   std::function<bool()> log_check_;
+  std::function<bool()> abort_;
   double pickup_radius_ = 0;
   std::function<void(const Pickup&)> pickup_;
   std::vector<std::pair<double, RewardId>> order_;
@@ -285,5 +294,30 @@ bool agent_available(AgentType type);
 /// The agent for world.agent.type. Throws std::invalid_argument when that type is not
 /// registered (validate() reports it first, at the key agent.type).
 std::unique_ptr<Agent> make_agent(const World& world, std::uint64_t seed);
+
+/// The vehicles of one team in one physical world (every member of a team of quadrotors
+/// is a rigid body in one Bullet world, so that they can touch). The trial makes the
+/// members' agents through it, in index order, and flies them in lockstep: each member's
+/// physics step hands over to `sync` (given to the factory) between applying its forces and
+/// reading its new state; the trial calls step() once all have.
+class Fleet {
+ public:
+  virtual ~Fleet() = default;
+  /// Member k's agent (k = 0, 1, ... in order), flying `member_world` (the world with the
+  /// member's own search keys) from `start` (m, search coordinates), drawing from `seed`.
+  virtual std::unique_ptr<Agent> member(const World& member_world, std::uint64_t seed, int k,
+                                        const Vec3& start) = 0;
+  /// Advances every body one physics step.
+  virtual void step() = 0;
+};
+/// Makes the fleet for a validated world with team.size > 1; `sync` waits for the common
+/// step (true: taken; false: the trial ended, no step was taken).
+using FleetFactory = std::unique_ptr<Fleet> (*)(const World& world, std::function<bool()> sync);
+/// Registers the fleet for an agent type whose members share one physical world (the
+/// quadrotor). Types without a fleet fly teams as independent agents (the idealized
+/// searcher, event by event).
+void register_fleet(AgentType type, FleetFactory make);
+/// The fleet for world.agent.type, or null when that type has none.
+std::unique_ptr<Fleet> make_fleet(const World& world, std::function<bool()> sync);
 
 }  // namespace levysim

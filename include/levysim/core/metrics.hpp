@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,10 @@ struct MemberResult {
   std::int64_t visits = 0;    ///< its collections (DF) or visits (NDF)
   /// Rewards it collected (DF), or visited before any other member did (NDF).
   std::int64_t rewards = 0;
+  /// A vehicle of a flown team that failed itself (or was hit by one that did: both
+  /// crashed), and why ("crashed: hit member 2 at 1.20 m/s"); empty otherwise.
+  std::optional<Status> failed;
+  std::string failure;
   double efficiency() const { return distance > 0 ? static_cast<double>(visits) / distance : 0.0; }
 };
 

@@ -28,6 +28,12 @@ class QuadrotorAgent final : public Agent {
  public:
   /// `seed` is the trial's: wind and sensor noise draw from its Wind and Sensors streams.
   QuadrotorAgent(const World& world, std::uint64_t seed);
+  /// A team member: a body of the team's shared world (which holds the ground and the
+  /// obstacles), starting at `start` (search coordinates; 2D worlds fly at
+  /// arena.altitude), stepped through `sync` (QuadrotorSim's shared constructor). `seed`
+  /// is the member's: its turbulence, sensor and motor noise are its own.
+  QuadrotorAgent(const World& world, std::uint64_t seed, const Vec3& start, PhysicsWorld& shared,
+                 std::function<bool()> sync);
 
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
                   double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;
@@ -92,7 +98,8 @@ class QuadrotorAgent final : public Agent {
   double sum_attitude_error_ = 0, max_attitude_error_ = 0;
 };
 
-/// Adds the quadrotor to the agents trials can fly (core/agent.hpp's registry). levysim's
+/// Adds the quadrotor to the agents trials can fly, and its fleet (a team's vehicles in one
+/// Bullet world) to the fleets (core/agent.hpp's registry). levysim's
 /// CLI calls it at start; a program linking levysim::physics calls it once, before
 /// loading worlds (validate() refuses agent.type quadrotor until then).
 void register_quadrotor_agent();

@@ -65,6 +65,13 @@ class PhysicsWorld {
   std::optional<Contact> contact(int body) const;
   /// Every contact point of the body with obstacles during the last step.
   void contacts(int body, std::vector<Contact>& out) const;
+  struct BodyContact {
+    int other;     ///< the other body's index (add_body's)
+    double speed;  ///< m/s: how fast the two closed along the normal just before the step
+  };
+  /// Every other body (another vehicle of a team) the body touched during the last step,
+  /// each once, with the fastest closing speed among its contact points.
+  void body_contacts(int body, std::vector<BodyContact>& out) const;
 
  private:
   struct Impl;

@@ -4,6 +4,8 @@
 /// advanced one fixed physics step at a time. The search agent (agent_quadrotor.hpp) and
 /// the benchmark drive it.
 
+#include <functional>
+#include <memory>
 #include <optional>
 
 #include "levysim/physics/physics.hpp"
@@ -34,8 +36,19 @@ struct QuadrotorConfig {
 
 class QuadrotorSim {
  public:
-  /// Starts at rest at p_W, level, rotors at hover speed.
+  /// Starts at rest at p_W, level, rotors at hover speed, in a Bullet world of its own
+  /// (with the config's ground and obstacles).
   QuadrotorSim(const QuadrotorConfig& config, const Vec3& p_W);
+  /// The same, as a new body of `shared` (a team's world, which holds the ground and the
+  /// obstacles already): each physics step applies this body's forces, then hands over to
+  /// `sync`, which returns once the shared world has stepped (true) or the trial ended
+  /// without stepping (false: halted() turns true, and the state stays as it was).
+  QuadrotorSim(const QuadrotorConfig& config, const Vec3& p_W, PhysicsWorld& shared,
+               std::function<bool()> sync);
+  /// True once a step was not taken: the team's trial ended.
+  bool halted() const { return halted_; }
+  /// This body's index in its world (a team member's index in a shared one).
+  int body() const { return body_; }
 
   /// One physics step towards `ref`: the outer loop runs every
   /// physics_rate / control_rate steps, the inner loop, motors, drag and Bullet every
@@ -68,7 +81,7 @@ class QuadrotorSim {
   }
   /// rad: the angle between the estimated and the true attitude (0 without an IMU).
   double attitude_error() const;
-  bool touching_ground() const { return physics_.touching_ground(body_); }
+  bool touching_ground() const { return physics_->touching_ground(body_); }
   /// m/s: the speed into the ground (downward, -v_z) just before the last step. Bullet's
   /// contact step removes that component, so after a touch the state no longer shows it:
   /// an impact is judged by this.
@@ -81,14 +94,21 @@ class QuadrotorSim {
     double speed;
   };
   std::optional<ObstacleImpact> obstacle_impact() const;
+  /// Another vehicle of the team (its body index) this one touched during the last step,
+  /// with their closing speed before it (m/s); the lowest index when several.
+  std::optional<PhysicsWorld::BodyContact> vehicle_impact() const;
   const QuadrotorConfig& config() const { return cfg_; }
 
  private:
   void advance(const Vec4& w_cmd, const Vec3& wind_W);  // motors, forces, Bullet
   QuadrotorConfig cfg_;
   Mixer mixer_;
-  PhysicsWorld physics_;
-  int body_;
+  void init(const Vec3& p_W);
+  std::unique_ptr<PhysicsWorld> own_;  // null in a shared world
+  PhysicsWorld* physics_;
+  std::function<bool()> sync_;  // a shared world's hand-over; empty in a world of its own
+  bool halted_ = false;
+  int body_ = -1;
   double dt_;
   int outer_every_;
   std::int64_t steps_ = 0;

@@ -1,0 +1,59 @@
+#pragma once
+// Routines run in lockstep on one thread (the members of a team of flown vehicles, which
+// share one physical world): each routine runs on a stack of its own until it calls
+// sync(); once every routine still running waits there, the common step runs once, and the
+// routines go on, one after another in the order they were added. One thread and a fixed
+// order: a run is a function of its inputs alone.
+//
+// The stacks are ucontext's (POSIX makecontext/swapcontext): a member's code (the trial's
+// state machine, the vehicle's move) runs unchanged, suspended between physics steps, and
+// a switch costs a fraction of a microsecond (a thread hand-off costs several).
+
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace levysim::detail {
+
+class Lockstep {
+ public:
+  explicit Lockstep(std::size_t stack_bytes = std::size_t{1} << 20);
+  ~Lockstep();
+  Lockstep(const Lockstep&) = delete;
+  Lockstep& operator=(const Lockstep&) = delete;
+
+  /// A routine to run; call before run().
+  void add(std::function<void()> body);
+  /// Runs every routine to its end: `step` runs each time all those still running wait in
+  /// sync(). An exception from a routine or from `step` halts the others (their sync()
+  /// returns false, so they finish) and is rethrown here.
+  void run(const std::function<void()>& step);
+  /// From inside a routine: waits for the common step. True when it was taken; false
+  /// (at once, without waiting) after halt(): no more steps are taken.
+  bool sync();
+  /// No more steps: the routines' sync() returns false from now on.
+  void halt() { halted_ = true; }
+  bool halted() const { return halted_; }
+
+ private:
+  struct Routine;
+  static void entry();
+  void resume(Routine& r);
+  void yield_to_scheduler();
+
+  std::size_t stack_bytes_;
+  std::vector<std::unique_ptr<Routine>> routines_;
+  struct Context;
+  std::unique_ptr<Context> main_;  // the scheduler's context
+  Routine* current_ = nullptr;
+  bool halted_ = false;
+  bool stepped_ = false;  // this round's step was taken
+  std::exception_ptr error_;
+  // The scheduler's stack, for AddressSanitizer's fiber annotations.
+  const void* main_bottom_ = nullptr;
+  std::size_t main_size_ = 0;
+};
+
+}  // namespace levysim::detail
