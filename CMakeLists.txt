@@ -26,6 +26,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+# Boost.Context: the stacks a team of flown vehicles runs on, in lockstep (src/core/lockstep).
+find_package(Boost 1.74 REQUIRED COMPONENTS context)
 if(LEVYSIM_PHYSICS)
   # Bullet's double-precision build; only src/physics/physics.cpp and obstacles.cpp include it.
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
@@ -102,7 +104,7 @@ levysim_layer(vehicle src/vehicle/vehicle.cpp src/vehicle/controller.cpp src/veh
 target_link_libraries(levysim_vehicle PUBLIC Eigen3::Eigen)
 levysim_layer(core src/core/agent_kinematic.cpp src/core/levy.cpp src/core/metrics.cpp
   src/core/obstacles.cpp src/core/rewards.cpp src/core/search.cpp src/core/trial.cpp src/core/lockstep.cpp src/core/world.cpp)
-target_link_libraries(levysim_core PUBLIC levysim_vehicle fmt::fmt)
+target_link_libraries(levysim_core PUBLIC levysim_vehicle fmt::fmt PRIVATE Boost::context)
 # io: world files (YAML), run folders, CSV, durable writes, the logger (spdlog).
 levysim_layer(io src/io/csv.cpp src/io/durable.cpp src/io/log.cpp src/io/output.cpp
   src/io/run_io.cpp src/io/world_io.cpp)

@@ -1,7 +1,9 @@
 #include "lockstep.hpp"
 
-#include <ucontext.h>
+#include <boost/context/fiber.hpp>
 
+#include <cstdlib>
+#include <new>
 #include <stdexcept>
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -15,27 +17,41 @@
 #endif
 
 namespace levysim::detail {
-namespace {
-// The Lockstep whose routine is starting (makecontext passes only ints).
-thread_local Lockstep* starting = nullptr;
-}  // namespace
 
-struct Lockstep::Context {
-  ucontext_t ctx;
+namespace ctx = boost::context;
+
+namespace {
+// A stack for boost::context of a fixed size from the heap (untouched pages cost nothing),
+// reporting its lowest address for AddressSanitizer's annotations.
+struct HeapStack {
+  std::size_t size;
+  void** bottom;
+  ctx::stack_context allocate() {
+    void* p = std::malloc(size);
+    if (!p) throw std::bad_alloc();
+    *bottom = p;
+    ctx::stack_context sc;
+    sc.size = size;
+    sc.sp = static_cast<char*>(p) + size;  // stacks grow down
+    return sc;
+  }
+  void deallocate(ctx::stack_context& sc) noexcept {
+    std::free(static_cast<char*>(sc.sp) - sc.size);
+  }
 };
+}  // namespace
 
 struct Lockstep::Routine {
   std::function<void()> body;
-  std::unique_ptr<char[]> stack;
-  ucontext_t ctx;
+  ctx::fiber fiber;  // the suspended routine; empty once it has ended
+  ctx::fiber main;   // inside the routine: the scheduler, to go back to
+  void* bottom = nullptr;
   bool started = false;
-  bool waiting = false;  // in sync()
-  bool done = false;
+  bool waiting = false;        // in sync()
   void* fake_stack = nullptr;  // AddressSanitizer's, while switched away
 };
 
-Lockstep::Lockstep(std::size_t stack_bytes)
-    : stack_bytes_(stack_bytes), main_(std::make_unique<Context>()) {}
+Lockstep::Lockstep(std::size_t stack_bytes) : stack_bytes_(stack_bytes) {}
 
 Lockstep::~Lockstep() = default;
 
@@ -45,43 +61,40 @@ void Lockstep::add(std::function<void()> body) {
   routines_.push_back(std::move(r));
 }
 
-void Lockstep::entry() {
-  Lockstep* self = starting;
-  Routine* r = self->current_;
+void Lockstep::enter(Routine& r) {
 #ifdef LEVYSIM_ASAN_FIBERS
-  __sanitizer_finish_switch_fiber(nullptr, &self->main_bottom_, &self->main_size_);
+  __sanitizer_finish_switch_fiber(nullptr, &main_bottom_, &main_size_);
 #endif
   try {
-    r->body();
+    r.body();
+  } catch (const ctx::detail::forced_unwind&) {
+    throw;  // boost unwinding a fiber destroyed while suspended: never ours to keep
   } catch (...) {
-    if (!self->error_) self->error_ = std::current_exception();
-    self->halted_ = true;
+    if (!error_) error_ = std::current_exception();
+    halted_ = true;
   }
-  r->done = true;
 #ifdef LEVYSIM_ASAN_FIBERS
   // This stack is finished with: nullptr tells AddressSanitizer so.
-  __sanitizer_start_switch_fiber(nullptr, self->main_bottom_, self->main_size_);
+  __sanitizer_start_switch_fiber(nullptr, main_bottom_, main_size_);
 #endif
-  // Returning follows uc_link back to the scheduler.
 }
 
 void Lockstep::resume(Routine& r) {
   current_ = &r;
   if (!r.started) {
     r.started = true;
-    r.stack = std::make_unique_for_overwrite<char[]>(stack_bytes_);
-    if (getcontext(&r.ctx) != 0) throw std::runtime_error("getcontext failed");
-    r.ctx.uc_stack.ss_sp = r.stack.get();
-    r.ctx.uc_stack.ss_size = stack_bytes_;
-    r.ctx.uc_link = &main_->ctx;
-    makecontext(&r.ctx, &Lockstep::entry, 0);
-    starting = this;
+    r.fiber = ctx::fiber(std::allocator_arg, HeapStack{stack_bytes_, &r.bottom},
+                         [this, &r](ctx::fiber&& scheduler) {
+                           r.main = std::move(scheduler);
+                           enter(r);
+                           return std::move(r.main);
+                         });
   }
 #ifdef LEVYSIM_ASAN_FIBERS
   void* fake = nullptr;
-  __sanitizer_start_switch_fiber(&fake, r.stack.get(), stack_bytes_);
+  __sanitizer_start_switch_fiber(&fake, r.bottom, stack_bytes_);
 #endif
-  if (swapcontext(&main_->ctx, &r.ctx) != 0) throw std::runtime_error("swapcontext failed");
+  r.fiber = std::move(r.fiber).resume();
 #ifdef LEVYSIM_ASAN_FIBERS
   __sanitizer_finish_switch_fiber(fake, &main_bottom_, &main_size_);
 #endif
@@ -93,7 +106,7 @@ void Lockstep::yield_to_scheduler() {
 #ifdef LEVYSIM_ASAN_FIBERS
   __sanitizer_start_switch_fiber(&r.fake_stack, main_bottom_, main_size_);
 #endif
-  swapcontext(&r.ctx, &main_->ctx);
+  r.main = std::move(r.main).resume();
 #ifdef LEVYSIM_ASAN_FIBERS
   __sanitizer_finish_switch_fiber(r.fake_stack, &main_bottom_, &main_size_);
 #endif

@@ -5,9 +5,10 @@
 // routines go on, one after another in the order they were added. One thread and a fixed
 // order: a run is a function of its inputs alone.
 //
-// The stacks are ucontext's (POSIX makecontext/swapcontext): a member's code (the trial's
-// state machine, the vehicle's move) runs unchanged, suspended between physics steps, and
-// a switch costs a fraction of a microsecond (a thread hand-off costs several).
+// The stacks are Boost.Context fibers: a member's code (the trial's state machine, the
+// vehicle's move) runs unchanged, suspended between physics steps. A switch costs tens of
+// nanoseconds: POSIX swapcontext makes a system call per switch (it saves the signal
+// mask), which cost two thirds of a team's run time, and a thread hand-off costs more.
 
 #include <cstddef>
 #include <exception>
@@ -39,14 +40,12 @@ class Lockstep {
 
  private:
   struct Routine;
-  static void entry();
+  void enter(Routine& r);  // a routine's body, on its own stack
   void resume(Routine& r);
   void yield_to_scheduler();
 
   std::size_t stack_bytes_;
   std::vector<std::unique_ptr<Routine>> routines_;
-  struct Context;
-  std::unique_ptr<Context> main_;  // the scheduler's context
   Routine* current_ = nullptr;
   bool halted_ = false;
   bool stepped_ = false;  // this round's step was taken
