@@ -153,10 +153,16 @@ Audit check_team_run(const World& w, const TrialResult& r) {
           EXPECT_TRUE(i + 1 < ev.size() && ev[i + 1]->kind == EventKind::End)
               << "reward " << e.reward << " approached, never collected";
         }
-        if (it != collected.end() && it->second.second != k && i + 1 < ev.size()) {
-          // The next thing this member does happens when the other collected it.
+        // The next thing this member does (past its own pick-ups on the way, under
+        // collect: path) happens when the other collected it.
+        std::size_t j = i + 1;
+        while (j < ev.size() &&
+               (ev[j]->kind == EventKind::Collect || ev[j]->kind == EventKind::ClusterFound ||
+                ev[j]->kind == EventKind::ClusterDepleted))
+          ++j;
+        if (it != collected.end() && it->second.second != k && j < ev.size()) {
           ++out.cut_approaches;
-          EXPECT_DOUBLE_EQ(ev[i + 1]->t, it->second.first)
+          EXPECT_DOUBLE_EQ(ev[j]->t, it->second.first)
               << "member " << k << " went on towards reward " << e.reward;
         }
       }
@@ -193,7 +199,7 @@ Audit check_team_run(const World& w, const TrialResult& r) {
 
 TEST(Team, SharedFieldRulesHoldOverWholeRuns) {
   Audit total;
-  for (const char* collect : {"picked", "arrival"})
+  for (const char* collect : {"picked", "arrival", "path"})
     for (int size : {2, 4, 8}) {
       const World w = shipped("paper_two_clusters",
                               {fmt::format("team.size={}", size),
@@ -336,13 +342,14 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
       {"team: {size: 2, members: [{}, {search: {foraging: non_destructive}}]}\n",
        "team.members[1].search.foraging", "share one reward field"},
       {"team: {size: 2, members: [{}, {serch: {}}]}\n", "team.members[1].serch", "did you mean"},
-      {"team: {size: 2}\nsearch: {collect: path}\n", "search.collect", "not supported with teams"},
+      {"team: {size: 2}\nsearch: {policy: lawnmower}\n", "search.policy",
+       "not supported with teams"},
       {"team: {size: 2}\nagent: {type: quadrotor}\n", "team.starts", "needs team.starts"},
       // The world's keys are checked when any member uses them, not only member 0.
-      {"team: {size: 2, members: [{search: {collect: picked}}]}\nsearch: {collect: path}\n",
-       "search.collect", "not supported with teams"},
-      {"team: {size: 2, members: [{}, {search: {collect: path}}]}\n",
-       "team.members[1].search.collect", "not supported with teams"},
+      {"team: {size: 2, members: [{search: {policy: levy}}]}\nsearch: {policy: lawnmower}\n",
+       "search.policy", "not supported with teams"},
+      {"team: {size: 2, members: [{}, {search: {policy: lawnmower}}]}\n",
+       "team.members[1].search.policy", "not supported with teams"},
       // A team of one is drawn within its spread too.
       {"team: {size: 1, spread: 1e13}\n", "team.spread", "cannot be placed"},
       {"team: {size: 2, starts: [[0, 0], [50, 50]]}\n"

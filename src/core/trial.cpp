@@ -146,6 +146,19 @@ class Trial {
       if (!stopped_) look_at_start(*a);
     while (!stopped_) {
       Member& a = earliest();
+      // A pick-up on the way (collect: path) by a move computed ahead: taken now, unless
+      // another member took that reward first. A stop rule it meets is noticed at the next
+      // member's decision, as a single searcher notices it when its move ends.
+      if (a.next_pickup < a.pickups.size()) {
+        const Pickup p = a.pickups[a.next_pickup++];
+        if (field_.alive(p.id)) {
+          in_pickup_ = true;
+          take(a, p.id, p.t, p.p, p.distance);
+          in_pickup_ = false;
+        }
+        pending(a);
+        continue;
+      }
       // A detection another member collected meanwhile: the flight goes on past it.
       if (lazy_ && a.next == Next::Flight && a.m.end == LegEnd::Detection &&
           !field_.alive(a.m.hit.id)) {
@@ -259,6 +272,12 @@ class Trial {
       inv_min_flight = 1.0 / w->search.min_flight;
       if (t.destructive_ && w->search.collect == CollectRule::Path)
         agent->set_pickup(w->search.collect_radius, [&t, this](const Pickup& p) {
+          // A team computes a move ahead: its pick-ups are events of their own, taken in
+          // time order with the others' (the field is not touched until then).
+          if (t.lazy_) {
+            pickups.push_back(p);
+            return;
+          }
           // Inside a move: a stop rule met here is noticed when the move ends (the move
           // cannot be cut here, its later pick-ups being made already).
           t.in_pickup_ = true;
@@ -293,6 +312,10 @@ class Trial {
     Sensing sense0;
     std::optional<KinematicAgent::Rewind> agent0;
     std::vector<TrajectoryPoint> rows;
+    // In a team: the pending move's pick-ups on the way (collect: path), in the order met,
+    // and the next one to take.
+    std::vector<Pickup> pickups;
+    std::size_t next_pickup = 0;
     std::vector<VehicleSample> vrows;  // a flown member's samples, one per row
     // A flown member that failed itself, or was hit by one that did.
     std::optional<Status> failed;
@@ -327,7 +350,13 @@ class Trial {
   }
 
   // Records when member a's pending move ends (after it is set, flown again or taken).
-  void pending(Member& a) { ends_[idx(a)] = a.next == Next::None ? kInf : a.s.t; }
+  // Records when member a's next event comes: its pending move's next pick-up on the way,
+  // or the end of that move.
+  void pending(Member& a) {
+    double t = a.next == Next::None ? kInf : a.s.t;
+    if (a.next_pickup < a.pickups.size()) t = std::min(t, a.pickups[a.next_pickup].t);
+    ends_[idx(a)] = t;
+  }
 
   // Keeps what a member's next move changes, so that it can be flown again (a team only).
   void save(Member& a) {
@@ -351,6 +380,8 @@ class Trial {
   // Flies member a's move (a.next: the flight a.plan, or the approach to a.target) from
   // where it stands, ending by time t_limit at the latest, and leaves it pending.
   void fly(Member& a, double t_limit) {
+    a.pickups.clear();
+    a.next_pickup = 0;
     if (a.next == Next::Flight)
       a.m = a.agent->forage(a.s, a.plan.direction, a.plan.length, field_, a.sense, t_limit, log(a));
     else
@@ -704,7 +735,7 @@ class Trial {
       // A member on its way to this reward stops now and looks again there.
       if (lazy_)
         for (auto& b : members_)
-          if (b->next == Next::Approach && b->target == id && b->s.t > t) {
+          if (b.get() != &a && b->next == Next::Approach && b->target == id && b->s.t > t) {
             redo(*b, t);
             b->cut = true;
           }

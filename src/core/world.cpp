@@ -358,11 +358,6 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
   // What teams do not support, in the world's keys (when any member uses them) and in each
   // member's own.
   auto unsupported = [&](const SearchDef& s, const std::string& key) {
-    // A flown team runs in lockstep, so a pick-up on the way is an event at its step.
-    if (s.collect == CollectRule::Path && !flown)
-      c.fail(key + ".collect",
-             "path is not supported with teams yet (a pick-up on the way would have to wait "
-             "for the other members): use picked or arrival");
     if (s.policy == Policy::Lawnmower)
       c.fail(key + ".policy",
              "lawnmower is not supported with teams (each member would sweep "
