@@ -11,6 +11,7 @@
 #include <map>
 
 #include "levysim/core/rng.hpp"
+#include "levysim/core/search.hpp"
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
 #include "levysim/io/world_io.hpp"
@@ -342,14 +343,14 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
       {"team: {size: 2, members: [{}, {search: {foraging: non_destructive}}]}\n",
        "team.members[1].search.foraging", "share one reward field"},
       {"team: {size: 2, members: [{}, {serch: {}}]}\n", "team.members[1].serch", "did you mean"},
-      {"team: {size: 2}\nsearch: {policy: lawnmower}\n", "search.policy",
-       "not supported with teams"},
+      {"team: {size: 12}\nsearch: {policy: lawnmower}\n", "team.size",
+       "12 members sweep with the lawnmower, but its pattern has 10 lanes"},
       {"team: {size: 2}\nagent: {type: quadrotor}\n", "team.starts", "needs team.starts"},
-      // The world's keys are checked when any member uses them, not only member 0.
-      {"team: {size: 2, members: [{search: {policy: levy}}]}\nsearch: {policy: lawnmower}\n",
-       "search.policy", "not supported with teams"},
-      {"team: {size: 2, members: [{}, {search: {policy: lawnmower}}]}\n",
-       "team.members[1].search.policy", "not supported with teams"},
+      // Lawnmowers with their own detection radius: their own lanes.
+      {"team: {size: 3, members: [{}, {search: {policy: lawnmower, detection_radius: 150}},\n"
+       "  {search: {policy: lawnmower}}]}\n",
+       "team.members[1].search.policy",
+       "2 members sweep with the lawnmower, but its pattern has 1"},
       // A team of one is drawn within its spread too.
       {"team: {size: 1, spread: 1e13}\n", "team.spread", "cannot be placed"},
       {"team: {size: 2, starts: [[0, 0], [50, 50]]}\n"
@@ -365,6 +366,46 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
   EXPECT_EQ(error_of(base + "team: {size: 4, spread: 5}\n"), "");
   // An empty starts list is the default, as written in the README's key list.
   EXPECT_EQ(error_of(base + "team: {size: 4, starts: [], spread: 0, members: []}\n"), "");
+}
+
+// A team's lawnmowers split the pattern's lanes into runs of consecutive lanes, one run
+// each: together exactly the single lawnmower's pattern. Four of them, sweeping their
+// strips at once, find the paper's two clusters in well under a quarter of one lawnmower's
+// time (which collects the first cluster it finds before it sweeps on: 3214 s against
+// 65 s), under the shared-field rules.
+TEST(Team, LawnmowersShareTheLanes) {
+  for (const auto& [name, sets] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"paper_two_clusters", {"search.policy=lawnmower"}},
+           {"paper_four_clusters_3d", {"search.policy=lawnmower"}}}) {
+    const World w = shipped(name, sets);
+    const auto all = lawnmower_waypoints(w, w.start);
+    EXPECT_EQ(lawnmower_lanes(w) * 2, static_cast<long>(all.size())) << name;
+    for (int parts : {2, 3, 4, 7}) {
+      std::vector<Vec3> joined;
+      for (int k = 0; k < parts; ++k) {
+        // Each part from its end nearer the world's start: put it back in pattern order.
+        auto p = lawnmower_part(w, all.front(), k, parts);
+        const long lanes = static_cast<long>(p.size()) / 2;
+        EXPECT_GE(lanes, lawnmower_lanes(w) / parts) << name << " " << k << "/" << parts;
+        EXPECT_LE(lanes, lawnmower_lanes(w) / parts + 1) << name << " " << k << "/" << parts;
+        if (!p.empty() && p.front() != all[joined.size()]) std::reverse(p.begin(), p.end());
+        joined.insert(joined.end(), p.begin(), p.end());
+      }
+      EXPECT_EQ(joined, all) << name << " in " << parts << " parts";
+    }
+  }
+  const World one =
+      shipped("paper_two_clusters", {"search.policy=lawnmower", "stop.when=all_clusters_found"});
+  const World four =
+      shipped("paper_two_clusters",
+              {"search.policy=lawnmower", "stop.when=all_clusters_found", "team.size=4",
+               "team.starts=[[-100, 100], [-100, 60], [-100, 0], [-100, -40]]"});
+  const TrialResult r1 = run_trial(one, 1), r4 = run_trial(four, 1);
+  EXPECT_EQ(r1.status, Status::Completed);
+  EXPECT_EQ(r4.status, Status::Completed);
+  EXPECT_LT(r4.time, 0.25 * r1.time);
+  EXPECT_NE(r4.clusters[0].first_member, r4.clusters[1].first_member) << "found in two strips";
+  check_team_run(four, r4);
 }
 
 TEST(Team, ATeamsWorldRoundTripsThroughItsJson) {

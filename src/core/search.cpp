@@ -1,5 +1,6 @@
 #include "levysim/core/search.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "levysim/core/agent_kinematic.hpp"
@@ -36,10 +37,36 @@ std::vector<Vec3> lawnmower_waypoints(const World& w, const Vec3& start) {
   return out;
 }
 
+long lawnmower_lanes(const World& w) {
+  const double r = w.search.detection_radius;
+  const double spacing = w.dimensions == 2 ? 2.0 * r : std::sqrt(2.0) * r;
+  auto count = [&](int axis) {
+    return std::max(
+        1L, static_cast<long>(std::ceil((w.arena.max[axis] - w.arena.min[axis]) / spacing)));
+  };
+  return count(1) * (w.dimensions == 3 ? count(2) : 1L);
+}
+
+std::vector<Vec3> lawnmower_part(const World& w, const Vec3& start, int part, int parts) {
+  const std::vector<Vec3> all = lawnmower_waypoints(w, w.start);
+  const auto lanes = static_cast<long>(all.size() / 2);  // two waypoints per lane
+  const long from = part * lanes / parts, to = (part + 1) * lanes / parts;
+  std::vector<Vec3> out(all.begin() + 2 * from, all.begin() + 2 * to);
+  if (!out.empty() && (out.back() - start).norm() < (out.front() - start).norm())
+    std::reverse(out.begin(), out.end());
+  return out;
+}
+
 SearchPolicy::SearchPolicy(const World& w) : world_(w) {
   if (w.search.policy == Policy::Levy)
     levy_.emplace(w.search.mu, w.search.min_flight, w.search.max_flight);
   if (w.search.policy == Policy::Lawnmower) waypoints_ = lawnmower_waypoints(w, w.start);
+}
+
+SearchPolicy::SearchPolicy(const World& w, const Vec3& start, int part, int parts)
+    : SearchPolicy(w) {
+  if (w.search.policy == Policy::Lawnmower && parts > 1)
+    waypoints_ = lawnmower_part(w, start, part, parts);
 }
 
 bool SearchPolicy::stuck(const Vec3& p, const Vec3& d) const {

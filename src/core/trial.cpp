@@ -252,7 +252,14 @@ class Trial {
         agent = make_agent(*w, member_seed(trial_seed, k));
       }
       if (t.lazy_) kinematic = dynamic_cast<KinematicAgent*>(agent.get());
-      policy = std::make_unique<SearchPolicy>(*w);
+      // A team's lawnmowers share the pattern's lanes: the k-th of them sweeps part k.
+      int part = 0, parts = 0;
+      for (int j = 0; j < tw.team.size; ++j) {
+        if (tw.member_search(j).policy != Policy::Lawnmower) continue;
+        if (j < k) ++part;
+        ++parts;
+      }
+      policy = std::make_unique<SearchPolicy>(*w, at, part, parts);
       s.p = at;
       if (t.obstacles_) {
         agent->set_obstacles(t.obstacles_.get());

@@ -10,6 +10,7 @@
 #include "levysim/core/agent.hpp"
 #include "levysim/core/rewards.hpp"
 #include "levysim/core/rng.hpp"
+#include "levysim/core/search.hpp"
 
 namespace levysim {
 
@@ -268,7 +269,7 @@ std::optional<Vec3> draw_spread_start(const World& w, const ObstacleQuery* obsta
 }
 
 // team: its size and starts, each member's own search keys (checked as the world's are,
-// and reported under team.members[k].search), and what teams do not support yet.
+// and reported under team.members[k].search), and that a team's lawnmowers have a lane each.
 static void check_team(World& w, Checker& c, bool arena_ok) {
   auto& t = w.team;
   if (t.size < 1 || t.size > kMaxTeam) {
@@ -355,20 +356,25 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
                            t.size, min, t.spread));
     }
   }
-  // What teams do not support, in the world's keys (when any member uses them) and in each
-  // member's own.
-  auto unsupported = [&](const SearchDef& s, const std::string& key) {
-    if (s.policy == Policy::Lawnmower)
-      c.fail(key + ".policy",
-             "lawnmower is not supported with teams (each member would sweep "
-             "the same lanes from the same corner)");
-  };
-  bool world_keys_used = false;
-  for (int k = 0; k < t.size; ++k) world_keys_used |= &w.member_search(k) == &w.search;
-  if (world_keys_used) unsupported(w.search, "search");
-  for (std::size_t k = 0; k < t.members.size(); ++k)
-    if (t.members[k].own_search)
-      unsupported(t.members[k].search, fmt::format("team.members[{}].search", k));
+  // A team's lawnmowers share the lanes (search.hpp, lawnmower_part): each needs one.
+  int mowers = 0;
+  for (int k = 0; k < t.size; ++k) mowers += w.member_search(k).policy == Policy::Lawnmower;
+  for (int k = 0; k < t.size && mowers > 1 && arena_ok; ++k) {
+    if (w.member_search(k).policy != Policy::Lawnmower) continue;
+    World one = w;
+    one.search = w.member_search(k);
+    const double rd = one.search.detection_radius;
+    if (!(rd > 0 && std::isfinite(rd))) continue;  // reported at its key
+    const long lanes = lawnmower_lanes(one);
+    if (lanes < mowers) {
+      c.fail(&w.member_search(k) == &w.search ? std::string("team.size")
+                                              : fmt::format("team.members[{}].search.policy", k),
+             fmt::format("{} members sweep with the lawnmower, but its pattern has {} lanes "
+                         "(spaced by detection_radius): each member needs one",
+                         mowers, lanes));
+      break;
+    }
+  }
 }
 
 bool inside_arena(const World& w, const Vec3& p) {

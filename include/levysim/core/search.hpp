@@ -21,6 +21,9 @@ struct FlightPlan {
 class SearchPolicy {
  public:
   explicit SearchPolicy(const World& world);
+  /// A team member's: a lawnmower sweeps lanes `part` of `parts` (lawnmower_part) from
+  /// `start`; the other policies do not depend on either.
+  SearchPolicy(const World& world, const Vec3& start, int part, int parts);
 
   /// The next Mode A flight from p:
   /// - levy: length from the truncated power law, uniform direction;
@@ -67,5 +70,15 @@ class SearchPolicy {
 /// along x, spaced at most 2 r_d in 2D and sqrt(2) r_d in 3D (a square lane grid whose
 /// cells' diagonals fit in the detection ball), so every point is within r_d of a lane.
 std::vector<Vec3> lawnmower_waypoints(const World& world, const Vec3& start);
+
+/// How many lanes lawnmower_waypoints lays (half its waypoints), without laying them.
+long lawnmower_lanes(const World& world);
+
+/// A team's share of the pattern: the lanes of lawnmower_waypoints(world, world.start)
+/// cut into `parts` runs of consecutive lanes, as equal as they can be (part k holds lanes
+/// floor(k n / parts) to floor((k + 1) n / parts) - 1 of n), part k for the k-th member
+/// that sweeps. Flown from the end of its run nearer `start`. Empty when parts exceeds the
+/// lanes (validate() refuses such a team).
+std::vector<Vec3> lawnmower_part(const World& world, const Vec3& start, int part, int parts);
 
 }  // namespace levysim
