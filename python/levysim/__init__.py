@@ -434,7 +434,9 @@ def run(world, seed: Optional[int] = None, logs: str = "full",
     so a Python policy is as reproducible as a built-in one. It returns a unit direction
     (an array of ``dimensions`` numbers) and a length in m (> 0, or ``math.inf``);
     anything else raises ``ValueError``. Detection, Mode B, walls, metrics and logs stay
-    levysim's; the world's ``search.policy`` is ignored.
+    levysim's; the world's ``search.policy`` is ignored. In a team it flies every member:
+    each call gets that member's position and that member's own stream, so the built-in
+    policies and their Python copies give the same team runs.
 
     summary.json then names it in ``custom_policy`` and omits the Lévy ``mu_estimate``.
 

@@ -312,6 +312,33 @@ def test_a_ballistic_python_policy_reproduces_the_builtin(worlds):
     pd.testing.assert_frame_equal(mine.trajectory, base.trajectory)
 
 
+@pytest.mark.parametrize("sets", [
+    {"team.size": 4, "team.spread": 30, "stop.max_flights": 200},
+    # Quadrotors in one physics world, each member's moves on a stack of its own.
+    {"agent.type": "quadrotor", "team.size": 2, "team.spread": 20, "stop.max_time": 30,
+     "arena.boundary": "reflect",
+     "arena.altitude": 2.0, "arena.ground_z": 0.0, "search.speed": 2.0},
+])
+def test_a_python_policy_flies_every_member_of_a_team(worlds, sets):
+    w = levysim.load_world(worlds / "viswanathan_destructive.yaml",
+                           dict(sets, **{"search.policy": "ballistic"}))
+    base = levysim.run(w, seed=4)
+
+    def ballistic(position, rng):
+        while True:
+            u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
+            q = u * u + v * v
+            if 1e-300 < q <= 1.0:
+                k = 1.0 / math.sqrt(q)
+                return np.array([u * k, v * k]), math.inf
+
+    mine = levysim.run(w, seed=4, policy=ballistic)
+    mine.summary.pop("custom_policy")
+    assert without_timing(mine.summary) == without_timing(base.summary)
+    pd.testing.assert_frame_equal(mine.trajectory, base.trajectory)
+    assert sorted(mine.trajectory["agent"].unique()) == list(range(sets["team.size"]))
+
+
 def test_a_bad_policy_is_an_error_not_a_result(worlds):
     w = levysim.load_world(worlds / "paper_two_clusters.yaml")
     with pytest.raises(ValueError, match="unit vector"):

@@ -47,10 +47,6 @@ class Trial {
     lazy_ = team_ && !flown_;
     r_.seed = seed;
     if (opt.policy) r_.custom_policy = opt.policy_name.empty() ? "custom" : opt.policy_name;
-    if (opt.policy && w.team.size > 1)
-      throw std::invalid_argument(
-          "policy: a policy from outside flies a single searcher only "
-          "(team.size is more than 1)");
     r_.rewards_total = static_cast<std::int64_t>(field_.size());
     r_.clusters.resize(w.rewards.clusters.size());
     for (std::size_t k = 0; k < w.rewards.clusters.size(); ++k)
