@@ -68,9 +68,14 @@ set_tests_properties(audit PROPERTIES TIMEOUT 300)
 add_test(NAME audit_vehicle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_vehicle_test.sh $<TARGET_FILE:levysim_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(audit_vehicle PROPERTIES TIMEOUT 300)
 # The same for teams (audit_team.py, written from docs/model.md section 9a alone): team run
-# folders replayed rule by rule, and 45 injected faults that must each be reported.
+# folders replayed rule by rule (collect: path included), and 49 injected faults that must
+# each be reported.
 add_test(NAME audit_team COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_team_test.sh $<TARGET_FILE_DIR:levysim_cli>)
 set_tests_properties(audit_team PROPERTIES TIMEOUT 300)
+# The same for teams of quadrotors (audit_fleet.py, from docs/model.md section 9b alone):
+# 24 flown team runs (crashes, cut approaches, path, wind, 3D) and 42 injected faults.
+add_test(NAME audit_fleet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/audit/audit_fleet_test.sh $<TARGET_FILE_DIR:levysim_cli>)
+set_tests_properties(audit_fleet PROPERTIES TIMEOUT 300)
 
 # Every input the fuzzer ever broke (fuzz/corpus/) and the shipped worlds, replayed.
 add_test(NAME fuzz_regression COMMAND levysim_fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/worlds)

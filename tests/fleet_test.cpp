@@ -65,14 +65,67 @@ TEST(Fleet, TwoVehiclesFlyingHeadOnBothCrashWhereTheyMeet) {
     EXPECT_EQ(result[k].end, LegEnd::Failed) << k;
     const Failure f = agents[static_cast<std::size_t>(k)]->failure();
     EXPECT_EQ(f.kind, FailureKind::Crashed) << k;
-    EXPECT_EQ(f.other, 1 - k);
+    ASSERT_EQ(f.touched.size(), 1u);
+    EXPECT_EQ(f.touched[0].member, 1 - k);
     EXPECT_NE(f.message.find(fmt::format("hit member {}", 1 - k)), std::string::npos) << f.message;
-    EXPECT_NEAR(f.speed, 2.0, 0.1) << "the closing speed of two at cruise";
+    EXPECT_NEAR(f.touched[0].speed, 2.0, 0.1) << "the closing speed of two at cruise";
     EXPECT_GE(state[k].t, 1.15);
     EXPECT_LE(state[k].t, 1.35);
     EXPECT_NEAR(state[k].distance, 0.94, 0.03);
   }
   EXPECT_EQ(state[0].t, state[1].t) << "both at the same physics step";
+}
+
+// The lockstep's contract: the step runs once per round, after every routine still
+// running has synced, and routines resume in the order they were added; halt() ends the
+// steps (sync() returns false at once); an exception in one routine unwinds the others,
+// even one that ignores sync()'s answer, and reaches run()'s caller.
+TEST(Fleet, LockstepStepsRoutinesInOrderAndUnwindsThemOnAnError) {
+  {
+    detail::Lockstep ls;
+    std::vector<int> order;
+    int steps = 0;
+    for (int k = 0; k < 3; ++k)
+      ls.add([&, k] {
+        for (int i = 0; i < 5 + k; ++i) {
+          order.push_back(k);
+          ASSERT_TRUE(ls.sync());
+        }
+        if (k == 2) ls.halt();
+        EXPECT_EQ(ls.sync(), k != 2 ? true : false);
+      });
+    ls.run([&] { ++steps; });
+    // Routine k syncs 5 + k times in its loop, then once more: routine 2's seventh sync
+    // is the last step taken (it halts after it; its last sync() answers false at once).
+    std::vector<int> want;
+    for (int r = 0; r < 7; ++r)
+      for (int k = 0; k < 3; ++k)
+        if (r < 5 + k) want.push_back(k);
+    EXPECT_EQ(order, want);
+    EXPECT_EQ(steps, 7);
+  }
+  {
+    detail::Lockstep ls;
+    int rounds = 0;
+    bool unwound = false;
+    struct Guard {
+      bool& flag;
+      ~Guard() { flag = true; }
+    };
+    ls.add([&] {
+      Guard g{unwound};
+      for (;;) ls.sync();  // ignores the answer: only the unwinding can end it
+    });
+    ls.add([&] {
+      for (;; ++rounds) {
+        if (rounds == 10) throw std::runtime_error("boom");
+        ls.sync();
+      }
+    });
+    EXPECT_THROW(ls.run([] {}), std::runtime_error);
+    EXPECT_TRUE(unwound) << "the other routine's objects were destroyed";
+    EXPECT_EQ(rounds, 10);
+  }
 }
 
 // Members interact only through contact and the field. Non-destructive members never
@@ -255,8 +308,6 @@ TEST(Fleet, TeamsOfQuadrotorsMustStartApart) {
       {"team: {size: 2}\n", "team.starts", "needs team.starts or team.spread"},
       {"team: {size: 2, starts: [[0, 0], [0.2, 0]]}\n", "team.starts[1]", "at least 0.24 m apart"},
       {"team: {size: 40, spread: 0.5}\n", "team.spread", "do not fit"},
-      {"team: {size: 2, spread: 5}\nsearch: {policy: lawnmower}\n", "search.policy",
-       "not supported with teams"},
   };
   for (const auto& [yaml, key, text] : cases) {
     const std::string msg = error_of(base + yaml);

@@ -50,6 +50,10 @@ void register_fleet(AgentType type, FleetFactory make) {
   fleets()[slot(type)].store(make);
 }
 
+bool fleet_available(AgentType type) {
+  return fleets()[slot(type)].load() != nullptr;
+}
+
 std::unique_ptr<Fleet> make_fleet(const World& world, std::function<bool()> sync) {
   const FleetFactory f = fleets()[slot(world.agent.type)].load();
   return f ? f(world, std::move(sync)) : nullptr;

@@ -2,7 +2,10 @@
 
 #include <boost/context/fiber.hpp>
 
-#include <cstdlib>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <new>
 #include <stdexcept>
 
@@ -21,24 +24,35 @@ namespace levysim::detail {
 namespace ctx = boost::context;
 
 namespace {
-// A stack for boost::context of a fixed size from the heap (untouched pages cost nothing),
-// reporting its lowest address for AddressSanitizer's annotations.
-struct HeapStack {
-  std::size_t size;
+// A stack for boost::context of a fixed size (untouched pages cost nothing), its lowest
+// page a guard: an overflow faults instead of writing over the heap. It reports its
+// lowest usable address for AddressSanitizer's annotations.
+struct GuardedStack {
+  std::size_t size;  // usable bytes, a multiple of the page size
   void** bottom;
+  static std::size_t page() { return static_cast<std::size_t>(sysconf(_SC_PAGESIZE)); }
   ctx::stack_context allocate() {
-    void* p = std::malloc(size);
-    if (!p) throw std::bad_alloc();
-    *bottom = p;
+    void* p =
+        mmap(nullptr, size + page(), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    if (mprotect(p, page(), PROT_NONE) != 0) {
+      munmap(p, size + page());
+      throw std::bad_alloc();
+    }
+    *bottom = static_cast<char*>(p) + page();
     ctx::stack_context sc;
     sc.size = size;
-    sc.sp = static_cast<char*>(p) + size;  // stacks grow down
+    sc.sp = static_cast<char*>(p) + page() + size;  // stacks grow down
     return sc;
   }
   void deallocate(ctx::stack_context& sc) noexcept {
-    std::free(static_cast<char*>(sc.sp) - sc.size);
+    munmap(static_cast<char*>(sc.sp) - sc.size - page(), sc.size + page());
   }
 };
+
+// Thrown from sync() into the routines still running once another has thrown: each unwinds
+// at once (its objects destroyed) instead of running on with no steps taken.
+struct Unwind {};
 }  // namespace
 
 struct Lockstep::Routine {
@@ -51,7 +65,10 @@ struct Lockstep::Routine {
   void* fake_stack = nullptr;  // AddressSanitizer's, while switched away
 };
 
-Lockstep::Lockstep(std::size_t stack_bytes) : stack_bytes_(stack_bytes) {}
+Lockstep::Lockstep(std::size_t stack_bytes) {
+  const auto page = GuardedStack::page();
+  stack_bytes_ = (std::max(stack_bytes, 16 * page) + page - 1) / page * page;
+}
 
 Lockstep::~Lockstep() = default;
 
@@ -69,6 +86,8 @@ void Lockstep::enter(Routine& r) {
     r.body();
   } catch (const ctx::detail::forced_unwind&) {
     throw;  // boost unwinding a fiber destroyed while suspended: never ours to keep
+  } catch (const Unwind&) {
+    // Another routine's error ends this one; that error is rethrown by run().
   } catch (...) {
     if (!error_) error_ = std::current_exception();
     halted_ = true;
@@ -83,7 +102,7 @@ void Lockstep::resume(Routine& r) {
   current_ = &r;
   if (!r.started) {
     r.started = true;
-    r.fiber = ctx::fiber(std::allocator_arg, HeapStack{stack_bytes_, &r.bottom},
+    r.fiber = ctx::fiber(std::allocator_arg, GuardedStack{stack_bytes_, &r.bottom},
                          [this, &r](ctx::fiber&& scheduler) {
                            r.main = std::move(scheduler);
                            enter(r);
@@ -114,9 +133,11 @@ void Lockstep::yield_to_scheduler() {
 
 bool Lockstep::sync() {
   if (!current_) throw std::logic_error("levysim bug: Lockstep::sync() outside a routine");
+  if (error_) throw Unwind{};
   if (halted_) return false;
   current_->waiting = true;
   yield_to_scheduler();
+  if (error_) throw Unwind{};
   return stepped_;
 }
 

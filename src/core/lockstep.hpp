@@ -20,6 +20,8 @@ namespace levysim::detail {
 
 class Lockstep {
  public:
+  /// Each routine's stack: stack_bytes (rounded up to whole pages, at least 16), with a
+  /// guard page below it.
   explicit Lockstep(std::size_t stack_bytes = std::size_t{1} << 20);
   ~Lockstep();
   Lockstep(const Lockstep&) = delete;
@@ -28,11 +30,12 @@ class Lockstep {
   /// A routine to run; call before run().
   void add(std::function<void()> body);
   /// Runs every routine to its end: `step` runs each time all those still running wait in
-  /// sync(). An exception from a routine or from `step` halts the others (their sync()
-  /// returns false, so they finish) and is rethrown here.
+  /// sync(). An exception from a routine or from `step` ends the others (their sync()
+  /// throws an exception of its own, which unwinds them) and is rethrown here.
   void run(const std::function<void()>& step);
   /// From inside a routine: waits for the common step. True when it was taken; false
-  /// (at once, without waiting) after halt(): no more steps are taken.
+  /// (at once, without waiting) after halt(): no more steps are taken. After another
+  /// routine's exception it throws, to unwind this one (run() catches it).
   bool sync();
   /// No more steps: the routines' sync() returns false from now on.
   void halt() { halted_ = true; }

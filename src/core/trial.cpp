@@ -146,12 +146,7 @@ class Trial {
       // another member took that reward first. A stop rule it meets is noticed at the next
       // member's decision, as a single searcher notices it when its move ends.
       if (a.next_pickup < a.pickups.size()) {
-        const Pickup p = a.pickups[a.next_pickup++];
-        if (field_.alive(p.id)) {
-          in_pickup_ = true;
-          take(a, p.id, p.t, p.p, p.distance);
-          in_pickup_ = false;
-        }
+        take_pickup(a);
         pending(a);
         continue;
       }
@@ -275,10 +270,24 @@ class Trial {
       inv_min_flight = 1.0 / w->search.min_flight;
       if (t.destructive_ && w->search.collect == CollectRule::Path)
         agent->set_pickup(w->search.collect_radius, [&t, this](const Pickup& p) {
+          // An approach's own target is collected on arrival (after_approach), where its
+          // path enters that ball: not as a pick-up, which can come an ulp before it.
+          if (next == Next::Approach && p.id == target) return;
           // A team computes a move ahead: its pick-ups are events of their own, taken in
           // time order with the others' (the field is not touched until then).
           if (t.lazy_) {
             pickups.push_back(p);
+            return;
+          }
+          // A flown team's events of one step come in member order: a pick-up is taken at
+          // the end of its step, where the member is then (at most a step's travel past
+          // where its path entered the ball), so that none comes before an earlier
+          // member's event of the same step.
+          if (t.flown_) {
+            if (t.stopped_) return;  // events after the trial's stop are not taken
+            t.in_pickup_ = true;
+            t.take(*this, p.id, s.t, s.p, s.distance);
+            t.in_pickup_ = false;
             return;
           }
           // Inside a move: a stop rule met here is noticed when the move ends (the move
@@ -361,6 +370,15 @@ class Trial {
     ends_[idx(a)] = t;
   }
 
+  // Takes member a's next pending pick-up, unless another member took that reward first.
+  void take_pickup(Member& a) {
+    const Pickup p = a.pickups[a.next_pickup++];
+    if (!field_.alive(p.id)) return;
+    in_pickup_ = true;
+    take(a, p.id, p.t, p.p, p.distance);
+    in_pickup_ = false;
+  }
+
   // Keeps what a member's next move changes, so that it can be flown again (a team only).
   void save(Member& a) {
     if (!lazy_) return;
@@ -433,6 +451,10 @@ class Trial {
   // reached their row limit (counting the rows already handed over, and in a team the
   // rows of moves not yet committed).
   bool check_logs() {
+    // A flown member's rows are final as they are logged (a flown move is never flown
+    // again): into the logs now, so that memory stays bounded within a long move.
+    if (flown_)
+      for (auto& m : members_) commit_rows(*m);
     if (auto* sink = opt_.log_sink) {
       if (r_.trajectory.size() >= kLogChunk) {
         sink->trajectory(r_.trajectory, r_.vehicle_log);
@@ -503,7 +525,8 @@ class Trial {
       r_.commanded_log.add(a.plan.length * a.inv_min_flight);
       ++r_.finite_flights;
     }
-    rec.end = m.end;
+    // A vehicle that another one's touch crashed: its move was stopped there, and failed.
+    rec.end = a.failed && m.end == LegEnd::Stopped ? LegEnd::Failed : m.end;
     if (opt_.full_logs) r_.flights_log.push_back(rec);
   }
 
@@ -576,12 +599,13 @@ class Trial {
       a.failed = s;
       a.failure = f.message;
     }
-    // Two vehicles that touch both crash, at the same step.
-    if (f.other >= 0 && static_cast<std::size_t>(f.other) < members_.size()) {
-      Member& b = *members_[static_cast<std::size_t>(f.other)];
+    // Vehicles that touch all crash, at the same step.
+    for (const auto& h : f.touched) {
+      if (h.member < 0 || static_cast<std::size_t>(h.member) >= members_.size()) continue;
+      Member& b = *members_[static_cast<std::size_t>(h.member)];
       if (!b.failed) {
         b.failed = Status::Crashed;
-        b.failure = fmt::format("crashed: hit member {} at {:.2f} m/s", a.index, f.speed);
+        b.failure = fmt::format("crashed: hit member {} at {:.2f} m/s", a.index, h.speed);
       }
     }
     stop(a, s);

@@ -320,6 +320,12 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
   }
   if (t.size == 1) return;
   const bool flown = w.agent.type != AgentType::Kinematic;
+  // A vehicle cannot be flown again from a saved state: its team must fly in lockstep, as
+  // a fleet (one physics world), never through the idealized searcher's event queue.
+  if (flown && agent_available(w.agent.type) && !fleet_available(w.agent.type))
+    c.fail("team.size", fmt::format("agent.type {} has no fleet in this build: its teams cannot "
+                                    "be flown",
+                                    to_string(w.agent.type)));
   if (flown) {
     // The vehicles share one physical world: they must not start touching (two vehicle
     // diameters apart, centre to centre; a 2D world flies them all at arena.altitude).
@@ -338,18 +344,23 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
           break;
         }
     if (t.spread > 0 && arena_ok && std::isfinite(t.spread)) {
-      // A trial placement of the whole team, bounded: the disc must hold them apart.
+      // Trial placements of the whole team, bounded, from four seeds: the disc must hold
+      // them apart easily, or a trial's own draws could take very long.
       const auto q = w.has_obstacles() && obstacles_available() ? make_obstacle_query(w) : nullptr;
-      Rng rng(0x5eed5b4ead, Stream::Team);
-      std::vector<Vec3> placed;
-      for (int draws = 0; static_cast<int>(placed.size()) < t.size && draws < 1000 * t.size;
-           ++draws) {
-        const auto p = draw_spread_start(w, q.get(), rng);
-        if (p && std::none_of(placed.begin(), placed.end(),
-                              [&](const Vec3& o) { return (o - *p).norm() < min; }))
-          placed.push_back(*p);
+      bool fits = true;
+      for (std::uint64_t seed = 1; seed <= 4 && fits; ++seed) {
+        Rng rng(seed, Stream::Team);
+        std::vector<Vec3> placed;
+        for (int draws = 0; static_cast<int>(placed.size()) < t.size && draws < 100 * t.size;
+             ++draws) {
+          const auto p = draw_spread_start(w, q.get(), rng);
+          if (p && std::none_of(placed.begin(), placed.end(),
+                                [&](const Vec3& o) { return (o - *p).norm() < min; }))
+            placed.push_back(*p);
+        }
+        fits = static_cast<int>(placed.size()) == t.size;
       }
-      if (static_cast<int>(placed.size()) < t.size)
+      if (!fits)
         c.fail("team.spread",
                fmt::format("{} quadrotors do not fit {:.3g} m apart (4 vehicle.collision_radius) "
                            "within {} m of start: make it larger",

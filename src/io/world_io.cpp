@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <variant>
 
@@ -20,29 +21,39 @@ namespace levysim {
 namespace {
 
 // yaml-cpp keeps a map's repeated key and answers lookups with the first: the second
-// `search:` of a file would be ignored without a word. Every map, at any depth, is checked.
+// `search:` of a file would be ignored without a word. Every map, at any depth, is checked,
+// each node once (an anchor reused many times is one node: walking every use would take
+// exponential time on nested reuses).
 void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
-                           const std::string& path) {
+                           const std::string& path, std::set<int>& seen_nodes) {
+  if (!node.IsSequence() && !node.IsMap()) return;
+  const int pos = node.Mark().pos;
+  if (pos >= 0 && !seen_nodes.insert(pos).second) return;
   if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      refuse_duplicate_keys(node[i], source, fmt::format("{}[{}]", path, i));
+      refuse_duplicate_keys(node[i], source, path, seen_nodes);  // the key path names the map
     return;
   }
-  if (!node.IsMap()) return;
-  std::map<std::string, int> seen;  // key -> its first line
+  std::map<std::string, int> keys;  // key -> its first line
   for (const auto& kv : node) {
     if (!kv.first.IsScalar()) continue;
     const std::string& key = kv.first.Scalar();
-    const std::string full = path.empty() ? key : path + "." + key;
     const auto m = kv.first.Mark();
-    const auto [it, fresh] = seen.emplace(key, m.line + 1);
+    const auto [it, fresh] = keys.emplace(key, m.line + 1);
     if (!fresh)
-      throw WorldError(
-          fmt::format("{}:{}:{}: {}: the key is given twice (first at line {}): "
-                      "write it once",
-                      source, m.line + 1, m.column + 1, full, it->second));
-    refuse_duplicate_keys(kv.second, source, full);
+      throw WorldError(fmt::format(
+          "{}:{}:{}: {}: the key is given twice (first at line {}): "
+          "write it once",
+          source, m.line + 1, m.column + 1, path.empty() ? key : path + "." + key, it->second));
+    if (kv.second.IsMap() || kv.second.IsSequence())
+      refuse_duplicate_keys(kv.second, source, path.empty() ? key : path + "." + key, seen_nodes);
   }
+}
+
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
+                           const std::string& path) {
+  std::set<int> seen;
+  refuse_duplicate_keys(node, source, path, seen);
 }
 
 const std::map<std::string, std::vector<std::string>>& schema() {
@@ -925,6 +936,7 @@ void apply_override(YAML::Node root, const Override& o) {
   } catch (const YAML::Exception& e) {
     throw WorldError(fmt::format("--set {}: value is not valid YAML: {}", o.text, e.msg));
   }
+  refuse_duplicate_keys(value, "--set " + o.text, o.key);
   const auto parts = split_key(o);
   // yaml-cpp nodes are handles: walk by reassigning, creating maps on the way.
   std::vector<YAML::Node> chain{root};

@@ -105,7 +105,7 @@ bool QuadrotorAgent::fail(FailureKind kind, std::string why) {
   const char* head = kind == FailureKind::Crashed           ? "crashed: "
                      : kind == FailureKind::BatteryDepleted ? "battery_depleted: "
                                                             : "lost_control: ";
-  failure_ = {kind, head + why};
+  failure_ = Failure{kind, head + why, {}};
   return false;
 }
 
@@ -151,11 +151,26 @@ void register_quadrotor_agent() {
 
 void QuadrotorAgent::log(std::vector<TrajectoryPoint>* traj, const AgentState& s, Mode mode) {
   if (!traj) return;
+  last_logged_t_ = s.t;
   const BodyState& b = sim_.state();
   traj->push_back({s.t, world_.dimensions == 2 ? b.p_W : s.p, mode});
   if (samples_)
     samples_->push_back({b.q_WB, b.v_W, sim_.rotor_speeds(), last_error_, nav_.p_W,
                          sim_.estimated_attitude(), sim_.attitude_error()});
+}
+
+void QuadrotorAgent::measure_stopped_step(const Reference& ref, bool believed) {
+  const BodyState& b = sim_.state();
+  if (!b.p_W.allFinite() || !b.q_WB.coeffs().allFinite()) return;
+  const double e = sim_.attitude_error();
+  sum_attitude_error_ += e;
+  max_attitude_error_ = std::max(max_attitude_error_, e);
+  const auto& q = b.q_WB;
+  min_cos_tilt_ = std::min(min_cos_tilt_, 1 - 2 * (q.x() * q.x() + q.y() * q.y()));
+  const double err = ((believed ? nav_.p_W : b.p_W) - ref.p).norm();
+  last_error_ = err;
+  sum_error_ += err;
+  max_error_ = std::max(max_error_, err);
 }
 
 bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
@@ -173,6 +188,15 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   if (!b.p_W.allFinite() || !b.v_W.allFinite() || !b.omega_B.allFinite() ||
       !b.q_WB.coeffs().allFinite()) {
     return fail(FailureKind::LostControl, "the state is not finite");
+  }
+  // Vehicles of a team that touch all crash, at any speed (rotors meet): checked before
+  // the vehicle's own limits, so that a touch is never reported as a tilt or a fall. The
+  // others are told by the trial, from `touched`.
+  if (const auto hits = sim_.vehicle_impacts(); !hits.empty()) {
+    fail(FailureKind::Crashed,
+         fmt::format("hit member {} at {:.2f} m/s", hits[0].other, hits[0].speed));
+    for (const auto& h : hits) failure_.touched.push_back({h.other, h.speed});
+    return false;
   }
   // cos(tilt) is the world-z component of body z: 1 - 2 (qx^2 + qy^2).
   const auto& q = b.q_WB;
@@ -206,14 +230,6 @@ bool QuadrotorAgent::healthy(const Reference& ref, bool believed) {
   if (sim_.touching_ground() && sim_.descent_before_step() > a.crash_speed) {
     return fail(FailureKind::Crashed,
                 fmt::format("hit the ground descending at {:.2f} m/s", sim_.descent_before_step()));
-  }
-  // Two vehicles of a team that touch both crash, at any speed: rotors meet (the other
-  // one is told by the trial, from `other`).
-  if (const auto hit = sim_.vehicle_impact()) {
-    fail(FailureKind::Crashed, fmt::format("hit member {} at {:.2f} m/s", hit->other, hit->speed));
-    failure_.other = hit->other;
-    failure_.speed = hit->speed;
-    return false;
   }
   // Touching an obstacle is judged the same way, on the speed into its surface.
   if (const auto hit = sim_.obstacle_impact(); hit && hit->speed > a.crash_speed) {
@@ -256,15 +272,35 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     const Vec3 prev = s.p;
     const Vec3 wind = wind_ ? wind_->step(sim_.time(), sim_.dt()) : Vec3::Zero();
     sim_.step(ref, wind, believed ? &nav_ : nullptr);
-    if (sim_.halted()) return LegOutcome::Stopped;  // the team's trial ended before this step
+    if (sim_.halted()) {
+      // The team's trial ended before this step: the vehicle ends where it is, with a row
+      // there (unless its last row is already at this time).
+      if (last_logged_t_ != s.t) log(traj, s, mode);
+      return LegOutcome::Stopped;
+    }
     update_navigation(wind);
     nav_error_sum_ += (nav_.p_W - sim_.state().p_W).norm();
     s.t = sim_.time();
     s.p = search_position(sim_.state().p_W);
     const double step_len = (s.p - prev).norm();
     s.distance += step_len;
+    // Pick-ups on this step's segment; a reward detected on it (met at the same point when
+    // collect_radius = r_d) is Mode B's to approach and collect, as for the exact searcher.
+    // A step that did not move (a vehicle at rest, on its first step) picks up what is
+    // within reach of where it stands.
+    auto pick_ups = [&] {
+      if (picking_up() && field_)
+        pick_up_along(*field_, prev, step_len > 0 ? Vec3((s.p - prev) / step_len) : Vec3::UnitX(),
+                      step_len, s.t - sim_.dt(), s.distance - step_len,
+                      step_len > 0 ? step_len / sim_.dt() : 1.0, step_hit_);
+    };
     // In a team: the trial stopped at this step, or the target was collected by another.
+    // The step was flown: it counts in the metrics, as every other step does, and its
+    // pick-ups are made (the trial takes none after its stop).
     if (aborted()) {
+      measure_stopped_step(ref, believed);
+      step_hit_ = kNone;
+      pick_ups();
       log(traj, s, mode);
       return LegOutcome::Stopped;
     }
@@ -274,11 +310,7 @@ QuadrotorAgent::LegOutcome QuadrotorAgent::fly_leg(AgentState& s, const Vec3& d,
     }
     step_hit_ = kNone;
     const bool stopping = stop(prev, s.p);
-    // Pick-ups on this step's segment; a reward detected on it (met at the same point when
-    // collect_radius = r_d) is Mode B's to approach and collect, as for the exact searcher.
-    if (picking_up() && field_ && step_len > 0)
-      pick_up_along(*field_, prev, (s.p - prev) / step_len, step_len, s.t - sim_.dt(),
-                    s.distance - step_len, step_len / sim_.dt(), step_hit_);
+    pick_ups();
     if (stopping) {
       log(traj, s, mode);
       return LegOutcome::Interrupted;

@@ -208,24 +208,26 @@ void PhysicsWorld::contacts(int i, std::vector<Contact>& out) const {
 }
 
 void PhysicsWorld::body_contacts(int i, std::vector<BodyContact>& out) const {
+  // Judged on the spheres where they are after the step, not on Bullet's contact points:
+  // those come from its collision phase, before it integrates, so a step late.
   out.clear();
-  if (impl_->bodies.size() < 2) return;
+  const std::size_t n = impl_->bodies.size();
+  if (n < 2) return;
   const auto ui = static_cast<std::size_t>(i);
-  impl_->contacts_of(
-      impl_->bodies[ui].get(), [&](const btCollisionObject* other, const btVector3& n, int) {
-        const int j = other->getUserIndex() - kBody;
-        if (j < 0 || static_cast<std::size_t>(j) >= impl_->bodies.size()) return;
-        // n points out of the other body towards this one: closing is the
-        // other's velocity relative to this one, along n.
-        const Vec3 rel = impl_->v_before[static_cast<std::size_t>(j)] - impl_->v_before[ui];
-        const double v = std::max(0.0, rel.dot(eig(n).normalized()));
-        for (auto& c : out)
-          if (c.other == j) {
-            c.speed = std::max(c.speed, v);
-            return;
-          }
-        out.push_back({j, v});
-      });
+  const Vec3 p = eig(impl_->bodies[ui]->getWorldTransform().getOrigin());
+  const double r = impl_->shapes[ui]->getRadius();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j == ui) continue;
+    const Vec3 d = p - eig(impl_->bodies[j]->getWorldTransform().getOrigin());
+    const double reach = r + impl_->shapes[j]->getRadius();
+    if (!(d.squaredNorm() <= reach * reach)) continue;
+    // The normal points from the other body towards this one: closing is the other's
+    // velocity relative to this one, along it.
+    const double len = d.norm();
+    const Vec3 normal = len > 0 ? Vec3(d / len) : Vec3::UnitZ();
+    const Vec3 rel = impl_->v_before[j] - impl_->v_before[ui];
+    out.push_back({static_cast<int>(j), std::max(0.0, rel.dot(normal))});
+  }
 }
 
 std::optional<PhysicsWorld::Contact> PhysicsWorld::contact(int i) const {

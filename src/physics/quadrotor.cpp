@@ -1,5 +1,6 @@
 #include "levysim/physics/quadrotor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -71,14 +72,12 @@ std::optional<QuadrotorSim::ObstacleImpact> QuadrotorSim::obstacle_impact() cons
   return best;
 }
 
-std::optional<PhysicsWorld::BodyContact> QuadrotorSim::vehicle_impact() const {
-  if (!sync_) return std::nullopt;
+std::vector<PhysicsWorld::BodyContact> QuadrotorSim::vehicle_impacts() const {
   std::vector<PhysicsWorld::BodyContact> all;
+  if (!sync_) return all;
   physics_->body_contacts(body_, all);
-  std::optional<PhysicsWorld::BodyContact> best;
-  for (const auto& c : all)
-    if (!best || c.other < best->other) best = c;
-  return best;
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.other < b.other; });
+  return all;
 }
 
 double QuadrotorSim::attitude_error() const {

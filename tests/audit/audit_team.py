@@ -18,9 +18,10 @@ path piece against every reward, numpy).
 Scope
 -----
 The idealized searcher (agent.type kinematic) without obstacles and without drift,
-destructive or non-destructive foraging, search.collect picked or arrival, any
-policy levy/brownian/ballistic, boundary truncate/reflect/periodic, 2D and 3D, team
-of any size (size 1 is audited by the same rules). Anything else exits 2 ("scope").
+destructive or non-destructive foraging, search.collect picked, arrival or path (per
+member; path in DF only, as levysim refuses it in NDF), any policy
+levy/brownian/ballistic, boundary truncate/reflect/periodic, 2D and 3D, team of any
+size (size 1 is audited by the same rules). Anything else exits 2 ("scope").
 
 Rules (the RULE names printed)
 ------------------------------
@@ -67,16 +68,28 @@ Events
                    ends where it should: c short of the target (DF; not moving when
                    already within c), on the target (NDF), at the moment
                    t0 + (d0 - c) / v (or t0 + d0 / v); or earlier only when cut.
-  approach-cut     an approach whose target another member collects stops at that
-                   moment, where it is (d0 - v (tc - t0) from the target), collects
-                   nothing there, and the member's next event is at that moment
-                   (a look again: approach or mode_forage).
-  collect-twice    every reward collected at most once (DF).
+  approach-cut     an approach whose target another member collects (on arrival or
+                   picked up on the way) stops at that moment, where it is
+                   (d0 - v (tc - t0) from the target), collects nothing there, and the
+                   member's next event is at that moment (a look again: approach or
+                   mode_forage).
+  collect-twice    every reward collected at most once (DF); under path, a pick-up of
+                   a reward another member took first is this rule's.
   collect-distance every collection by a member within its collect_radius of the
                    reward at that moment (its own polyline).
   collect-target   `picked`: only the approach target; `arrival`: the target and
                    alive rewards within c of the arrival point; no collect without
-                   an approach.
+                   an approach. `path`: the target on arrival; every other collect of
+                   the member is a pick-up on the way (either mode), held to:
+  pickup-entry     a pick-up is where and when the member's path (its trajectory
+                   rows, straight at its speed, from t = 0, both modes) first comes
+                   within c of the reward: its time between the first moments within
+                   c + POS and c - POS, and the member c from the reward (unless it
+                   stood within c at its start: then at t = 0, within c).
+  pickup-missed    `path`: no member's path enters (to c - POS) the c ball of a reward
+                   alive at that moment without collecting it then: every such reward
+                   is collected by then (by that member, or by another first: then it
+                   is not taken), unless the trial ends within TT.
   collect-missed   `arrival`: every alive reward within c of the arrival point is
                    collected there by that member.
   ndf-remove       NDF: no `collect` event (members remove nothing); a visit is
@@ -107,7 +120,14 @@ Summary
                    collected / visited, or every cluster found) and not before;
                    max_flights => stopped_by has max_flights flights, its last one
                    ending at `time`; no member above max_flights; stopped_by the
-                   member whose event completed the trial.
+                   member whose event completed the trial. `path`: a rule met by a
+                   pick-up on the way is noticed at the next decision of any member
+                   (the end of a move: a flight's end, an arrival, a cut), so
+                   `time` is that moment (and the status is not completed when no
+                   decision came before the stop); stopped_by the picker or a member
+                   deciding then. A rule met by a target's collection on arrival is
+                   met at that member's decision: `time` is that moment and
+                   stopped_by that member, as under picked.
 Clusters
   cluster-found    at most one cluster_found per cluster, at (first_detection_time,
                    first_member), of one of its rewards, alive/not hidden, within
@@ -138,7 +158,7 @@ Tolerances (derived; one place)
   runs of audit_team_test.sh, printed with --stats: |d - r_d| at detects <= 4.4e-13 m,
   |d - c| at arrivals <= 9.3e-15 m, | |segment| - v dt | <= 4.6e-13 m, event
   positions identical to the path's (0 m); every injected fault is >= 1e-3 m, 6
-  orders above POS).
+  orders above POS; |d - c| at pick-ups <= 4.0e-13 m).
 * TT(v) = POS / v + 4 ulp(time): the time to move POS at the member's speed, plus
   the rounding of a clock that has reached `time` (durations are differences of
   such clocks).
@@ -160,6 +180,15 @@ Choices where docs/model.md is silent
   analogy with first_detection_distance ("its own distance").
 * Equal times: when another member collects a target at the very moment (within TT)
   the approaching member would arrive, either one may be first (ties go by index).
+* collect: path. A collect of the member's approach target is the target on arrival
+  (section 5: "and the target on arrival"), at its arrival c short, even when levysim
+  times it an ulp before; any other collect is a pick-up. A member standing within c
+  of rewards at t = 0 may pick them up at t = 0 or approach them without moving (both
+  collect them at t = 0); pickup-missed holds either way. Pick-ups in Mode A (a flight
+  entering a c ball) are audited by the same rules; in open worlds with c < r_d they
+  cannot happen (the r_d ball is entered first), nor can the last reward be picked up
+  mid-move (the picker's own target is still alive), so the notice rule of `status`
+  is derived but not exercised by the harness's runs.
 """
 
 import csv
@@ -254,6 +283,7 @@ class Member:
         self.ro = float(search["restart_distance"])
         self.v = float(search["speed"])
         self.collect = search.get("collect", "picked")
+        self.path = self.collect == "path"
         self.rows = []        # (line, t, x, y, z, mode)
         self.flights = []     # dicts
         self.events = []      # indices into Auditor.events
@@ -266,7 +296,8 @@ class Auditor:
         self.checks = 0
         self.stats = {"events": 0, "collects": 0, "visits": 0, "detects": 0, "cuts": 0,
                       "approaches": 0, "members": 0, "max_pos_err": 0.0,
-                      "max_rd_err": 0.0, "max_c_err": 0.0, "max_speed_err": 0.0}
+                      "max_rd_err": 0.0, "max_c_err": 0.0, "max_speed_err": 0.0,
+                      "pickups": 0, "max_pick_err": 0.0, "dead_entries": 0}
         self.load()
 
     # -------------------------------------------------------------- reporting
@@ -335,8 +366,11 @@ class Auditor:
                 s.update(over[k].get("search") or {})
             if s.get("foraging") != self.foraging:
                 raise Malformed(f"{p}: member {k} foraging {s.get('foraging')}")
-            if s.get("collect", "picked") not in ("picked", "arrival"):
+            if s.get("collect", "picked") not in ("picked", "arrival", "path"):
                 raise Malformed(f"{p}: scope: member {k} search.collect {s.get('collect')}")
+            if s.get("collect") == "path" and self.foraging != "destructive":
+                raise Malformed(f"{p}: member {k} search.collect path in non-destructive foraging "
+                                f"(docs/model.md 6: collect applies to DF only)")
             if s.get("policy", "levy") == "lawnmower":
                 raise Malformed(f"{p}: scope: lawnmower")
             dr = s.get("drift") or {}
@@ -504,6 +538,53 @@ class Auditor:
         f = (t - m.t[i]) / m.dt[i] if m.dt[i] > 0 else 0.0
         return float(m.s[i] + f * m.seglen[i])
 
+    def first_within(self, m, radii):
+        """Per reward, the first time member m's path (both modes, from its start) comes
+        within each radius, inf if never; and the piece where it does (-1: the start)."""
+        n = self.n
+        out = [np.full(n, np.inf) for _ in radii]
+        piece = [np.full(n, -1, dtype=int) for _ in radii]
+        if n == 0 or not m.rows:
+            return out, piece
+        d0 = self.dists(m.P[0])
+        for o, R in zip(out, radii):
+            o[d0 <= R] = float(m.t[0])
+        npc = len(m.pta)
+        B = max(1, CHUNK // n)
+        for b0 in range(0, npc, B):
+            todo = np.zeros(n, dtype=bool)
+            for o in out:
+                todo |= ~np.isfinite(o)
+            cols = np.nonzero(todo)[0]
+            if len(cols) == 0:
+                break
+            ii = slice(b0, min(npc, b0 + B))
+            a, b = m.ppa[ii], m.ppb[ii]
+            L = np.linalg.norm(b - a, axis=1)
+            d = (b - a) / np.where(L > 0, L, 1.0)[:, None]
+            mid = 0.5 * (a + b)
+            w = self.mi(self.R[cols][None, :, :] - mid[:, None, :]) + (mid - a)[:, None, :]
+            al = np.einsum("bnk,bk->bn", w, d)
+            ww = np.einsum("bnk,bnk->bn", w, w)
+            u = np.clip(al, 0, L[:, None])
+            close = w - u[..., None] * d[:, None, :]
+            mind2 = np.einsum("bnk,bnk->bn", close, close)
+            self.checks += mind2.size
+            for o, pc, R in zip(out, piece, radii):
+                hit = mind2 <= R * R
+                ci = np.nonzero(hit.any(0) & ~np.isfinite(o[cols]))[0]
+                if len(ci) == 0:
+                    continue
+                q = np.argmax(hit[:, ci], 0)           # the first piece that comes within R
+                g = b0 + q
+                a_, w_, Lq = al[q, ci], ww[q, ci], L[q]
+                uin = np.clip(a_ - np.sqrt(np.maximum(0.0, R * R - (w_ - a_ * a_))), 0.0, Lq)
+                uin[(w_ <= R * R) | (Lq == 0)] = 0.0    # inside the ball at the piece's start
+                f = uin / np.where(Lq > 0, Lq, 1.0)
+                o[cols[ci]] = m.pta[g] + f * (m.ptb[g] - m.pta[g])
+                pc[cols[ci]] = g
+        return out, piece
+
     # -------------------------------------------------------------- NDF hiding
     def release(self, m, j, tv):
         """(t_lo, t_hi): first moments after tv at which member m is farther than
@@ -578,8 +659,12 @@ class Auditor:
             return
         self.check_trajectories()
         self.precollect()
+        for m in self.members:           # collect: path, the first entries into the c balls
+            if m.path and self.df:
+                (m.fin_out, m.fin_in), (_, m.fin_piece) = self.first_within(m, (m.c + POS, m.c - POS))
         self.replay()
         self.check_missed_detections()
+        self.check_pickups_missed()
         self.check_flights()
         self.check_traj_modes()
         self.check_summary()
@@ -741,9 +826,15 @@ class Auditor:
                 s["mode"] = "A"
                 self.start_mode_a(m, ln)
 
-            # A cut approach: the member's next event must be at the collection's moment.
+            # collect: path, a pick-up on the way: a collect that is not the approach's
+            # target. It is an event of its own: it ends no move and owes no look.
             a = s["appr"]
-            if a is not None and a["cut"] is not None and kind not in ("cluster_found", "cluster_depleted"):
+            pick = kind == "collect" and m.path and self.df and not (a is not None and a["j"] == j)
+            e["pickup"] = pick
+            # A cut approach: the member's next event must be at the collection's moment
+            # (a pick-up of its own at that very moment may come first).
+            if a is not None and a["cut"] is not None and kind not in ("cluster_found", "cluster_depleted") \
+                    and not (pick and t <= a["cut"][0] + tt):
                 tc, by = a["cut"]
                 if abs(t - tc) <= tt and kind in ("approach", "mode_forage", "end"):
                     self.finish_approach(m, a, tc, ln, cut=True)
@@ -762,7 +853,7 @@ class Auditor:
             # An owed look-again (after an arrival or a cut) happens at that moment.
             if s["look"] is not None and kind not in ("cluster_found", "cluster_depleted"):
                 ok_kinds = ("approach", "mode_forage", "end") + \
-                           (("collect",) if s["arr"] is not None else ())
+                           (("collect",) if s["arr"] is not None or pick else ())
                 if not (abs(t - s["look"]) <= tt and kind in ok_kinds):
                     self.check(False, "events.csv", ln, "sequence",
                                f"member {k} did not look again at t={fmt(s['look'])}: next is {kind} at t={fmt(t)}")
@@ -916,11 +1007,19 @@ class Auditor:
             return
         prev = self.collected.get(j)
         self.check(prev is None, "events.csv", ln, "collect-twice",
-                   f"member {k} collects reward {j} again (collected at events.csv:{prev})")
+                   lambda: f"member {k} {'picks up' if e['pickup'] else 'collects'} reward {j} again "
+                           f"(collected at events.csv:{prev}, by member {self.events[prev - 2]['k']})")
         d = self.dist(p, self.R[j])
         self.check(d <= m.c + POS, "events.csv", ln, "collect-distance",
                    f"member {k} collects reward {j} from {fmt(d)} m, its collect_radius is {fmt(m.c)}")
         a = s["appr"]
+        if e["pickup"]:
+            self.check_pickup(m, e, d)
+            if prev is None:
+                self.collected[j] = ln
+            for o in self._approachers(j, k):
+                o["cut"] = (t, k)
+            return
         d0 = a["d0"] if a is not None and a["j"] == j else None
         how = self.collect_common(m, s, e, p, "collect")
         if how == "target" and d0 is not None and d0 > m.c:
@@ -935,6 +1034,51 @@ class Auditor:
         # every other member approaching j is cut now (model 9a, Shared field)
         for o in self._approachers(j, k):
             o["cut"] = (t, k)
+
+    def check_pickup(self, m, e, d):
+        """collect: path: a pick-up on the way is the moment the member's path first
+        enters the reward's c ball (docs/model.md 5, 9a), on its surface (at distance c),
+        unless the member stood inside it at its start (a pick-up at t = 0)."""
+        k, t, j, ln = m.k, e["t"], e["j"], e["line"]
+        tt = self.TT(m)
+        self.stats["pickups"] += 1
+        te, ti = float(m.fin_out[j]), float(m.fin_in[j])
+        ok = np.isfinite(te) and t >= te - tt and (not np.isfinite(ti) or t <= ti + tt)
+        self.check(ok, "events.csv", ln, "pickup-entry",
+                   lambda: f"member {k} picks up reward {j} at t={fmt(t)}, its path first comes within "
+                           f"c={fmt(m.c)} of it at t={fmt(te)}" +
+                           (f" (inside from t={fmt(ti)})" if np.isfinite(ti) else " (never inside)"))
+        if np.isfinite(te) and te > tt:
+            err = abs(d - m.c)
+            self.stat_max("max_pick_err", err)
+            self.check(err <= POS, "events.csv", ln, "pickup-entry",
+                       f"member {k} picks up reward {j} {fmt(d)} m from it: a pick-up is where its path "
+                       f"enters the c={fmt(m.c)} ball")
+
+    def check_pickups_missed(self):
+        """collect: path: no member's path enters (strictly) the c ball of a reward alive
+        at that moment without that member collecting it then (or another just before)."""
+        for m in self.members:
+            if not (m.path and self.df):
+                continue
+            tt = self.TT(m)
+            for j in np.nonzero(np.isfinite(m.fin_in))[0]:
+                j = int(j)
+                ti = float(m.fin_in[j])
+                self.checks += 1
+                if ti >= self.T - tt:
+                    continue
+                tc = self.coll_time.get(j)
+                if tc is not None and tc <= ti + tt:
+                    if self.coll_by[j] != m.k:
+                        self.stats["dead_entries"] += 1     # taken first by another: not taken
+                    continue
+                g = int(m.fin_piece[j])
+                ln = int(m.pline[g]) if g >= 0 else int(m.line[0])
+                self.check(False, "trajectory.csv", ln, "pickup-missed",
+                           f"member {m.k}'s path enters the c={fmt(m.c)} ball of reward {j} at t={fmt(ti)} while "
+                           f"it is alive ({'collected at t=' + fmt(tc) + ' by member ' + str(self.coll_by[j]) if tc is not None else 'never collected'})"
+                           f" and does not pick it up (collect: path)")
 
     def _approachers(self, j, k):
         return [s["appr"] for kk, s in self.st.items()
@@ -1292,23 +1436,42 @@ class Auditor:
         # the moment the stop rule was met, if ever
         met = None
         clusters = S.get("clusters", [])
+        notice = None          # collect: path, the rule met by a pick-up: noticed later
         if when == "all_collected" and self.n > 0 and len(self.coll_time) == self.n:
             met = max(self.coll_time.values())
-            met_by = self.coll_by[max(self.coll_time, key=lambda j: (self.coll_time[j], self.coll_line[j]))]
+            jl = max(self.coll_time, key=lambda j: (self.coll_time[j], self.coll_line[j]))
+            met_by = self.coll_by[jl]
+            if self.events[self.coll_line[jl] - 2].get("pickup"):
+                notice = self.next_decision(met)
         elif when == "all_clusters_found" and clusters and all(c.get("first_detection_time") is not None
                                                               for c in clusters):
             met = max(c["first_detection_time"] for c in clusters)
             met_by = max(clusters, key=lambda c: c["first_detection_time"]).get("first_member")
         if st == "completed":
-            if self.check(met is not None, "summary.json", None, "status",
-                          f"status completed but stop.when={when} is not met"):
+            if not self.check(met is not None, "summary.json", None, "status",
+                              f"status completed but stop.when={when} is not met"):
+                pass
+            elif notice is not None:
+                # met by a pick-up on the way: noticed at the next member's decision (the end
+                # of a move of any member, docs/model.md 9a); stopped_by the picker or a
+                # member that decides then (the docs do not say which)
+                tn, deciders = notice
+                self.check(abs(T - tn) <= tt, "summary.json", None, "status",
+                           f"status completed at time {fmt(T)}; the rule was met by a pick-up at {fmt(met)}, "
+                           f"the next decision of a member is at {fmt(tn)}")
+                self.check(sb == met_by or sb in deciders, "summary.json", None, "status",
+                           f"stopped_by {sb}, member {met_by} met the rule (a pick-up), members {sorted(deciders)} "
+                           f"decide next")
+            else:
                 self.check(abs(met - T) <= tt, "summary.json", None, "status",
                            f"status completed at time {fmt(T)}, the rule was met at {fmt(met)}")
                 self.check(sb == met_by, "summary.json", None, "status",
                            f"stopped_by {sb}, member {met_by} completed the trial")
         else:
-            self.check(met is None or met >= T - tt, "summary.json", None, "status",
-                       f"status {st} at {fmt(T)}, but stop.when={when} was met at {fmt(met)}")
+            due = met if notice is None else notice[0]
+            self.check(met is None or due >= T - tt, "summary.json", None, "status",
+                       f"status {st} at {fmt(T)}, but stop.when={when} was met at {fmt(met)}"
+                       + (f" (a pick-up, noticed at {fmt(due)})" if notice is not None else ""))
         if st == "max_time":
             self.check(abs(T - maxt) <= tt, "summary.json", None, "status",
                        f"status max_time at time {fmt(T)}, max_time is {fmt(maxt)}")
@@ -1322,6 +1485,26 @@ class Auditor:
                            f"flights, the last not ending at time {fmt(T)}")
         self.check(st in ("completed", "max_time", "max_flights", "interrupted"), "summary.json", None,
                    "status", f"status {st} for the kinematic searcher")
+
+    def next_decision(self, t):
+        """(time, members) of the first decision of any member at or after t: the end of a
+        move (a flight's end, an arrival, a cut) where the member acts (detect, approach,
+        mode_forage, a flight's start or the trial's stop); (inf, set()) when none."""
+        cand = []
+        for e in self.events:
+            if e["kind"] in ("detect", "approach", "mode_forage") or \
+                    (e["kind"] == "collect" and not e.get("pickup")):
+                cand.append((e["t"], e["k"]))
+        for m in self.members:
+            for f in m.flights:
+                if f["end"] != "stopped" and "te" in f:
+                    cand.append((f["te"], m.k))
+        tt = max(self.TT(m) for m in self.members)
+        cand = [c for c in cand if c[0] >= t - tt]
+        if not cand:
+            return (np.inf, set())
+        t0 = min(c[0] for c in cand)
+        return (t0, {k for (tc, k) in cand if tc <= t0 + tt})
 
     # ------------------------------------------------------------ clusters
     def check_clusters(self):

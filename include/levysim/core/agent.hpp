@@ -122,9 +122,13 @@ enum class FailureKind {
 struct Failure {
   FailureKind kind = FailureKind::None;
   std::string message;  ///< "lost_control: tilted 95 degrees", "crashed: ..." (summary.json)
-  /// In a team of flown vehicles: the member this one touched (both crashed), or -1.
-  int other = -1;
-  double speed = 0;  ///< m/s: with `other`, the closing speed of the two just before
+  /// In a team of flown vehicles: the members this one touched (all of them crashed),
+  /// with each one's closing speed just before the step (m/s).
+  struct Touch {
+    int member;
+    double speed;
+  };
+  std::vector<Touch> touched;
 };
 
 /// A flown vehicle's state at one trajectory row (trajectory.csv's vehicle columns).
@@ -317,6 +321,8 @@ using FleetFactory = std::unique_ptr<Fleet> (*)(const World& world, std::functio
 /// quadrotor). Types without a fleet fly teams as independent agents (the idealized
 /// searcher, event by event).
 void register_fleet(AgentType type, FleetFactory make);
+/// True when teams of this agent type fly as a fleet in this build.
+bool fleet_available(AgentType type);
 /// The fleet for world.agent.type, or null when that type has none.
 std::unique_ptr<Fleet> make_fleet(const World& world, std::function<bool()> sync);
 

@@ -73,8 +73,12 @@ class QuadrotorAgent final : public Agent {
   Vec3 believed_search_position() const { return search_position(nav_.p_W); }
   Vec3 search_position(const Vec3& p_W) const;
   bool healthy(const Reference& ref, bool believed);
+  // A step after which a team's move ended (Agent::set_abort): its attitude, tilt and
+  // tracking error join the metrics, as healthy() adds every other step's.
+  void measure_stopped_step(const Reference& ref, bool believed);
   void log(std::vector<TrajectoryPoint>* traj, const AgentState& s, Mode mode);
   double last_error_ = 0;
+  double last_logged_t_ = -1;  // s: the time of the last trajectory row
 
   const World& world_;
   QuadrotorSim sim_;

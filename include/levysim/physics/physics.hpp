@@ -69,8 +69,9 @@ class PhysicsWorld {
     int other;     ///< the other body's index (add_body's)
     double speed;  ///< m/s: how fast the two closed along the normal just before the step
   };
-  /// Every other body (another vehicle of a team) the body touched during the last step,
-  /// each once, with the fastest closing speed among its contact points.
+  /// Every other body (another vehicle of a team) whose sphere overlaps this one's after
+  /// the last step, in index order, with the speed at which they closed along the line of
+  /// centres just before it.
   void body_contacts(int body, std::vector<BodyContact>& out) const;
 
  private:

@@ -94,9 +94,9 @@ class QuadrotorSim {
     double speed;
   };
   std::optional<ObstacleImpact> obstacle_impact() const;
-  /// Another vehicle of the team (its body index) this one touched during the last step,
-  /// with their closing speed before it (m/s); the lowest index when several.
-  std::optional<PhysicsWorld::BodyContact> vehicle_impact() const;
+  /// The other vehicles of the team (their body indices, in increasing order) this one
+  /// touched during the last step, with each closing speed before it (m/s).
+  std::vector<PhysicsWorld::BodyContact> vehicle_impacts() const;
   const QuadrotorConfig& config() const { return cfg_; }
 
  private:
