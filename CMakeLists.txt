@@ -210,7 +210,7 @@ if(LEVYSIM_FUZZ)
   set(LEVYSIM_FUZZ_SOURCES src/io/world_io.cpp src/core/world.cpp src/vehicle/vehicle.cpp
     src/vehicle/wind.cpp src/vehicle/controller.cpp src/vehicle/battery.cpp src/vehicle/imu.cpp
     src/core/rewards.cpp src/core/levy.cpp src/core/obstacles.cpp
-    src/core/metrics.cpp src/core/agent_kinematic.cpp)
+    src/core/metrics.cpp src/core/agent_kinematic.cpp src/core/search.cpp)
   foreach(target levysim_fuzz levysim_run_fuzz)
     if(target STREQUAL levysim_fuzz)
       add_executable(${target} fuzz/world_fuzz.cpp ${LEVYSIM_FUZZ_SOURCES})

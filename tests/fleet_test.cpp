@@ -15,6 +15,7 @@
 #include "levysim/io/output.hpp"
 #include "levysim/io/world_io.hpp"
 #include "levysim/physics/agent_quadrotor.hpp"
+#include "run_files.hpp"
 
 namespace levysim {
 namespace {
@@ -292,14 +293,7 @@ stop: {max_time: 30}
   EXPECT_NEAR(after->p.y(), 0.0, 0.02);
 }
 
-std::string error_of(const std::string& yaml) {
-  try {
-    load_world_text(yaml, "w.yaml");
-  } catch (const WorldError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::world_error;
 
 TEST(Fleet, TeamsOfQuadrotorsMustStartApart) {
   const std::string base = std::string(kOpen) + kArena +
@@ -310,13 +304,13 @@ TEST(Fleet, TeamsOfQuadrotorsMustStartApart) {
       {"team: {size: 40, spread: 0.5}\n", "team.spread", "do not fit"},
   };
   for (const auto& [yaml, key, text] : cases) {
-    const std::string msg = error_of(base + yaml);
+    const std::string msg = world_error(base + yaml);
     EXPECT_NE(msg.find(key), std::string::npos) << yaml << " -> " << msg;
     EXPECT_NE(msg.find(text), std::string::npos) << yaml << " -> " << msg;
   }
-  EXPECT_EQ(error_of(base + "team: {size: 2, starts: [[0, 0], [0.3, 0]]}\n"), "");
+  EXPECT_EQ(world_error(base + "team: {size: 2, starts: [[0, 0], [0.3, 0]]}\n"), "");
   // A flown team takes pick-ups on the way at their physics step.
-  EXPECT_EQ(error_of(base + "team: {size: 2, spread: 5}\nsearch: {collect: path}\n"), "");
+  EXPECT_EQ(world_error(base + "team: {size: 2, spread: 5}\nsearch: {collect: path}\n"), "");
   // Spread starts are drawn apart too.
   const World w =
       load_world_text(base + "team: {size: 8, spread: 1.5}\nstop: {max_time: 0.5}\n", "w.yaml");

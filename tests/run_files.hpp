@@ -9,8 +9,20 @@
 
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
+#include "levysim/io/world_io.hpp"
 
 namespace levysim::test {
+
+// The message with which loading a world's YAML text (as file "w.yaml") fails; "" when it
+// loads.
+inline std::string world_error(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  try {
+    load_world_text(yaml, "w.yaml", sets);
+  } catch (const WorldError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 // Every file of a run folder, timing fields of summary.json removed.
 inline std::map<std::string, std::string> read_files(const std::filesystem::path& dir) {

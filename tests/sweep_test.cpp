@@ -108,20 +108,26 @@ TEST(Sweep, ResultsDoNotDependOnThreadCount) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 25);  // header + 24 trials
 }
 
+// A sweep of a shipped world along one team axis, into `out` on `threads` threads.
+auto team_sweep(const fs::path& out, int threads, const std::string& name,
+                const std::vector<std::string>& sets, const std::string& axis, int trials) {
+  SweepOptions o;
+  o.world = world(name);
+  o.sets = sets;
+  o.axes = {parse_grid_axis(axis)};
+  o.trials = trials;
+  o.threads = threads;
+  o.out = out.string();
+  return run_sweep(o);
+}
+
 TEST(Sweep, TeamSizeIsAnAxisAndTeamsDoNotDependOnThreadCount) {
   TmpDir a, b;
-  auto sweep = [](const fs::path& out, int threads) {
-    SweepOptions o;
-    o.world = world("paper_two_clusters");
-    o.sets = {"stop.max_time=3000"};
-    o.axes = {parse_grid_axis("team.size=1,2,4")};
-    o.trials = 4;
-    o.threads = threads;
-    o.out = out.string();
-    return run_sweep(o);
-  };
-  EXPECT_EQ(sweep(a.path, 1).total, 12);
-  sweep(b.path, 2);
+  EXPECT_EQ(
+      team_sweep(a.path, 1, "paper_two_clusters", {"stop.max_time=3000"}, "team.size=1,2,4", 4)
+          .total,
+      12);
+  team_sweep(b.path, 2, "paper_two_clusters", {"stop.max_time=3000"}, "team.size=1,2,4", 4);
   EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
   EXPECT_EQ(slurp(a.path / "summary.csv"), slurp(b.path / "summary.csv"));
   // Size 1 is the single searcher: its trials are those of a sweep without the axis.
@@ -133,18 +139,9 @@ TEST(Sweep, TeamSizeIsAnAxisAndTeamsDoNotDependOnThreadCount) {
 // 2 threads.
 TEST(Sweep, QuadrotorTeamsDoNotDependOnThreadCount) {
   TmpDir a, b;
-  auto sweep = [](const fs::path& out, int threads) {
-    SweepOptions o;
-    o.world = world("quadrotor_two_clusters");
-    o.sets = {"stop.max_time=12", "team.spread=6"};
-    o.axes = {parse_grid_axis("team.size=2,3")};
-    o.trials = 2;
-    o.threads = threads;
-    o.out = out.string();
-    return run_sweep(o);
-  };
-  EXPECT_EQ(sweep(a.path, 1).total, 4);
-  sweep(b.path, 2);
+  const std::vector<std::string> sets = {"stop.max_time=12", "team.spread=6"};
+  EXPECT_EQ(team_sweep(a.path, 1, "quadrotor_two_clusters", sets, "team.size=2,3", 2).total, 4);
+  team_sweep(b.path, 2, "quadrotor_two_clusters", sets, "team.size=2,3", 2);
   EXPECT_EQ(slurp(a.path / "trials.csv"), slurp(b.path / "trials.csv"));
   EXPECT_EQ(slurp(a.path / "summary.csv"), slurp(b.path / "summary.csv"));
 }

@@ -15,6 +15,7 @@
 #include "levysim/core/trial.hpp"
 #include "levysim/io/output.hpp"
 #include "levysim/io/world_io.hpp"
+#include "run_files.hpp"
 
 namespace levysim {
 namespace {
@@ -319,14 +320,7 @@ stop: {max_time: 300}
   EXPECT_NEAR(r.team[1].distance, 4 * r.time, 1e-6);
 }
 
-std::string error_of(const std::string& yaml, std::vector<std::string> sets = {}) {
-  try {
-    load_world_text(yaml, "w.yaml", sets);
-  } catch (const WorldError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::world_error;
 
 TEST(Team, BadTeamsAreRefusedWithTheirKey) {
   const std::string base = "rewards: {clusters: [{center: [50, 50], radius: 10, count: 5}]}\n";
@@ -358,14 +352,14 @@ TEST(Team, BadTeamsAreRefusedWithTheirKey) {
        "team.starts[1]", "lies inside"},
   };
   for (const auto& [yaml, key, text] : cases) {
-    const std::string msg = error_of(base + yaml);
+    const std::string msg = world_error(base + yaml);
     EXPECT_NE(msg.find("w.yaml:"), std::string::npos) << msg;
     EXPECT_NE(msg.find(key), std::string::npos) << yaml << " -> " << msg;
     EXPECT_NE(msg.find(text), std::string::npos) << yaml << " -> " << msg;
   }
-  EXPECT_EQ(error_of(base + "team: {size: 4, spread: 5}\n"), "");
+  EXPECT_EQ(world_error(base + "team: {size: 4, spread: 5}\n"), "");
   // An empty starts list is the default, as written in the README's key list.
-  EXPECT_EQ(error_of(base + "team: {size: 4, starts: [], spread: 0, members: []}\n"), "");
+  EXPECT_EQ(world_error(base + "team: {size: 4, starts: [], spread: 0, members: []}\n"), "");
 }
 
 // A team's lawnmowers split the pattern's lanes into runs of consecutive lanes, one run

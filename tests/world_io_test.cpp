@@ -1,5 +1,6 @@
 #include "levysim/io/world_io.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -47,6 +48,36 @@ TEST(WorldIo, DefaultsResolveFromDetectionRadius) {
 
 TEST(WorldIo, MalformedYamlNamesTheLine) {
   EXPECT_ERROR("name: x\nsearch: {mu: 2\n", "w.yaml:", "malformed YAML");
+}
+
+// yaml-cpp keeps a repeated key and answers with the first: a second `search:` block would
+// be ignored without a word. Refused at any depth, in lists, and in --set values; each node
+// is walked once, so nested anchors reused many times are checked at once.
+TEST(WorldIo, AKeyGivenTwiceIsRefusedWithItsLine) {
+  const std::string rewards = "rewards: {clusters: [{center: [50, 50], radius: 10, count: 5}]}\n";
+  std::string e = error_of("search: {mu: 2}\n" + rewards + "search: {mu: 1.5}\n");
+  EXPECT_NE(e.find("w.yaml:3:1: search: the key is given twice (first at line 1)"),
+            std::string::npos)
+      << e;
+  e = error_of(
+      "rewards: {clusters: [{center: [0, 0], radius: 5, count: 3},\n"
+      "  {center: [9, 9], radius: 5, count: 3, count: 4}]}\n");
+  EXPECT_NE(e.find("w.yaml:2:41: rewards.clusters[1].count: the key is given twice"),
+            std::string::npos)
+      << e;
+  e = error_of(rewards, {"search={mu: 2.2, mu: 2.4}"});
+  EXPECT_NE(e.find("search.mu: the key is given twice"), std::string::npos) << e;
+  // Eight levels of an anchor reused ten times: 10^8 uses, one node each.
+  std::string bomb = "l0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int k = 1; k <= 8; ++k) {
+    bomb += fmt::format("l{}: &a{} [", k, k);
+    for (int j = 0; j < 10; ++j) bomb += fmt::format("{}*a{}", j ? ", " : "", k - 1);
+    bomb += "]\n";
+  }
+  e = error_of(bomb);
+  EXPECT_NE(e.find("l0: unknown key"), std::string::npos) << e;
+  // The same key at two places, and a key in two maps, are no repeats.
+  EXPECT_EQ(error_of(rewards + "search: {mu: 2}\nstop: {max_time: 5}\n"), "");
 }
 
 TEST(WorldIo, UnknownKeySuggestsTheNearest) {

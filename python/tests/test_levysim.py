@@ -292,22 +292,23 @@ def test_a_python_policy_drawing_as_the_builtin_reproduces_its_run(worlds, mu):
     pd.testing.assert_frame_equal(mine.events, builtin.events)
 
 
+def ballistic(position, rng):
+    # The built-in ballistic policy's draws, in Python: a uniform direction by rejection.
+    while True:
+        u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
+        q = u * u + v * v
+        if 1e-300 < q <= 1.0:
+            k = 1.0 / math.sqrt(q)
+            return np.array([u * k, v * k]), math.inf
+
+
 def test_a_ballistic_python_policy_reproduces_the_builtin(worlds):
     w = levysim.load_world(worlds / "viswanathan_destructive.yaml",
                            {"search.policy": "ballistic", "stop.max_flights": 500})
     base = levysim.run(w, seed=4)
 
-    def ballistic(position, rng):
-        while True:
-            u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
-            q = u * u + v * v
-            if 1e-300 < q <= 1.0:
-                k = 1.0 / math.sqrt(q)
-                return np.array([u * k, v * k]), math.inf
-
     mine = levysim.run(w, seed=4, policy=ballistic)
-    assert mine.summary.pop("custom_policy") == "python: test_levysim." + \
-        "test_a_ballistic_python_policy_reproduces_the_builtin.<locals>.ballistic"
+    assert mine.summary.pop("custom_policy") == "python: test_levysim.ballistic"
     assert without_timing(mine.summary) == without_timing(base.summary)
     pd.testing.assert_frame_equal(mine.trajectory, base.trajectory)
 
@@ -323,14 +324,6 @@ def test_a_python_policy_flies_every_member_of_a_team(worlds, sets):
     w = levysim.load_world(worlds / "viswanathan_destructive.yaml",
                            dict(sets, **{"search.policy": "ballistic"}))
     base = levysim.run(w, seed=4)
-
-    def ballistic(position, rng):
-        while True:
-            u, v = 2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0
-            q = u * u + v * v
-            if 1e-300 < q <= 1.0:
-                k = 1.0 / math.sqrt(q)
-                return np.array([u * k, v * k]), math.inf
 
     mine = levysim.run(w, seed=4, policy=ballistic)
     mine.summary.pop("custom_policy")

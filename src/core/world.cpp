@@ -338,8 +338,8 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
       for (std::size_t j = 0; j < i; ++j)
         if ((t.starts[i] - t.starts[j]).norm() < min) {
           c.fail(fmt::format("team.starts[{}]", i),
-                 fmt::format("is {:.3g} m from team.starts[{}]: quadrotors must start at least "
-                             "{:.3g} m apart (4 vehicle.collision_radius)",
+                 fmt::format("is {:.6g} m from team.starts[{}]: quadrotors must start at least "
+                             "{:.6g} m apart (4 agent.vehicle.collision_radius)",
                              (t.starts[i] - t.starts[j]).norm(), j, min));
           break;
         }
@@ -362,9 +362,10 @@ static void check_team(World& w, Checker& c, bool arena_ok) {
       }
       if (!fits)
         c.fail("team.spread",
-               fmt::format("{} quadrotors do not fit {:.3g} m apart (4 vehicle.collision_radius) "
-                           "within {} m of start: make it larger",
-                           t.size, min, t.spread));
+               fmt::format(
+                   "{} quadrotors do not fit {:.6g} m apart (4 agent.vehicle.collision_radius) "
+                   "within {} m of start: make it larger",
+                   t.size, min, t.spread));
     }
   }
   // A team's lawnmowers share the lanes (search.hpp, lawnmower_part): each needs one.

@@ -31,7 +31,8 @@ void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
   if (pos >= 0 && !seen_nodes.insert(pos).second) return;
   if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      refuse_duplicate_keys(node[i], source, path, seen_nodes);  // the key path names the map
+      if (node[i].IsMap() || node[i].IsSequence())
+        refuse_duplicate_keys(node[i], source, fmt::format("{}[{}]", path, i), seen_nodes);
     return;
   }
   std::map<std::string, int> keys;  // key -> its first line

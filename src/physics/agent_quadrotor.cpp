@@ -41,18 +41,14 @@ Vec3 physical_start(const World& w, const Vec3& start) {
 }  // namespace
 
 QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed)
-    : world_(w),
-      sim_(config_of(w, seed), physical_start(w, w.start)),
-      log_every_(
-          std::max(1, static_cast<int>(std::lround(w.agent.physics_rate / w.agent.log_rate)))),
-      nav_rng_(seed, Stream::Sensors),
-      cos_lost_tilt_(std::cos(w.agent.lost_tilt)) {
-  if (w.wind.any()) wind_.emplace(w.wind, seed);
-  nav_ = sim_.state();
-}
+    : QuadrotorAgent(w, seed, w.start, nullptr, {}) {}
 
 QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed, const Vec3& start,
                                PhysicsWorld& shared, std::function<bool()> sync)
+    : QuadrotorAgent(w, seed, start, &shared, std::move(sync)) {}
+
+QuadrotorAgent::QuadrotorAgent(const World& w, std::uint64_t seed, const Vec3& start,
+                               PhysicsWorld* shared, std::function<bool()> sync)
     : world_(w),
       sim_(config_of(w, seed), physical_start(w, start), shared, std::move(sync)),
       log_every_(

@@ -7,33 +7,26 @@
 namespace levysim {
 
 QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p)
-    : cfg_(c),
-      mixer_(c.vehicle),
-      own_(std::make_unique<PhysicsWorld>(c.gravity, c.ground_z)),
-      physics_(own_.get()),
-      dt_(1.0 / c.physics_rate),
-      outer_every_(std::max(1, static_cast<int>(std::lround(c.physics_rate / c.control_rate)))),
-      motor_rng_(c.seed, Stream::Motors) {
-  init(p);
-  if (!c.obstacles.empty()) physics_->add_obstacles(c.obstacles);
-}
+    : QuadrotorSim(c, p, nullptr, {}) {}
 
 QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p, PhysicsWorld& shared,
                            std::function<bool()> sync)
+    : QuadrotorSim(c, p, &shared, std::move(sync)) {}
+
+QuadrotorSim::QuadrotorSim(const QuadrotorConfig& c, const Vec3& p, PhysicsWorld* shared,
+                           std::function<bool()> sync)
     : cfg_(c),
       mixer_(c.vehicle),
-      physics_(&shared),
+      own_(shared ? nullptr : std::make_unique<PhysicsWorld>(c.gravity, c.ground_z)),
+      physics_(shared ? shared : own_.get()),
       sync_(std::move(sync)),
       dt_(1.0 / c.physics_rate),
       outer_every_(std::max(1, static_cast<int>(std::lround(c.physics_rate / c.control_rate)))),
       motor_rng_(c.seed, Stream::Motors) {
-  init(p);
-}
-
-void QuadrotorSim::init(const Vec3& p) {
-  const QuadrotorConfig& c = cfg_;
   state_.p_W = p;
   body_ = physics_->add_body(c.vehicle.mass, c.vehicle.inertia, c.vehicle.collision_radius, state_);
+  // A world of its own holds the obstacles; a shared one has them already.
+  if (own_ && !c.obstacles.empty()) physics_->add_obstacles(c.obstacles);
   w_ = w_model_ = Vec4::Constant(c.vehicle.hover_speed(c.gravity));
   motor_factor_ = motor_factor(dt_, c.vehicle);
   // Rotor drag linearised at hover, per unit mass (1/s): the controller's feed-forward.

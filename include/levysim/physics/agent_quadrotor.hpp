@@ -34,6 +34,9 @@ class QuadrotorAgent final : public Agent {
   /// is the member's: its turbulence, sensor and motor noise are its own.
   QuadrotorAgent(const World& world, std::uint64_t seed, const Vec3& start, PhysicsWorld& shared,
                  std::function<bool()> sync);
+  /// One of the two above: `shared` null, a world of its own.
+  QuadrotorAgent(const World& world, std::uint64_t seed, const Vec3& start, PhysicsWorld* shared,
+                 std::function<bool()> sync);
 
   MoveResult move(AgentState& s, Vec3 d, double length, const RewardField& field, Sensing& sense,
                   double t_limit, Mode mode, std::vector<TrajectoryPoint>* trajectory) override;

@@ -45,6 +45,9 @@ class QuadrotorSim {
   /// without stepping (false: halted() turns true, and the state stays as it was).
   QuadrotorSim(const QuadrotorConfig& config, const Vec3& p_W, PhysicsWorld& shared,
                std::function<bool()> sync);
+  /// One of the two above: `shared` null, a world of its own.
+  QuadrotorSim(const QuadrotorConfig& config, const Vec3& p_W, PhysicsWorld* shared,
+               std::function<bool()> sync);
   /// True once a step was not taken: the team's trial ended.
   bool halted() const { return halted_; }
   /// This body's index in its world (a team member's index in a shared one).
@@ -103,7 +106,7 @@ class QuadrotorSim {
   void advance(const Vec4& w_cmd, const Vec3& wind_W);  // motors, forces, Bullet
   QuadrotorConfig cfg_;
   Mixer mixer_;
-  void init(const Vec3& p_W);
+
   std::unique_ptr<PhysicsWorld> own_;  // null in a shared world
   PhysicsWorld* physics_;
   std::function<bool()> sync_;  // a shared world's hand-over; empty in a world of its own
