@@ -156,15 +156,20 @@ class Trial {
         redo(a, w_.stop.max_time);
         continue;
       }
-      commit_rows(a);
-      const Next n = a.next;
-      a.next = Next::None;
-      pending(a);
-      if (n == Next::Flight)
-        after_flight(a);
-      else
-        after_approach(a);
+      end_move(a);
     }
+  }
+
+  // Member a's pending move has ended: its rows go to the logs, and what follows it runs.
+  void end_move(Member& a) {
+    commit_rows(a);
+    const Next n = a.next;
+    a.next = Next::None;
+    pending(a);
+    if (n == Next::Flight)
+      after_flight(a);
+    else
+      after_approach(a);
   }
 
   // A flown member's whole run, on its own stack (run()'s lockstep): the single searcher's
@@ -173,15 +178,7 @@ class Trial {
     a.agent->begin(a.s, log(a));
     commit_rows(a);
     if (!stopped_) look_at_start(a);
-    while (a.next != Next::None) {
-      commit_rows(a);
-      const Next n = a.next;
-      a.next = Next::None;
-      if (n == Next::Flight)
-        after_flight(a);
-      else
-        after_approach(a);
-    }
+    while (a.next != Next::None) end_move(a);
     commit_rows(a);
   }
 
@@ -284,17 +281,10 @@ class Trial {
           // where its path entered the ball), so that none comes before an earlier
           // member's event of the same step.
           if (t.flown_) {
-            if (t.stopped_) return;  // events after the trial's stop are not taken
-            t.in_pickup_ = true;
-            t.take(*this, p.id, s.t, s.p, s.distance);
-            t.in_pickup_ = false;
+            if (!t.stopped_) t.take_on_the_way(*this, {p.id, s.t, s.p, s.distance});
             return;
           }
-          // Inside a move: a stop rule met here is noticed when the move ends (the move
-          // cannot be cut here, its later pick-ups being made already).
-          t.in_pickup_ = true;
-          t.take(*this, p.id, p.t, p.p, p.distance);
-          t.in_pickup_ = false;
+          t.take_on_the_way(*this, p);
         });
     }
 
@@ -373,7 +363,12 @@ class Trial {
   // Takes member a's next pending pick-up, unless another member took that reward first.
   void take_pickup(Member& a) {
     const Pickup p = a.pickups[a.next_pickup++];
-    if (!field_.alive(p.id)) return;
+    if (field_.alive(p.id)) take_on_the_way(a, p);
+  }
+
+  // A pick-up on the way (collect: path), inside a move: a stop rule met here is noticed
+  // when a move ends (the move cannot be cut here, its later pick-ups being made already).
+  void take_on_the_way(Member& a, const Pickup& p) {
     in_pickup_ = true;
     take(a, p.id, p.t, p.p, p.distance);
     in_pickup_ = false;
